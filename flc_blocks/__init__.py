@@ -1,0 +1,23 @@
+"""flc_blocks: Kayacan & Fossen (2019) feedback linearization control with
+disturbance observers, as python-control blocks.
+
+Blocks (each returns a `control.NonlinearIOSystem` with named signals):
+`plant`, `sensor`, `bndo`, `flc`, `flc_i`, `flc_bndo`, `flc_sldo`.
+Closed loops: `closed_loop`, `initial_state`.  Scenario: `paper_time`,
+`paper_disturbance`, `step`, `multisine`.
+"""
+
+from .model import Model, paper_model
+from .realization import Kernel, block, discretize
+from .plant import plant, sensor
+from .bndo import bndo
+from .controllers import flc, flc_i, flc_bndo, flc_sldo
+from .signals import paper_time, step, multisine, paper_disturbance
+from .loops import KINDS, closed_loop, initial_state
+
+__all__ = [
+    "Model", "paper_model", "Kernel", "block", "discretize",
+    "plant", "sensor", "bndo", "flc", "flc_i", "flc_bndo", "flc_sldo",
+    "paper_time", "step", "multisine", "paper_disturbance",
+    "KINDS", "closed_loop", "initial_state",
+]

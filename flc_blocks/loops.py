@@ -1,0 +1,149 @@
+"""The paper's closed loops, wired by signal name with `control.interconnect`.
+
+====================  =====================================================
+kind                  blocks
+====================  =====================================================
+``"flc"``             plant (1) + FLC (2)
+``"flc-i"``           plant (1) + FLC-I (4)
+``"flc-bndo"``        plant (1) + BNDO (7) + FLC-BNDO (12)
+``"flc-sldo"``        plant (1) + SLDO (16)-(34) + FLC-SLDO (53)
+====================  =====================================================
+
+Every loop has the input ``d`` (and ``n1``, ``n2`` with ``noise=True``: noise
+added to the states that observers and controllers see, NOTES item 10) and
+the outputs ``x1``, ``x2``, ``u``, and ``dhat`` for loops with an observer.
+"""
+
+import control as ct
+
+from .bndo import bndo
+from .controllers import flc, flc_bndo, flc_i, flc_sldo
+from .model import paper_model
+from .plant import plant, sensor
+from .realization import initial_state as _initial_state
+from .validation import check_dt
+
+__all__ = ["KINDS", "closed_loop", "initial_state"]
+
+KINDS = ("flc", "flc-i", "flc-bndo", "flc-sldo")
+
+#: Paper values (Section 4) of the parameters each kind takes.
+_GAINS = {"k1": 3.0, "k2": 5.0}
+_DEFAULTS = {
+    "flc": _GAINS,
+    "flc-i": _GAINS | {"ki": 3.0},
+    "flc-bndo": _GAINS | {"l": (5.0, 0.0)},
+}
+
+
+def _sldo_defaults():
+    from .sldo import SLDO_DEFAULTS
+    return _GAINS | SLDO_DEFAULTS
+
+
+def _parameters(kind, given):
+    if kind not in KINDS:
+        raise ValueError(f"kind: must be one of {KINDS}, got {kind!r}")
+    defaults = _sldo_defaults() if kind == "flc-sldo" else _DEFAULTS[kind]
+    unknown = set(given) - set(defaults)
+    if unknown:
+        raise TypeError(f"closed_loop: unknown parameter(s) "
+                        f"{sorted(unknown)} for kind {kind!r}; it takes "
+                        f"{sorted(defaults)}")
+    return defaults | given
+
+
+def closed_loop(kind, *, model=None, plant_model=None, noise=False, dt=0,
+                name=None, **params):
+    """Plant, observer and controller of one of the paper's designs.
+
+    Parameters
+    ----------
+    kind : {"flc", "flc-i", "flc-bndo", "flc-sldo"}
+    model : Model, optional
+        The model the controller and observer are designed with; the paper's
+        (55) by default.
+    plant_model : Model, optional
+        The plant's true dynamics; ``model`` by default (set it to study
+        model mismatch).
+    noise : bool
+        Add the inputs ``n1``, ``n2`` (measurement noise on x1, x2).
+    dt : float
+        0 for the continuous loop, > 0 for the discrete one in which every
+        block is realized with sample time dt (see `discretize`).
+    **params
+        Design parameters, the paper's by default: ``k1=3, k2=5`` for all,
+        ``ki=3`` (FLC-I), ``l=(5, 0)`` (FLC-BNDO), and for FLC-SLDO those of
+        `flc_blocks.sldo`.
+
+    Returns
+    -------
+    control.InterconnectedSystem
+
+    Examples
+    --------
+    >>> loop = closed_loop("flc-bndo")
+    >>> loop.input_labels, loop.output_labels
+    (['d'], ['x1', 'x2', 'u', 'dhat'])
+    """
+    p = _parameters(kind, params)
+    dt = check_dt(dt)
+    model = paper_model() if model is None else model
+    plant_model = model if plant_model is None else plant_model
+
+    blocks = [plant(plant_model, dt=dt)]
+    connections = [["plant.u", "ctrl.u"]]
+    inplist, inputs = [["plant.d"]], ["d"]
+    if noise:
+        blocks.append(sensor(dt=dt))
+        connections += [["sensor.x1", "plant.x1"], ["sensor.x2", "plant.x2"]]
+        inplist += [["sensor.n1"], ["sensor.n2"]]
+        inputs += ["n1", "n2"]
+        x1m, x2m = "sensor.x1m", "sensor.x2m"
+    else:
+        x1m, x2m = "plant.x1", "plant.x2"
+    connections += [["ctrl.x1", x1m], ["ctrl.x2", x2m]]
+    outlist = ["plant.x1", "plant.x2", "ctrl.u"]
+    outputs = ["x1", "x2", "u"]
+
+    if kind == "flc":
+        blocks.append(flc(model, p["k1"], p["k2"], name="ctrl", dt=dt))
+    elif kind == "flc-i":
+        blocks.append(flc_i(model, p["k1"], p["k2"], p["ki"], name="ctrl",
+                            dt=dt))
+    else:
+        if kind == "flc-bndo":
+            obs = bndo(model, p["l"], name="obs", dt=dt)
+            ctrl = flc_bndo(model, p["k1"], p["k2"], name="ctrl", dt=dt)
+            extra = []
+        else:
+            from .sldo import SLDO_OUTPUTS, sldo
+            sldo_params = {k: v for k, v in p.items() if k not in _GAINS}
+            obs = sldo(model, name="obs", dt=dt, **sldo_params)
+            ctrl = flc_sldo(model, p["k1"], p["k2"], name="ctrl", dt=dt)
+            connections.append(["ctrl.dhat_rate", "obs.dhat_rate"])
+            extra = [s for s in SLDO_OUTPUTS if s != "dhat"]
+        blocks += [obs, ctrl]
+        connections += [["obs.x1", x1m], ["obs.x2", x2m], ["obs.u", "ctrl.u"],
+                        ["ctrl.dhat", "obs.dhat"]]
+        outlist += ["obs.dhat"] + [f"obs.{s}" for s in extra]
+        outputs += ["dhat"] + extra
+
+    return ct.interconnect(blocks, connections=connections, inplist=inplist,
+                           inputs=inputs, outlist=outlist, outputs=outputs,
+                           name=name or kind, check_unused=False)
+
+
+def initial_state(loop, x1=1.0, x2=1.0):
+    """The full initial state of a closed loop (or any diagram of blocks).
+
+    The plant starts at (x1, x2), the paper's x(0) = [1, 1] by default;
+    observers start with dhat(0) = 0 (NOTES item 9), the FLC-I integral at
+    zero, the learner at its documented initial values.
+
+    Examples
+    --------
+    >>> initial_state(closed_loop("flc-bndo"), 1.0, 1.0).tolist()
+    [1.0, 1.0, -5.0]
+    """
+    return _initial_state(loop, float(x1), float(x2))

@@ -1,0 +1,108 @@
+"""Time-response metrics of a segment of a response.
+
+A segment runs from ``y[0]`` to the final value ``y_final`` (given, or the
+last sample).  Its *reference amplitude* is :math:`A = |y_0 - y_f|`; where the
+segment starts at its final value (a disturbance that is rejected and the
+response comes back) the peak deviation :math:`\\max|y - y_f|` is used
+instead, so every metric stays defined.
+
+=====================  =========================================================
+metric                 definition
+=====================  =========================================================
+`overshoot`            percent of A by which y passes y_f on the far side
+                       from y_0 (0 if it never does)
+`rise_time`            time from leaving the 10 % band to entering the 90 %
+                       band of the move from y_0 to y_f (peak time for a
+                       response that comes back)
+`settling_time`        last time :math:`|y - y_f| > 2\\% A`, from the start
+`iae`, `ise`           :math:`\\int |y - y_f|\\,dt`, :math:`\\int (y - y_f)^2 dt`
+                       (trapezoidal rule), with y_f = 0 for regulation
+=====================  =========================================================
+"""
+
+import numpy as np
+
+__all__ = ["overshoot", "rise_time", "settling_time", "iae", "ise",
+           "peak", "segment"]
+
+
+def _prepare(t, y, y_final):
+    t, y = np.asarray(t, dtype=float), np.asarray(y, dtype=float)
+    if t.ndim != 1 or t.shape != y.shape or t.size < 2:
+        raise ValueError(f"t, y: expected two 1-D arrays of the same length "
+                         f">= 2, got shapes {t.shape}, {y.shape}")
+    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(y))):
+        raise ValueError("t, y: must be finite")
+    yf = y[-1] if y_final is None else float(y_final)
+    return t, y, yf
+
+
+def _amplitude(y, yf):
+    move = abs(y[0] - yf)
+    dev = np.max(np.abs(y - yf))
+    return (move, True) if move > 1e-3 * dev and move > 0 else (dev, False)
+
+
+def overshoot(t, y, y_final=None):
+    """Overshoot in percent of the reference amplitude."""
+    t, y, yf = _prepare(t, y, y_final)
+    amp, moving = _amplitude(y, yf)
+    if amp == 0:
+        return 0.0
+    if moving:
+        beyond = np.sign(yf - y[0]) * (y - yf)
+        return float(max(0.0, beyond.max()) / amp * 100)
+    # response that comes back: the excursion opposite to the first peak
+    first = y[np.argmax(np.abs(y - yf))] - yf
+    return float(max(0.0, (-np.sign(first) * (y - yf)).max()) / amp * 100)
+
+
+def rise_time(t, y, y_final=None, low=0.1, high=0.9):
+    """10-90 % rise time (the time to the peak for a returning response)."""
+    t, y, yf = _prepare(t, y, y_final)
+    amp, moving = _amplitude(y, yf)
+    if amp == 0:
+        return 0.0
+    if not moving:
+        return float(t[np.argmax(np.abs(y - yf))] - t[0])
+    progress = (y - y[0]) / (yf - y[0])
+    t_low = t[np.argmax(progress >= low)]
+    t_high = t[np.argmax(progress >= high)] if np.any(progress >= high) \
+        else t[-1]
+    return float(t_high - t_low)
+
+
+def settling_time(t, y, y_final=None, band=0.02):
+    """Time after which y stays within ``band`` (2 %) of A around y_f."""
+    t, y, yf = _prepare(t, y, y_final)
+    amp, _ = _amplitude(y, yf)
+    outside = np.nonzero(np.abs(y - yf) > band * amp)[0]
+    if outside.size == 0:
+        return 0.0
+    last = outside[-1]
+    return float(t[min(last + 1, t.size - 1)] - t[0])
+
+
+def iae(t, y, y_final=0.0):
+    """Integral of the absolute error, trapezoidal rule."""
+    t, y, yf = _prepare(t, y, y_final)
+    return float(np.trapezoid(np.abs(y - yf), t))
+
+
+def ise(t, y, y_final=0.0):
+    """Integral of the squared error, trapezoidal rule."""
+    t, y, yf = _prepare(t, y, y_final)
+    return float(np.trapezoid((y - yf) ** 2, t))
+
+
+def peak(y):
+    """Largest absolute value."""
+    y = np.asarray(y, dtype=float)
+    return float(np.max(np.abs(y)))
+
+
+def segment(t, y, start, stop):
+    """The samples of (t, y) with start <= t <= stop."""
+    t, y = np.asarray(t), np.asarray(y)
+    on = (t >= start - 1e-12) & (t <= stop + 1e-12)
+    return t[on], y[on]

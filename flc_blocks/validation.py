@@ -1,0 +1,65 @@
+"""Argument checks: each error names the parameter and the rule it breaks."""
+
+import numbers
+
+import numpy as np
+
+__all__ = ["check_dt", "check_positive", "check_finite", "check_vector",
+           "check_in_range", "check_count"]
+
+
+def check_finite(name, value):
+    """A finite real number, returned as float."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise TypeError(f"{name}: expected a real number, got "
+                        f"{type(value).__name__}")
+    value = float(value)
+    if not np.isfinite(value):
+        raise ValueError(f"{name}: must be finite, got {value}")
+    return value
+
+
+def check_positive(name, value):
+    """A finite number > 0, returned as float."""
+    value = check_finite(name, value)
+    if value <= 0:
+        raise ValueError(f"{name}: must be positive, got {value}")
+    return value
+
+
+def check_in_range(name, value, low, high):
+    """A finite number in the closed interval [low, high]."""
+    value = check_finite(name, value)
+    if not low <= value <= high:
+        raise ValueError(f"{name}: must lie in [{low}, {high}], got {value}")
+    return value
+
+
+def check_count(name, value):
+    """A positive integer."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) \
+            or value < 1:
+        raise ValueError(f"{name}: must be a positive integer, got {value!r}")
+    return int(value)
+
+
+def check_vector(name, value, size):
+    """A finite float vector of the given length."""
+    arr = np.asarray(value, dtype=float)
+    if arr.shape != (size,):
+        raise ValueError(f"{name}: expected shape ({size},), got "
+                         f"{arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name}: entries must be finite, got {arr}")
+    return arr
+
+
+def check_dt(dt):
+    """Sample time: 0 for continuous time, or a positive finite number."""
+    if dt is True or dt is None:
+        raise ValueError("dt: give 0 (continuous) or a sample time > 0, "
+                         f"got {dt!r}")
+    dt = check_finite("dt", dt)
+    if dt < 0:
+        raise ValueError(f"dt: must be 0 (continuous) or positive, got {dt}")
+    return dt
