@@ -14,10 +14,17 @@ from .bndo import bndo
 from .controllers import flc, flc_i, flc_bndo, flc_sldo
 from .signals import paper_time, step, multisine, paper_disturbance
 from .loops import KINDS, closed_loop, initial_state
+from .analysis import (operating_point, linearize, poles, disturbance_tf,
+                       ClosedLoopEquation, closed_loop_equation,
+                       paper_equation, routh_array, is_hurwitz,
+                       stability_region)
 
 __all__ = [
     "Model", "paper_model", "Kernel", "block", "discretize",
     "plant", "sensor", "bndo", "flc", "flc_i", "flc_bndo", "flc_sldo",
     "paper_time", "step", "multisine", "paper_disturbance",
     "KINDS", "closed_loop", "initial_state",
+    "operating_point", "linearize", "poles", "disturbance_tf",
+    "ClosedLoopEquation", "closed_loop_equation", "paper_equation",
+    "routh_array", "is_hurwitz", "stability_region",
 ]

@@ -1,0 +1,441 @@
+"""Linear analysis of the closed loops: equilibria, linearization, poles,
+disturbance transfer functions and stability in the gains.
+
+Every function takes a closed loop built by `closed_loop` or any
+interconnect with an input ``d`` (other inputs, such as the noise ``n1``,
+``n2``, are held at zero) and named outputs.  Everything is computed from the
+blocks' equations: `operating_point` solves :math:`f(x, u) = 0` with
+`control.find_operating_point`, `linearize` differentiates the diagram with
+`control.linearize` (signal names kept), and the rest reads the linear model.
+
+`paper_equation` gives the paper's closed-loop equations, with which the
+toolbox's, `closed_loop_equation`, can be set side by side:
+
+==============  ============================================================
+kind            paper's closed loop, :math:`x_1` driven by :math:`d`
+==============  ============================================================
+``"flc"``       `eq_tflc_error` (3):
+                :math:`\\ddot x_1 + k_2 \\dot x_1 + k_1 x_1 = k_2 d + \\dot d`
+``"flc-i"``     `eq_flci_error` (5), typo corrected (NOTES item 7):
+                :math:`\\dddot x_1 + k_2 \\ddot x_1 + k_1 \\dot x_1
+                + k_i x_1 = k_2 \\dot d + \\ddot d`
+``"flc-bndo"``  `eq_flcdo_error` (13) with `eq_do_error` (10),
+                :math:`\\dot e_d + l_1 e_d = \\dot d`, combined (15):
+                :math:`(D + l_1)(D^2 + k_2 D + k_1)\\, x_1 =
+                D (D + l_1 + k_2)\\, d`, :math:`D = d/dt`
+==============  ============================================================
+"""
+
+from dataclasses import dataclass
+import warnings
+
+import numpy as np
+import control as ct
+import scipy.signal
+
+from .realization import initial_state
+from .validation import check_finite
+
+__all__ = ["operating_point", "linearize", "poles", "disturbance_tf",
+           "ClosedLoopEquation", "closed_loop_equation", "paper_equation",
+           "routh_array", "is_hurwitz", "stability_region"]
+
+#: Largest |dx/dt| accepted at an operating point.
+RESIDUAL_TOL = 1e-9
+
+
+def _check_signal(loop, name, kind, labels):
+    if name not in labels:
+        raise ValueError(f"{kind}: '{loop.name}' has no {kind} {name!r}; it "
+                         f"has {labels}")
+    return labels.index(name)
+
+
+def operating_point(loop, d=0.0, *, fix=(), x0=None, params=None,
+                    root_method=None):
+    """The equilibrium of a closed loop under a constant disturbance.
+
+    Solves :math:`f(x^*, u^*) = 0` for the states with the input ``d`` held
+    at ``d`` and every other input at zero.
+
+    Parameters
+    ----------
+    loop : control.InterconnectedSystem
+        A continuous closed loop with an input ``d``.
+    d : float
+        The constant disturbance.
+    fix : sequence of str
+        Names of states held at their value in ``x0``; their derivatives are
+        then dropped from the equations.  Learning states (the SLDO's) have a
+        continuum of equilibria (NOTES): fix them, or use
+        ``root_method='lm'``.
+    x0 : array_like, optional
+        Initial guess, `initial_state` of the loop at x = 0 by default (the
+        observers at dhat = 0, learners at their initial values).
+    params : dict, optional
+        Parameter values to use instead of the loop's.
+    root_method : str, optional
+        Method of `scipy.optimize.root`.
+
+    Returns
+    -------
+    control.OperatingPoint
+        ``.states``, ``.inputs``, ``.outputs`` at the equilibrium.
+
+    Raises
+    ------
+    RuntimeError
+        If the solver fails or leaves :math:`\\max|f| > 10^{-9}`.
+
+    Examples
+    --------
+    >>> from flc_blocks import closed_loop
+    >>> op = operating_point(closed_loop("flc"), d=0.5)
+    >>> op.states.round(6).tolist()        # x1* = k2 d / k1, x2* = -d
+    [0.833333, -0.5]
+    """
+    if loop.isdtime(strict=True):
+        raise ValueError(f"loop: '{loop.name}' is discrete; analyse its "
+                         f"continuous loop (dt=0)")
+    d = check_finite("d", d)
+    u0 = np.zeros(loop.ninputs)
+    u0[_check_signal(loop, "d", "input", loop.input_labels)] = d
+    x0 = initial_state(loop, 0.0, 0.0) if x0 is None else np.asarray(
+        x0, dtype=float)
+    if x0.shape != (loop.nstates,):
+        raise ValueError(f"x0: expected {loop.nstates} states, got shape "
+                         f"{x0.shape}")
+    if isinstance(fix, str):
+        fix = (fix,)
+    ix = [_check_signal(loop, s, "fix", loop.state_labels) for s in fix]
+    kwargs = {}
+    if ix:
+        kwargs = {"iu": list(range(loop.ninputs)), "ix": ix,
+                  "idx": [i for i in range(loop.nstates) if i not in ix]}
+    with warnings.catch_warnings():
+        # control 0.10.2 counts every output as a constraint when y0 is not
+        # given, and warns of a mismatch that its solver does not have
+        warnings.filterwarnings("ignore", "number of constraints")
+        op = ct.find_operating_point(loop, x0, u0, params=params,
+                                     root_method=root_method,
+                                     return_result=True, **kwargs)
+    residual = np.max(np.abs(loop.dynamics(0.0, op.states, u0, params)),
+                      initial=0.0)
+    if not op.result.success or residual > RESIDUAL_TOL:
+        raise RuntimeError(f"operating_point: no equilibrium of "
+                           f"'{loop.name}' found at d = {d} "
+                           f"(max |dx/dt| = {residual:.3g}, solver: "
+                           f"{op.result.message}); fix the learning "
+                           f"states or try root_method='lm'")
+    return op
+
+
+def linearize(loop, op=None, *, params=None, eps=1e-6):
+    """The linearization of a closed loop at an operating point.
+
+    .. math:: \\dot{\\delta x} = A\\,\\delta x + B\\,\\delta u, \\qquad
+              \\delta y = C\\,\\delta x + D\\,\\delta u, \\qquad
+              A = \\partial f / \\partial x\\,(x^*, u^*), \\ \\ldots
+
+    by forward differences with step ``eps`` (`control.linearize`).  The
+    conventional loops are linear once the feedback-linearizing law cancels
+    a(x) (with the design model equal to the plant's), so their linearization
+    is exact up to rounding.
+
+    Parameters
+    ----------
+    loop : control.InterconnectedSystem
+    op : control.OperatingPoint, optional
+        `operating_point` of the loop at d = 0 (the origin) by default.
+    params : dict, optional
+        Parameter values to use instead of the loop's.
+    eps : float
+        Finite-difference step.
+
+    Returns
+    -------
+    control.StateSpace
+        With the loop's input, output and state names.
+
+    Examples
+    --------
+    >>> from flc_blocks import closed_loop
+    >>> lin = linearize(closed_loop("flc"))
+    >>> lin.A.round(6).tolist(), lin.state_labels
+    ([[0.0, 1.0], [-3.0, -5.0]], ['plant_x1', 'plant_x2'])
+    """
+    if op is None:
+        op = operating_point(loop, params=params)
+    return ct.linearize(loop, op.states, op.inputs, params=params,
+                        eps=eps, copy_names=True)
+
+
+def poles(loop, op=None, *, params=None):
+    """Eigenvalues of the linearized closed loop, at the origin by default.
+
+    Returns them sorted by real part, then imaginary part.
+
+    Examples
+    --------
+    >>> from flc_blocks import closed_loop
+    >>> poles(closed_loop("flc")).real.round(4).tolist()   # s^2 + 5 s + 3
+    [-4.3028, -0.6972]
+    """
+    return np.sort_complex(linearize(loop, op, params=params).poles())
+
+
+def disturbance_tf(loop, output="x1", *, input="d", op=None, params=None):
+    """Transfer function from the disturbance to an output, linearized.
+
+    For the paper's gains (k1 = 3, k2 = 5, ki = 3, l1 = 5) and output x1:
+
+    =============  ===============================================  =========
+    kind           :math:`G(s)`                                     G(0)
+    =============  ===============================================  =========
+    FLC            :math:`(s + k_2)/(s^2 + k_2 s + k_1)`            k2 / k1
+    FLC-I          :math:`s (s + k_2)/(s^3 + k_2 s^2 + k_1 s + k_i)`  0
+    FLC-BNDO       :math:`s (s + l_1 + k_2)/((s + l_1)(s^2 + k_2 s
+                   + k_1))`                                         0
+    =============  ===============================================  =========
+
+    Parameters
+    ----------
+    loop : control.InterconnectedSystem
+    output, input : str
+        Signal names of the loop.
+    op : control.OperatingPoint, optional
+        The origin by default.
+    params : dict, optional
+
+    Returns
+    -------
+    control.TransferFunction
+        Its denominator is the characteristic polynomial of the whole
+        linearization (no pole-zero cancellation).
+
+    Examples
+    --------
+    >>> from flc_blocks import closed_loop
+    >>> import control as ct
+    >>> round(float(ct.dcgain(disturbance_tf(closed_loop("flc")))), 6)
+    1.666667
+    """
+    lin = linearize(loop, op, params=params)
+    _check_signal(loop, output, "output", lin.output_labels)
+    _check_signal(loop, input, "input", lin.input_labels)
+    return ct.ss2tf(lin[output, input], name=f"{loop.name}: {input}->{output}")
+
+
+@dataclass(frozen=True)
+class ClosedLoopEquation:
+    """A linear closed-loop equation :math:`P(D)\\, y = Q(D)\\, w`, D = d/dt.
+
+    Attributes
+    ----------
+    den : ndarray
+        Coefficients of the monic characteristic polynomial P, highest power
+        first.
+    num : ndarray
+        Coefficients of Q, highest power first, as long as ``den``.
+    output, input : str
+        The names of y and w.
+
+    Examples
+    --------
+    >>> print(ClosedLoopEquation([1, 5, 3], [0, 1, 5]))
+    x1'' + 5 x1' + 3 x1 = d' + 5 d
+    """
+    den: np.ndarray
+    num: np.ndarray
+    output: str = "x1"
+    input: str = "d"
+
+    def __post_init__(self):
+        den = np.atleast_1d(np.asarray(self.den, dtype=float))
+        num = np.atleast_1d(np.asarray(self.num, dtype=float))
+        if den.ndim != 1 or den[0] == 0:
+            raise ValueError(f"den: expected coefficients with a non-zero "
+                             f"leading one, got {self.den!r}")
+        if num.ndim != 1 or num.size > den.size:
+            raise ValueError(f"num: expected at most {den.size} "
+                             f"coefficients, got {self.num!r}")
+        num = np.concatenate([np.zeros(den.size - num.size), num]) / den[0]
+        object.__setattr__(self, "den", den / den[0])
+        object.__setattr__(self, "num", num)
+
+    def roots(self):
+        """The closed-loop poles, roots of P, sorted as `poles`."""
+        return np.sort_complex(np.roots(self.den))
+
+    def __str__(self):
+        return f"{_side(self.den, self.output)} = {_side(self.num, self.input)}"
+
+
+def _side(coeffs, name, tol=1e-9):
+    n = len(coeffs) - 1
+    terms = []
+    for k, c in enumerate(coeffs):
+        if abs(c) <= tol * max(1.0, np.max(np.abs(coeffs))):
+            continue
+        gain = "" if np.isclose(abs(c), 1.0) else f"{abs(c):.6g} "
+        sign = "-" if c < 0 else "+"
+        terms.append((sign, f"{gain}{name}{chr(39) * (n - k)}"))
+    if not terms:
+        return "0"
+    text = ("-" if terms[0][0] == "-" else "") + terms[0][1]
+    return text + "".join(f" {s} {t}" for s, t in terms[1:])
+
+
+def closed_loop_equation(loop, output="x1", *, input="d", op=None,
+                         params=None):
+    """The closed-loop equation of the linearized loop, from its blocks.
+
+    With the linearization :math:`(A, B, C, D)` (`linearize`),
+
+    .. math:: P(s) = \\det(sI - A), \\qquad
+              Q(s) = C\\,\\mathrm{adj}(sI - A)\\,B + D\\,P(s)
+
+    for the chosen input and output, so that
+    :math:`P(D)\\,y = Q(D)\\,w`.  Compare with `paper_equation`.
+
+    Examples
+    --------
+    >>> from flc_blocks import closed_loop
+    >>> print(closed_loop_equation(closed_loop("flc-i")))
+    x1''' + 5 x1'' + 3 x1' + 3 x1 = d'' + 5 d'
+    """
+    lin = linearize(loop, op, params=params)
+    j = _check_signal(loop, input, "input", lin.input_labels)
+    i = _check_signal(loop, output, "output", lin.output_labels)
+    num, den = scipy.signal.ss2tf(lin.A, lin.B, lin.C[[i]], lin.D[[i]], j)
+    return ClosedLoopEquation(den, num[0], output, input)
+
+
+def paper_equation(kind, *, k1=3.0, k2=5.0, ki=3.0, l1=5.0):
+    """The paper's closed-loop equation from d to x1 for one kind of loop.
+
+    See the table of this module: (3), (5) corrected, (10) with (13).  The
+    defaults are the paper's gains (Section 4).
+
+    Examples
+    --------
+    >>> print(paper_equation("flc-bndo"))
+    x1''' + 10 x1'' + 28 x1' + 15 x1 = d'' + 10 d'
+    """
+    k1, k2 = check_finite("k1", k1), check_finite("k2", k2)
+    ki, l1 = check_finite("ki", ki), check_finite("l1", l1)
+    if kind == "flc":
+        return ClosedLoopEquation([1.0, k2, k1], [1.0, k2])
+    if kind == "flc-i":
+        return ClosedLoopEquation([1.0, k2, k1, ki], [1.0, k2, 0.0])
+    if kind == "flc-bndo":
+        return ClosedLoopEquation(np.polymul([1.0, l1], [1.0, k2, k1]),
+                                  [1.0, l1 + k2, 0.0])
+    raise ValueError(f"kind: must be one of ('flc', 'flc-i', 'flc-bndo'), "
+                     f"got {kind!r}")
+
+
+def routh_array(coeffs):
+    """The Routh array of a polynomial, highest power first.
+
+    Row :math:`i \\ge 2` is
+    :math:`r_{i,j} = (r_{i-1,0}\\, r_{i-2,j+1} - r_{i-2,0}\\, r_{i-1,j+1})
+    / r_{i-1,0}`.  Rows below a zero pivot :math:`r_{i-1,0} = 0` are NaN:
+    the polynomial is then not Hurwitz and the special cases of the
+    criterion are not needed here.
+
+    Examples
+    --------
+    >>> routh_array([1, 5, 3, 3])[:, 0].round(4).tolist()   # FLC-I, paper
+    [1.0, 5.0, 2.4, 3.0]
+    """
+    c = np.trim_zeros(np.asarray(coeffs, dtype=float), "f")
+    if c.ndim != 1 or c.size == 0 or not np.all(np.isfinite(c)):
+        raise ValueError(f"coeffs: expected finite coefficients, not all "
+                         f"zero, got {coeffs!r}")
+    n, width = c.size - 1, c.size // 2 + 1
+    table = np.zeros((n + 1, width))
+    table[0, :c[0::2].size] = c[0::2]
+    if n:
+        table[1, :c[1::2].size] = c[1::2]
+    for i in range(2, n + 1):
+        pivot = table[i - 1, 0]
+        if pivot == 0 or np.isnan(pivot):
+            table[i:] = np.nan
+            break
+        table[i, :-1] = (pivot * table[i - 2, 1:]
+                         - table[i - 2, 0] * table[i - 1, 1:]) / pivot
+    return table
+
+
+def is_hurwitz(coeffs):
+    """Whether every root has a negative real part (Routh-Hurwitz).
+
+    True iff the first column of `routh_array` has one sign and no zero.
+    For the paper's loops this gives: FLC and FLC-BNDO stable iff
+    :math:`k_1, k_2 > 0` (and :math:`l_1 > 0`); FLC-I iff
+    :math:`k_1, k_2, k_i > 0` and :math:`k_1 k_2 > k_i`.
+
+    Examples
+    --------
+    >>> is_hurwitz([1, 5, 3, 3]), is_hurwitz([1, 1, 3, 4])  # k2 k1 > ki ?
+    (True, False)
+    """
+    first = routh_array(coeffs)[:, 0]
+    first = first * np.sign(first[0])
+    return bool(np.all(first > 0))
+
+
+def stability_region(loop, x, y, *, params=None):
+    """Where in a plane of two gains the linearized loop is stable.
+
+    At each grid point the loop is linearized at its equilibrium for d = 0
+    and the Routh-Hurwitz test `is_hurwitz` is applied to
+    :math:`\\det(sI - A)`.
+
+    Parameters
+    ----------
+    loop : control.InterconnectedSystem
+    x, y : (str, array_like)
+        A parameter name of the loop and the values it takes, e.g.
+        ``("k1", np.linspace(0.1, 6, 30))``.
+    params : dict, optional
+        Values of other parameters, held fixed.
+
+    Returns
+    -------
+    ndarray of bool, shape (len(y values), len(x values))
+        ``stable[i, j]`` for ``y = y_values[i]``, ``x = x_values[j]``.
+
+    Examples
+    --------
+    >>> from flc_blocks import closed_loop
+    >>> stability_region(closed_loop("flc-i"), ("k1", [0.5, 1.0]),
+    ...                  ("ki", [3.0])).tolist()     # k1 k2 > ki ?
+    [[False, True]]
+    """
+    (xname, xs), (yname, ys) = _axis(loop, "x", x), _axis(loop, "y", y)
+    base = dict(params or {})
+    stable = np.zeros((ys.size, xs.size), dtype=bool)
+    for i, yv in enumerate(ys):
+        for j, xv in enumerate(xs):
+            p = base | {xname: xv, yname: yv}
+            A = linearize(loop, params=p).A
+            stable[i, j] = is_hurwitz(np.poly(A))
+    return stable
+
+
+def _axis(loop, label, axis):
+    try:
+        name, values = axis
+    except (TypeError, ValueError):
+        raise ValueError(f"{label}: expected (parameter name, values), got "
+                         f"{axis!r}") from None
+    if name not in loop.params:
+        raise ValueError(f"{label}: '{loop.name}' has no parameter {name!r}; "
+                         f"it has {sorted(loop.params)}")
+    values = np.atleast_1d(np.asarray(values, dtype=float))
+    if values.ndim != 1 or not np.all(np.isfinite(values)):
+        raise ValueError(f"{label}: values must be a 1-D array of finite "
+                         f"numbers, got {axis[1]!r}")
+    return name, values
