@@ -1,0 +1,74 @@
+"""How much of a disturbance reaches x1: the d -> x1 Bode magnitudes.
+
+`fb.disturbance_tf` linearizes each closed loop at the origin and returns its
+d -> x1 transfer function.  The paper's remarks read off it:
+
+- FLC, (3): G(s) = (s + k2)/(s^2 + k2 s + k1), DC gain k2/k1 = 5/3: a
+  constant d leaves the error k2 d / k1 (Remark 1).
+- FLC-I, (5) corrected: G(s) = s (s + k2)/(s^3 + k2 s^2 + k1 s + ki), a zero
+  at s = 0: no steady error under a step (Remark 2).
+- FLC-BNDO, (10) with (13): G(s) = s (s + l1 + k2)/((s + l1)(s^2 + k2 s + k1)),
+  zero DC gain too, but it peaks near 1.5 rad/s at about 0.39: the
+  multi-sine's 0.5 and 1.5 rad/s are attenuated, not rejected (Remark 4).
+  FLC-I even amplifies them (its resonance near 0.8 rad/s).
+
+The markers are simulated: the steady amplitude of x1 under
+d = 0.1 (sin 0.5t + sin 1.5t), divided by 0.1; they sit on the curves.
+
+Run:  python examples/linear_bode.py [--show]
+Saves linear_bode.png beside this file.
+"""
+
+import sys
+from pathlib import Path
+
+import control as ct
+import matplotlib
+if "--show" not in sys.argv:
+    matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+
+import flc_blocks as fb
+
+KINDS = ("flc", "flc-i", "flc-bndo")
+MULTISINE = (0.5, 1.5)                 # rad/s, the paper's multi-sine
+w = np.logspace(-2, 2, 400)
+T = fb.paper_time(60.0, 0.01)
+d = 0.1 * sum(np.sin(wk * T) for wk in MULTISINE)
+late = T >= 35.0                       # transients have died by then
+
+fig, ax = plt.subplots(figsize=(8, 5))
+for kind in KINDS:
+    loop = fb.closed_loop(kind)
+    G = fb.disturbance_tf(loop)
+    mag = np.abs(G(1j * w))
+    line, = ax.loglog(w, mag, label=f"{kind.upper()}")
+    print(f"{kind.upper():9s} {fb.closed_loop_equation(loop)},  "
+          f"DC gain {float(ct.dcgain(G)):.3g}")
+
+    resp = ct.input_output_response(loop, T, d, np.zeros(loop.nstates))
+    t, x1 = T[late], resp.outputs["x1"][late]
+    M = np.column_stack([np.ones_like(t)] + [f(wk * t) for wk in MULTISINE
+                                              for f in (np.sin, np.cos)])
+    coef = np.linalg.lstsq(M, x1, rcond=None)[0]
+    simulated = np.hypot(coef[1::2], coef[2::2]) / 0.1
+    ax.loglog(MULTISINE, simulated, "o", mfc="none", ms=9,
+              color=line.get_color())
+    for wk, s in zip(MULTISINE, simulated):
+        print(f"    |G(j{wk})| = {abs(G(1j * wk)):.4f}, simulated {s:.4f}")
+
+for wk in MULTISINE:
+    ax.axvline(wk, color="0.7", lw=0.8)
+ax.set_xlabel("frequency [rad/s]")
+ax.set_ylabel("|x1 / d|")
+ax.set_ylim(1e-3, 3)
+ax.grid(True, which="both", alpha=0.4)
+ax.legend(title="linearized (lines), simulated (o)")
+ax.set_title("Disturbance to x1 of the linearized closed loops")
+fig.tight_layout()
+out = Path(__file__).with_suffix(".png")
+fig.savefig(out, dpi=120)
+print(f"saved {out}")
+if "--show" in sys.argv:
+    plt.show()
