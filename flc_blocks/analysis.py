@@ -66,9 +66,9 @@ def operating_point(loop, d=0.0, *, fix=(), x0=None, params=None,
         The constant disturbance.
     fix : sequence of str
         Names of states held at their value in ``x0``; their derivatives are
-        then dropped from the equations.  Learning states (the SLDO's) have a
-        continuum of equilibria (NOTES): fix them, or use
-        ``root_method='lm'``.
+        dropped from the equations (and from the check below).  Learning
+        states (the SLDO's) have a continuum of equilibria (NOTES), and a
+        counter such as the learner's ``guard_time`` has none: fix them.
     x0 : array_like, optional
         Initial guess, `initial_state` of the loop at x = 0 by default (the
         observers at dhat = 0, learners at their initial values).
@@ -85,7 +85,8 @@ def operating_point(loop, d=0.0, *, fix=(), x0=None, params=None,
     Raises
     ------
     RuntimeError
-        If the solver fails or leaves :math:`\\max|f| > 10^{-9}`.
+        If the solver fails or leaves :math:`\\max|f| > 10^{-9}` over the
+        states not fixed.
 
     Examples
     --------
@@ -119,14 +120,16 @@ def operating_point(loop, d=0.0, *, fix=(), x0=None, params=None,
         op = ct.find_operating_point(loop, x0, u0, params=params,
                                      root_method=root_method,
                                      return_result=True, **kwargs)
-    residual = np.max(np.abs(loop.dynamics(0.0, op.states, u0, params)),
+    free = [i for i in range(loop.nstates) if i not in ix]
+    residual = np.max(np.abs(loop.dynamics(0.0, op.states, u0, params)[free]),
                       initial=0.0)
     if not op.result.success or residual > RESIDUAL_TOL:
         raise RuntimeError(f"operating_point: no equilibrium of "
                            f"'{loop.name}' found at d = {d} "
                            f"(max |dx/dt| = {residual:.3g}, solver: "
-                           f"{op.result.message}); fix the learning "
-                           f"states or try root_method='lm'")
+                           f"{op.result.message}); fix states with a "
+                           f"continuum of equilibria, or try "
+                           f"root_method='lm'")
     return op
 
 

@@ -128,15 +128,23 @@ def test_operating_points_are_analytic_equilibria(d, gains):
 
 
 def test_operating_point_with_fixed_state():
-    """fix= holds a state at its guess: the FLC-I integral fixed at its
-    equilibrium k2 d / ki gives x* = (0, -d); fixed elsewhere there is no
-    equilibrium (z' = x1 != 0) and the function says so."""
+    """fix= holds a state and drops its equation: the FLC-I integral held at
+    z0 leaves x2' = -k1 x1 - k2 x2 - ki z0 = 0 and x1' = x2 + d = 0, so
+    x* = ((k2 d - ki z0) / k1, -d) (atol 1e-9); at z0 = k2 d / ki that is
+    the true equilibrium."""
     loop = fb.closed_loop("flc-i")
-    guess = [0.0, 0.0, 5.0 * 0.5 / 3.0]
-    op = fb.operating_point(loop, d=0.5, fix="ctrl_z", x0=guess)
-    np.testing.assert_allclose(op.states, [0.0, -0.5, guess[2]], atol=1e-9)
+    for z0 in (5.0 * 0.5 / 3.0, 0.2):
+        op = fb.operating_point(loop, d=0.5, fix="ctrl_z", x0=[0.0, 0.0, z0])
+        np.testing.assert_allclose(
+            op.states, [(5.0 * 0.5 - 3.0 * z0) / 3.0, -0.5, z0], atol=1e-9)
+
+
+def test_operating_point_reports_failure():
+    """FLC-I with ki = 0 (through params) has no equilibrium under d = 0.5:
+    x1' = 0 and x2' = 0 force x1 = k2 d / k1, then z' = x1 != 0."""
     with pytest.raises(RuntimeError, match="no equilibrium"):
-        fb.operating_point(loop, d=0.5, fix=["ctrl_z"], x0=[0.0, 0.0, 0.0])
+        fb.operating_point(fb.closed_loop("flc-i"), d=0.5,
+                           params={"ki": 0.0})
 
 
 @pytest.mark.parametrize("kind", KINDS)
