@@ -2,7 +2,8 @@
 disturbance observers, as python-control blocks.
 
 Blocks (each returns a `control.NonlinearIOSystem` with named signals):
-`plant`, `sensor`, `bndo`, `flc`, `flc_i`, `flc_bndo`, `flc_sldo`.
+`plant`, `sensor`, `bndo`, `t2nfs`, `sldo` (with `differentiator`,
+`conventional_law`), `flc`, `flc_i`, `flc_bndo`, `flc_sldo`.
 Closed loops: `closed_loop`, `initial_state`.  Scenario: `paper_time`,
 `paper_disturbance`, `step`, `multisine`.
 """
@@ -12,6 +13,8 @@ from .realization import Kernel, block, discretize
 from .plant import plant, sensor
 from .bndo import bndo
 from .controllers import flc, flc_i, flc_bndo, flc_sldo
+from .t2nfs import t2nfs, sgn
+from .sldo import sldo, differentiator, conventional_law
 from .signals import paper_time, step, multisine, paper_disturbance
 from .loops import KINDS, closed_loop, initial_state
 from .analysis import (operating_point, linearize, poles, disturbance_tf,
@@ -22,6 +25,7 @@ from .analysis import (operating_point, linearize, poles, disturbance_tf,
 __all__ = [
     "Model", "paper_model", "Kernel", "block", "discretize",
     "plant", "sensor", "bndo", "flc", "flc_i", "flc_bndo", "flc_sldo",
+    "t2nfs", "sgn", "sldo", "differentiator", "conventional_law",
     "paper_time", "step", "multisine", "paper_disturbance",
     "KINDS", "closed_loop", "initial_state",
     "operating_point", "linearize", "poles", "disturbance_tf",

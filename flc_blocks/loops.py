@@ -15,6 +15,7 @@ the outputs ``x1``, ``x2``, ``u``, and ``dhat`` for loops with an observer.
 """
 
 import control as ct
+import numpy as np
 
 from .bndo import bndo
 from .controllers import flc, flc_bndo, flc_i, flc_sldo
@@ -73,8 +74,11 @@ def closed_loop(kind, *, model=None, plant_model=None, noise=False, dt=0,
         block is realized with sample time dt (see `discretize`).
     **params
         Design parameters, the paper's by default: ``k1=3, k2=5`` for all,
-        ``ki=3`` (FLC-I), ``l=(5, 0)`` (FLC-BNDO), and for FLC-SLDO those of
-        `flc_blocks.sldo`.
+        ``ki=3`` (FLC-I), ``l=(5, 0)`` (FLC-BNDO, FLC-SLDO), and for FLC-SLDO
+        ``eta=10``, ``alpha=0.03``, ``n_mf=(3, 3)``, ``type2=True``,
+        ``learn_q=True`` (the learner, `flc_blocks.t2nfs`), ``wf=50``,
+        ``zeta=0.7`` (the derivative realization) and ``innovation="sldo"``
+        (see `flc_blocks.sldo`).
 
     Returns
     -------
@@ -118,8 +122,15 @@ def closed_loop(kind, *, model=None, plant_model=None, noise=False, dt=0,
             extra = []
         else:
             from .sldo import SLDO_OUTPUTS, sldo
-            sldo_params = {k: v for k, v in p.items() if k not in _GAINS}
-            obs = sldo(model, name="obs", dt=dt, **sldo_params)
+            from .t2nfs import t2nfs
+            if np.shape(p["l"]) != (2,):
+                raise ValueError(f"l: expected two gains [l1, l2], got "
+                                 f"{p['l']!r}")
+            learner = t2nfs(p["alpha"], p["n_mf"], type2=p["type2"],
+                            learn_q=p["learn_q"])
+            obs = sldo(model, p["l"][0], p["eta"], l2=p["l"][1],
+                       learner=learner, wf=p["wf"], zeta=p["zeta"],
+                       innovation=p["innovation"], name="obs", dt=dt)
             ctrl = flc_sldo(model, p["k1"], p["k2"], name="ctrl", dt=dt)
             connections.append(["ctrl.dhat_rate", "obs.dhat_rate"])
             extra = [s for s in SLDO_OUTPUTS if s != "dhat"]

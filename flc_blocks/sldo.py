@@ -1,0 +1,212 @@
+"""The self-learning disturbance observer (SLDO), Section 3.1, Fig. 2.
+
+Feedback-error learning: a conventional estimation law and the T2NFS learner
+work in parallel, the former being the learning error of the latter.
+
+.. math::
+    \\tau = \\tau_c - \\tau_n \\quad (16), \\qquad
+    \\tau_c = \\dot{\\hat d}_{BN} + \\eta\\,\\ddot{\\hat d}_{BN} \\quad (17), \\qquad
+    s = \\tau_c + \\ddot{\\hat d}_{BN} / l_1 \\quad (26), \\qquad
+    \\dot{\\hat d}_{SL} = \\tau
+
+The SLDO is an interconnect of five blocks, each replaceable:
+
+==============  ============================================  ================
+block           equations                                     signals
+==============  ============================================  ================
+``bndo``        BNDO (7) with the SLDO's estimate in its      x1, x2, u,
+                innovation (NOTES item 1)                     dhat_in -> dhat
+``diff``        derivative realization, `differentiator`      v -> xi1, xi2
+``law``         (17) and (26), `conventional_law`             xi1, xi2 ->
+                                                              tau_c, s
+``t2nfs``       the learner, `flc_blocks.t2nfs`               xi1, xi2, s ->
+                                                              tau_n, ...
+``sum``, ``int``  (16) and the estimate's integrator          tau_c, tau_n ->
+                                                              tau -> dhat
+==============  ============================================  ================
+
+NOTES item 1: read literally, an independent BNDO feeds (17) and the estimate
+jumps by :math:`\\eta l_1` times a step in d.  The paper's own error dynamics
+(43) hold only if :math:`\\dot{\\hat d}_{BN} = l_1 (d - \\hat d_{SL})`, so by
+default the BNDO inside the SLDO uses :math:`\\hat d_{SL}` in its innovation
+(``innovation="sldo"``); ``innovation="bndo"`` gives the literal reading, for
+comparison only.
+
+NOTES item 2: :math:`\\dot{\\hat d}_{BN}` and :math:`\\ddot{\\hat d}_{BN}` are
+not measured; the paper names no differentiator.  Here a second-order filter
+of bandwidth :math:`\\omega_f` and damping :math:`\\zeta` estimates both.  With
+the loop closed through :math:`\\eta l_1 = 50` its poles move to about
+:math:`-35 \\pm 357j` for :math:`\\omega_f = 50` rad/s, :math:`\\zeta = 0.7`:
+RK4 at 1 ms handles them (the discrete SLDO is discretized as one block, so
+this fast loop has no one-step delay), explicit Euler does not.
+"""
+
+import control as ct
+import numpy as np
+
+from .bndo import bndo
+from .realization import Kernel, block, discretize
+from .t2nfs import LEARNER_OUTPUTS, t2nfs
+from .validation import check_dt, check_finite, check_positive
+
+__all__ = ["sldo", "differentiator", "conventional_law", "SLDO_DEFAULTS",
+           "SLDO_OUTPUTS"]
+
+#: Paper values (Section 4), and this project's derivative realization.
+SLDO_DEFAULTS = {"l": (5.0, 0.0), "eta": 10.0, "alpha": 0.03, "wf": 50.0,
+                 "zeta": 0.7, "n_mf": (3, 3), "type2": True, "learn_q": True,
+                 "innovation": "sldo"}
+
+SLDO_OUTPUTS = ["dhat", "dhat_rate", "tau_c", "tau_n", "s", "q", "xi1", "xi2",
+                "dhat_bn", "guard", "guard_time"]
+
+
+def differentiator(wf=50.0, zeta=0.7, *, name="diff", dt=0, **kwargs):
+    """First and second derivative of ``v`` through a second-order filter.
+
+    .. math::
+        \\ddot z + 2\\zeta\\omega_f \\dot z + \\omega_f^2 z = \\omega_f^2 v,
+        \\qquad \\xi_1 = \\dot z \\approx \\dot v, \\qquad
+        \\xi_2 = \\ddot z = \\omega_f^2 (v - z) - 2\\zeta\\omega_f\\dot z
+        \\approx \\ddot v
+
+    so :math:`\\xi_1 = s F(s) v`, :math:`\\xi_2 = s^2 F(s) v` with
+    :math:`F(s) = \\omega_f^2 / (s^2 + 2\\zeta\\omega_f s + \\omega_f^2)`.
+    Input ``v``; states ``z``, ``zdot``; outputs ``xi1``, ``xi2``.
+    Parameters ``wf`` (rad/s) and ``zeta``, both > 0.  Starts at rest,
+    z(0) = 0, as the BNDO's estimate does.
+    """
+    params = {"wf": check_positive("wf", wf),
+              "zeta": check_positive("zeta", zeta)}
+
+    def make(jit):
+        @jit
+        def output(t, x, u, p):
+            y = np.empty(2)
+            y[0] = x[1]
+            y[1] = p[0] * p[0] * (u[0] - x[0]) - 2.0 * p[1] * p[0] * x[1]
+            return y
+
+        @jit
+        def update(t, x, u, p):
+            dx = np.empty(2)
+            dx[0] = x[1]
+            dx[1] = p[0] * p[0] * (u[0] - x[0]) - 2.0 * p[1] * p[0] * x[1]
+            return dx
+
+        return update, output
+
+    return block(Kernel(make, params=params), inputs=["v"],
+                 outputs=["xi1", "xi2"], states=["z", "zdot"], name=name,
+                 dt=dt, **kwargs)
+
+
+def conventional_law(eta=10.0, l1=5.0, *, name="law", dt=0, **kwargs):
+    """The conventional estimation law (17) and the sliding surface (26).
+
+    .. math:: \\tau_c = \\xi_1 + \\eta\\,\\xi_2, \\qquad
+              s = \\tau_c + \\xi_2 / l_1
+
+    with :math:`\\xi_1 = \\dot{\\hat d}_{BN}`, :math:`\\xi_2 = \\ddot{\\hat d}_{BN}`.
+    Inputs ``xi1``, ``xi2``; outputs ``tau_c``, ``s``.  Parameters ``eta``
+    and ``l1`` (the BNDO's gain; same name, so one value reaches both).
+    """
+    params = {"eta": check_positive("eta", eta),
+              "l1": check_positive("l1", l1)}
+
+    def make(jit):
+        @jit
+        def output(t, x, u, p):
+            y = np.empty(2)
+            y[0] = u[0] + p[0] * u[1]
+            y[1] = y[0] + u[1] / p[1]
+            return y
+
+        return None, output
+
+    return block(Kernel(make, params=params), inputs=["xi1", "xi2"],
+                 outputs=["tau_c", "s"], name=name, dt=dt, **kwargs)
+
+
+def sldo(model, l1=5.0, eta=10.0, *, l2=0.0, learner=None, wf=50.0,
+         zeta=0.7, innovation="sldo", name="sldo", dt=0):
+    """The SLDO of Section 3.1 as an interconnect of replaceable blocks.
+
+    Parameters
+    ----------
+    model : Model
+        Design model of the BNDO inside.
+    l1, l2 : float
+        BNDO gains (the paper: l = [5, 0]); l1 > 0.
+    eta : float
+        Coefficient of (17), > 0 (the paper: 10).
+    learner : NonlinearIOSystem, optional
+        Any block with inputs ``xi1``, ``xi2``, ``s`` and outputs ``tau_n``,
+        ``q``, ``guard``, ``guard_time``; ``t2nfs()`` (the paper's) by default.
+    wf, zeta : float
+        The derivative realization, `differentiator`.
+    innovation : {"sldo", "bndo"}
+        What the inner BNDO subtracts in its innovation (module notes).
+    dt : float
+        0 (continuous) or a sample time: then the whole SLDO is discretized
+        as one block by RK4 (`discretize`).
+
+    Returns
+    -------
+    control.InterconnectedSystem (or its discretization)
+        Inputs ``x1``, ``x2``, ``u``; outputs ``dhat`` (= dhat_SL),
+        ``dhat_rate`` (= tau), ``tau_c``, ``tau_n``, ``s``, ``q``, ``xi1``,
+        ``xi2``, ``dhat_bn``, ``guard``, ``guard_time``.
+
+    Examples
+    --------
+    >>> from flc_blocks import paper_model
+    >>> obs = sldo(paper_model())
+    >>> obs.output_labels[:4]
+    ['dhat', 'dhat_rate', 'tau_c', 'tau_n']
+    """
+    dt = check_dt(dt)
+    if innovation not in ("sldo", "bndo"):
+        raise ValueError(f"innovation: must be 'sldo' or 'bndo', got "
+                         f"{innovation!r}")
+    l1, l2 = check_positive("l1", l1), check_finite("l2", l2)
+    learner = t2nfs() if learner is None else learner
+    missing = {"xi1", "xi2", "s"} - set(learner.input_labels) | \
+        set(LEARNER_OUTPUTS) - set(learner.output_labels)
+    if missing:
+        raise ValueError(f"learner: lacks the signals {sorted(missing)}")
+    if learner.isdtime(strict=True):
+        raise ValueError("learner: give a continuous learner; sldo(dt=...) "
+                         "discretizes the whole observer")
+    nf = learner.name
+    feed = innovation == "sldo"
+    blocks = [
+        bndo(model, (l1, l2), innovation="input" if feed else "own",
+             name="bndo"),
+        differentiator(wf, zeta),
+        conventional_law(eta, l1),
+        learner,
+        ct.summing_junction(inputs=["tau_c", "-tau_n"], output="tau",
+                            name="sum"),
+        ct.ss(0, 1, 1, 0, inputs="tau", outputs="dhat", states="dhat",
+              name="int"),
+    ]
+    connections = [
+        ["diff.v", "bndo.dhat"],
+        ["law.xi1", "diff.xi1"], ["law.xi2", "diff.xi2"],
+        [f"{nf}.xi1", "diff.xi1"], [f"{nf}.xi2", "diff.xi2"],
+        [f"{nf}.s", "law.s"],
+        ["sum.tau_c", "law.tau_c"], ["sum.tau_n", f"{nf}.tau_n"],
+        ["int.tau", "sum.tau"],
+    ]
+    if feed:
+        connections.append(["bndo.dhat_in", "int.dhat"])
+    outlist = ["int.dhat", "sum.tau", "law.tau_c", f"{nf}.tau_n", "law.s",
+               f"{nf}.q", "diff.xi1", "diff.xi2", "bndo.dhat",
+               f"{nf}.guard", f"{nf}.guard_time"]
+    sys = ct.interconnect(
+        blocks, connections=connections,
+        inplist=[["bndo.x1"], ["bndo.x2"], ["bndo.u"]],
+        inputs=["x1", "x2", "u"], outlist=outlist, outputs=SLDO_OUTPUTS,
+        name=name, check_unused=False)
+    return discretize(sys, dt) if dt else sys

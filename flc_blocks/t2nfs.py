@@ -1,0 +1,295 @@
+"""The interval type-2 neuro-fuzzy learner (T2NFS) with SMC learning, (18)-(34).
+
+Structure (Section 3.1.1).  Rules :math:`R_{ij}`: if :math:`\\xi_1` is
+:math:`\\tilde 1_i` and :math:`\\xi_2` is :math:`\\tilde 2_j` then
+:math:`f_{ij}` (18), constant consequents.  Gaussian lower and upper membership
+functions (19)-(22), :math:`\\mu = \\exp(-N^2)`, :math:`N = (\\xi - c)/\\sigma`;
+firing strengths :math:`\\underline w_{ij} = \\underline\\mu_{1i}\\underline\\mu_{2j}`
+and likewise upper (23); normalized :math:`\\tilde w = w / \\sum w` (25); output
+
+.. math:: \\tau_n = q \\sum f_{ij} \\tilde{\\underline w}_{ij}
+          + (1 - q) \\sum f_{ij} \\tilde{\\overline w}_{ij}     \\qquad (24)
+
+Learning (Section 3.1.2), with :math:`\\mathrm{sgn}(s) := s/(|s| + \\delta)`,
+:math:`\\delta = 0.05` (56):
+
+- centres (27)-(28), :math:`\\dot c = \\dot\\xi + \\xi\\alpha\\,\\mathrm{sgn}(s)`.
+  The state is the offset :math:`r = \\xi - c` (NOTES item 3), which needs no
+  :math:`\\dot\\xi`: :math:`\\dot r = -\\xi\\alpha\\,\\mathrm{sgn}(s)`.  The lower
+  and upper centres have the same rate; both are states.
+- spreads (29)-(32), :math:`\\dot\\sigma = -\\frac{\\sigma}{r}
+  \\big(\\xi + \\frac{\\sigma^2}{r}\\big)\\alpha\\,\\mathrm{sgn}(s)`.
+- consequents (33), :math:`\\dot f_{ij} = -\\frac{M_{ij}}{M^T M}
+  \\alpha\\,\\mathrm{sgn}(s)`, :math:`M = q\\tilde{\\underline W} + (1-q)
+  \\tilde{\\overline W}`.
+- weight (34), :math:`\\dot q = -\\frac{\\alpha\\,\\mathrm{sgn}(s)}{D}`,
+  :math:`D = F(\\tilde{\\underline W} - \\tilde{\\overline W})^T`.
+
+The rules make :math:`(N^2)' = 2\\alpha\\,\\mathrm{sgn}(s)` for every membership
+function, so the normalized firing strengths never change and
+:math:`\\dot\\tau_n = -2\\alpha\\,\\mathrm{sgn}(s)` (appendix); (33) and (34) each
+give :math:`-\\alpha\\,\\mathrm{sgn}(s)`.  The type-1 structure (lower = upper,
+no q) gives :math:`\\dot\\tau_n = -\\alpha\\,\\mathrm{sgn}(s)` (NOTES item 5).
+
+Guards (NOTES item 6).  The rules are singular; each guard below is counted
+in the output ``guard`` (how many act now) and the state ``guard_time`` (how
+long any has acted):
+
+1. (29)-(32) divide by :math:`r = \\xi - c`: where :math:`|r| < r_{min}`,
+   r in the denominators is replaced by :math:`\\pm r_{min}` (its sign kept),
+   counted.
+2. Spreads are kept in :math:`[\\sigma_{min}, \\sigma_{max}]`: the rate is set
+   to zero at a bound when it points outward (counted), and memberships use
+   the spread clipped to that range.
+3. (34) divides by D, zero whenever F = 0 (at the start) or the lower and
+   upper firing coincide: where :math:`|D| < D_{min}` q is held
+   (:math:`\\dot q = 0`), counted.
+4. q is kept in [0, 1] by the same projection (counted), and used (and
+   output) clipped to [0, 1] should an integration step overshoot.
+5. The normalization (25) is computed with the smallest exponent removed,
+   :math:`\\tilde w_{ij} = e^{-(E_{ij} - E_{min})} / \\sum e^{-(E - E_{min})}`,
+   the same value without underflow when every membership is tiny.
+
+Initial values (NOTES item 4; the paper gives only q(0) = 0.5): centres
+evenly spaced on [-1, 1], shifted by half a spacing when their number is odd,
+so that none sits at the initial input 0 where (29)-(32) divide by zero;
+upper spreads equal to the spacing, lower spreads 0.8 of it; consequents 0,
+so :math:`\\tau_n(0) = 0`.  The offsets start at :math:`r(0) = -c(0)`, i.e.
+for inputs that start at 0, as they do in the SLDO.
+"""
+
+import numpy as np
+
+from .realization import Kernel, block
+from .validation import (check_count, check_in_range, check_positive,
+                         check_vector)
+
+__all__ = ["t2nfs", "sgn", "default_centres", "LEARNER_OUTPUTS"]
+
+LEARNER_OUTPUTS = ["tau_n", "q", "guard", "guard_time"]
+
+
+def sgn(s, delta=0.05):
+    """The smoothed sign (56), :math:`s / (|s| + \\delta)`."""
+    return s / (abs(s) + delta)
+
+
+def default_centres(n):
+    """Evenly spaced on [-1, 1], shifted half a spacing for odd n."""
+    n = check_count("n_mf", n)
+    h = 2.0 / (n - 1) if n > 1 else 1.0
+    c = np.linspace(-1.0, 1.0, n) if n > 1 else np.zeros(1)
+    return c + h / 2 if n % 2 else c
+
+
+def _layout(I, J, type2):
+    """Offsets of the state blocks; lower and upper sets only for type 2."""
+    nset = 2 if type2 else 1
+    r1, r2 = 0, nset * I
+    s1 = nset * (I + J)
+    s2 = s1 + nset * I
+    f = 2 * nset * (I + J)
+    q = f + I * J
+    g = q + (1 if type2 else 0)
+    return nset, r1, r2, s1, s2, f, q, g, g + 1
+
+
+def _state_labels(I, J, type2):
+    sets = ("lo", "up") if type2 else ("",)
+    lab = []
+    for kind in ("r", "sigma"):
+        for k, n in ((1, I), (2, J)):
+            for st in sets:
+                lab += [f"{kind}{k}{'_' + st if st else ''}[{i}]"
+                        for i in range(n)]
+    lab += [f"f[{i},{j}]" for i in range(I) for j in range(J)]
+    return lab + (["q"] if type2 else []) + ["guard_time"]
+
+
+def t2nfs(alpha=0.03, n_mf=(3, 3), *, type2=True, learn_q=True, q0=0.5,
+          centres=None, sigma_upper=None, sigma_lower=None, consequents=None,
+          sgn_delta=0.05, sigma_bounds=(1e-3, 10.0), r_min=1e-3,
+          D_min=1e-3, name="t2nfs", dt=0, **kwargs):
+    """The T2NFS learner block (18)-(34), guards as in the module notes.
+
+    Parameters
+    ----------
+    alpha : float
+        Learning rate, > 0 (the paper: 0.03).
+    n_mf : (int, int)
+        Membership functions per input, I and J (the paper: 3, 3).
+    type2 : bool
+        False gives the type-1 downgrade of Section 4 (one set of membership
+        functions, no q).
+    learn_q : bool
+        Adapt q by (34); False holds it at q0.
+    q0 : float in [0, 1]
+        Initial q (the paper: 0.5).
+    centres : (array, array), optional
+        Initial centres of the two inputs; `default_centres` otherwise.
+    sigma_upper, sigma_lower : (array, array), optional
+        Initial spreads; the centre spacing and 0.8 of it otherwise.  For
+        type 1 only ``sigma_upper`` is used.
+    consequents : (I, J) array, optional
+        Initial f; zeros otherwise.
+    sgn_delta : float
+        The smoothing constant of (56).
+    sigma_bounds, r_min, D_min
+        The guards of the module notes.
+
+    Inputs ``xi1``, ``xi2``, ``s``; outputs ``tau_n``, ``q``, ``guard``,
+    ``guard_time``.  Parameters (python-control ``params``): ``alpha``,
+    ``sgn_delta``.
+
+    Examples
+    --------
+    >>> nf = t2nfs()
+    >>> nf.input_labels, nf.output_labels
+    (['xi1', 'xi2', 's'], ['tau_n', 'q', 'guard', 'guard_time'])
+    """
+    alpha = check_positive("alpha", alpha)
+    sgn_delta = check_positive("sgn_delta", sgn_delta)
+    if np.shape(n_mf) != (2,):
+        raise ValueError(f"n_mf: expected (I, J), got {n_mf!r}")
+    I, J = check_count("n_mf[0]", n_mf[0]), check_count("n_mf[1]", n_mf[1])
+    q0 = check_in_range("q0", q0, 0.0, 1.0)
+    if np.shape(sigma_bounds) != (2,):
+        raise ValueError(f"sigma_bounds: expected (min, max), got "
+                         f"{sigma_bounds!r}")
+    s_min = check_positive("sigma_bounds[0]", sigma_bounds[0])
+    s_max = check_positive("sigma_bounds[1]", sigma_bounds[1])
+    if s_min >= s_max:
+        raise ValueError(f"sigma_bounds: min must be < max, got "
+                         f"{sigma_bounds!r}")
+    r_min, D_min = check_positive("r_min", r_min), check_positive("D_min", D_min)
+    type2, learn_q = bool(type2), bool(learn_q)
+    x0 = _initial(I, J, type2, q0, centres, sigma_upper, sigma_lower,
+                  consequents, s_min, s_max)
+    nset, o_r1, o_r2, o_s1, o_s2, o_f, o_q, o_g, nx = _layout(I, J, type2)
+    params = {"alpha": alpha, "sgn_delta": sgn_delta}
+
+    def make(jit):
+        @jit
+        def firing(x):
+            """Normalized firing strengths W[k] of set k (0 lower, 1 upper)."""
+            W = np.empty((nset, I, J))
+            for k in range(nset):
+                E = np.empty((I, J))
+                for i in range(I):
+                    s1 = min(max(x[o_s1 + k * I + i], s_min), s_max)
+                    n1 = (x[o_r1 + k * I + i] / s1) ** 2
+                    for j in range(J):
+                        s2 = min(max(x[o_s2 + k * J + j], s_min), s_max)
+                        E[i, j] = n1 + (x[o_r2 + k * J + j] / s2) ** 2
+                w = np.exp(-(E - E.min()))
+                W[k] = w / w.sum()
+            return W
+
+        @jit
+        def weights(x, W):
+            """q, and the weight M = q W_lower + (1 - q) W_upper of (33)."""
+            if nset == 2:
+                q = min(max(x[o_q], 0.0), 1.0)
+                return q, q * W[0] + (1.0 - q) * W[1]
+            return 1.0, W[0]
+
+        @jit
+        def rates(x, u, p):
+            """State derivative and the number of guards acting."""
+            alpha, sg = p[0], u[2] / (abs(u[2]) + p[1])
+            dx = np.zeros(nx)
+            count = 0
+            for k in range(nset):
+                for base_r, base_s, n, xi in ((o_r1, o_s1, I, u[0]),
+                                              (o_r2, o_s2, J, u[1])):
+                    for i in range(n):
+                        r, sig = x[base_r + k * n + i], x[base_s + k * n + i]
+                        dx[base_r + k * n + i] = -xi * alpha * sg
+                        if abs(r) < r_min:
+                            r = r_min if r >= 0 else -r_min
+                            count += 1
+                        ds = -sig / r * (xi + sig * sig / r) * alpha * sg
+                        if (sig >= s_max and ds > 0) or \
+                                (sig <= s_min and ds < 0):
+                            ds = 0.0
+                            count += 1
+                        dx[base_s + k * n + i] = ds
+            W = firing(x)
+            q, M = weights(x, W)
+            dx[o_f:o_f + I * J] = (-M / np.sum(M * M) * alpha * sg).ravel()
+            if nset == 2 and learn_q:
+                F = x[o_f:o_f + I * J].reshape(I, J)
+                D = np.sum(F * (W[0] - W[1]))
+                if abs(D) < D_min:
+                    dq = 0.0
+                    count += 1
+                else:
+                    dq = -alpha * sg / D
+                if (q >= 1.0 and dq > 0) or (q <= 0.0 and dq < 0):
+                    dq = 0.0
+                    count += 1
+                dx[o_q] = dq
+            dx[o_g] = 1.0 if count > 0 else 0.0
+            return dx, count
+
+        @jit
+        def update(t, x, u, p):
+            return rates(x, u, p)[0]
+
+        @jit
+        def output(t, x, u, p):
+            W = firing(x)
+            q, M = weights(x, W)
+            F = x[o_f:o_f + I * J].reshape(I, J)
+            y = np.empty(4)
+            y[0] = np.sum(F * M)
+            y[1] = q if nset == 2 else q0
+            y[2] = rates(x, u, p)[1]
+            y[3] = x[o_g]
+            return y
+
+        return update, output
+
+    kernel = Kernel(make, params=params, x0=lambda x1, x2, params: x0.copy())
+    return block(kernel, inputs=["xi1", "xi2", "s"], outputs=LEARNER_OUTPUTS,
+                 states=_state_labels(I, J, type2), name=name, dt=dt,
+                 **kwargs)
+
+
+def _initial(I, J, type2, q0, centres, sigma_upper, sigma_lower, consequents,
+             s_min, s_max):
+    """Initial state vector (module notes, 'Initial values')."""
+    if centres is None:
+        centres = (default_centres(I), default_centres(J))
+    c1 = check_vector("centres[0]", centres[0], I)
+    c2 = check_vector("centres[1]", centres[1], J)
+
+    def spacing(c):
+        return np.full(c.size, np.ptp(c) / (c.size - 1) if c.size > 1
+                       else 1.0)
+
+    if sigma_upper is None:
+        sigma_upper = (spacing(c1), spacing(c2))
+    if sigma_lower is None:
+        sigma_lower = (0.8 * np.asarray(sigma_upper[0], float),
+                       0.8 * np.asarray(sigma_upper[1], float))
+    su1 = check_vector("sigma_upper[0]", sigma_upper[0], I)
+    su2 = check_vector("sigma_upper[1]", sigma_upper[1], J)
+    sl1 = check_vector("sigma_lower[0]", sigma_lower[0], I)
+    sl2 = check_vector("sigma_lower[1]", sigma_lower[1], J)
+    for nm, s in (("sigma_upper", su1), ("sigma_upper", su2),
+                  ("sigma_lower", sl1), ("sigma_lower", sl2)):
+        if np.any(s < s_min) or np.any(s > s_max):
+            raise ValueError(f"{nm}: spreads must lie in sigma_bounds "
+                             f"[{s_min}, {s_max}], got {s}")
+    F = np.zeros((I, J)) if consequents is None else \
+        np.asarray(consequents, dtype=float)
+    if F.shape != (I, J) or not np.all(np.isfinite(F)):
+        raise ValueError(f"consequents: expected a finite ({I}, {J}) array")
+    if type2:
+        r = [-c1, -c1, -c2, -c2]
+        s = [sl1, su1, sl2, su2]
+    else:
+        r, s = [-c1, -c2], [su1, su2]
+    tail = [np.array([q0])] if type2 else []
+    return np.concatenate(r + s + [F.ravel()] + tail + [np.zeros(1)])
