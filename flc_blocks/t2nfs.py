@@ -35,9 +35,11 @@ Guards (NOTES item 6).  The rules are singular; each guard below is counted
 in the output ``guard`` (how many act now) and the state ``guard_time`` (how
 long any has acted):
 
-1. (29)-(32) divide by :math:`r = \\xi - c`: where :math:`|r| < r_{min}`,
-   r in the denominators is replaced by :math:`\\pm r_{min}` (its sign kept),
-   counted.
+1. (29)-(32) divide by :math:`r = \\xi - c`, and :math:`N^2` reaches 0 in
+   finite time while sgn(s) keeps its sign: where :math:`|N| = |r|/\\sigma <
+   N_{min}`, r in the denominators is replaced by :math:`\\pm N_{min}\\sigma`
+   (its sign kept), counted.  This bounds the spread's rate by
+   :math:`\\alpha(|\\xi|/N_{min} + \\sigma/N_{min}^2)`.
 2. Spreads are kept in :math:`[\\sigma_{min}, \\sigma_{max}]`: the rate is set
    to zero at a bound when it points outward (counted), and memberships use
    the spread clipped to that range.
@@ -108,7 +110,7 @@ def _state_labels(I, J, type2):
 
 def t2nfs(alpha=0.03, n_mf=(3, 3), *, type2=True, learn_q=True, q0=0.5,
           centres=None, sigma_upper=None, sigma_lower=None, consequents=None,
-          sgn_delta=0.05, sigma_bounds=(1e-3, 10.0), r_min=1e-3,
+          sgn_delta=0.05, sigma_bounds=(1e-3, 10.0), N_min=0.05,
           D_min=1e-3, name="t2nfs", dt=0, **kwargs):
     """The T2NFS learner block (18)-(34), guards as in the module notes.
 
@@ -134,7 +136,7 @@ def t2nfs(alpha=0.03, n_mf=(3, 3), *, type2=True, learn_q=True, q0=0.5,
         Initial f; zeros otherwise.
     sgn_delta : float
         The smoothing constant of (56).
-    sigma_bounds, r_min, D_min
+    sigma_bounds, N_min, D_min
         The guards of the module notes.
 
     Inputs ``xi1``, ``xi2``, ``s``; outputs ``tau_n``, ``q``, ``guard``,
@@ -161,7 +163,7 @@ def t2nfs(alpha=0.03, n_mf=(3, 3), *, type2=True, learn_q=True, q0=0.5,
     if s_min >= s_max:
         raise ValueError(f"sigma_bounds: min must be < max, got "
                          f"{sigma_bounds!r}")
-    r_min, D_min = check_positive("r_min", r_min), check_positive("D_min", D_min)
+    N_min, D_min = check_positive("N_min", N_min), check_positive("D_min", D_min)
     type2, learn_q = bool(type2), bool(learn_q)
     x0 = _initial(I, J, type2, q0, centres, sigma_upper, sigma_lower,
                   consequents, s_min, s_max)
@@ -205,8 +207,8 @@ def t2nfs(alpha=0.03, n_mf=(3, 3), *, type2=True, learn_q=True, q0=0.5,
                     for i in range(n):
                         r, sig = x[base_r + k * n + i], x[base_s + k * n + i]
                         dx[base_r + k * n + i] = -xi * alpha * sg
-                        if abs(r) < r_min:
-                            r = r_min if r >= 0 else -r_min
+                        if abs(r) < N_min * sig:
+                            r = N_min * sig if r >= 0 else -N_min * sig
                             count += 1
                         ds = -sig / r * (xi + sig * sig / r) * alpha * sg
                         if (sig >= s_max and ds > 0) or \
