@@ -31,10 +31,11 @@ import warnings
 
 import numpy as np
 import control as ct
+import scipy.linalg
 import scipy.signal
 
 from .realization import initial_state
-from .validation import check_finite
+from .validation import check_finite, check_positive
 
 __all__ = ["operating_point", "linearize", "poles", "disturbance_tf",
            "ClosedLoopEquation", "closed_loop_equation", "paper_equation",
@@ -133,27 +134,55 @@ def operating_point(loop, d=0.0, *, fix=(), x0=None, params=None,
     return op
 
 
-def linearize(loop, op=None, *, params=None, eps=1e-6):
-    """The linearization of a closed loop at an operating point.
+def linearize(loop, op=None, *, params=None, eps=1e-5):
+    """The linearization of a closed loop at an operating point, block by block.
 
     .. math:: \\dot{\\delta x} = A\\,\\delta x + B\\,\\delta u, \\qquad
               \\delta y = C\\,\\delta x + D\\,\\delta u, \\qquad
               A = \\partial f / \\partial x\\,(x^*, u^*), \\ \\ldots
 
-    by forward differences with step ``eps`` (`control.linearize`).  The
-    conventional loops are linear once the feedback-linearizing law cancels
-    a(x) (with the design model equal to the plant's), so their linearization
-    is exact up to rounding.
+    Each elementary block is linearized at its own operating point (its
+    states, and its inputs as the diagram's signals are at :math:`(x^*, u^*)`),
+    a `control.StateSpace` block is taken as it is, and the linear blocks are
+    connected by the diagram's own ``connect_map``, ``input_map`` and
+    ``output_map`` (nested diagrams, such as the SLDO, recursively):
+
+    .. math:: u_b = (I - M_c D_b)^{-1} (M_c C_b\\, x + M_i\\, u), \\qquad
+              \\dot x = A_b x + B_b u_b, \\qquad
+              y = M_o [C_b x + D_b u_b;\\ u_b]
+
+    with :math:`A_b, B_b, C_b, D_b` block-diagonal over the blocks.  So every
+    finite difference perturbs one block's own input or state: the T2NFS
+    learner sees a step in ``s`` itself, not the step of ``s`` that a state
+    of the derivative filter causes through the gain
+    :math:`\\partial s/\\partial z \\approx -\\omega_f^2 (\\eta + 1/l_1)`, which
+    is far outside the linear range of the smoothed sign (56).
+
+    A block's Jacobian is the average of the one-sided Richardson-extrapolated
+    differences
+
+    .. math:: R_\\pm = \\pm\\big(4 f(v \\pm h/2) - f(v \\pm h) - 3 f(v)\\big)/h,
+              \\qquad h = \\epsilon \\max(1, |v_j|)
+
+    per coordinate :math:`v_j`.  Each is exact to :math:`O(h^2)` on its side
+    even where :math:`f` has a kink at :math:`v` (the :math:`s|s|` term of
+    the smoothed sign (56) at :math:`s = 0`, on which a plain central
+    difference errs by :math:`h/\\delta` relative).  Where :math:`R_+` and
+    :math:`R_-` differ (a guard or a clip switching at the point, a true
+    corner) the block has no derivative there: a `RuntimeWarning` names the
+    block and the coordinate, and the average is returned.
 
     Parameters
     ----------
     loop : control.InterconnectedSystem
+        Or any input/output system of python-control.
     op : control.OperatingPoint, optional
-        `operating_point` of the loop at d = 0 (the origin) by default.
+        `operating_point` of the loop at d = 0 (the origin) by default; for
+        loops whose equilibrium needs ``fix=`` (FLC-SLDO), give it.
     params : dict, optional
         Parameter values to use instead of the loop's.
     eps : float
-        Finite-difference step.
+        Relative finite-difference step, > 0.
 
     Returns
     -------
@@ -167,10 +196,118 @@ def linearize(loop, op=None, *, params=None, eps=1e-6):
     >>> lin.A.round(6).tolist(), lin.state_labels
     ([[0.0, 1.0], [-3.0, -5.0]], ['plant_x1', 'plant_x2'])
     """
+    eps = check_positive("eps", eps)
     if op is None:
         op = operating_point(loop, params=params)
-    return ct.linearize(loop, op.states, op.inputs, params=params,
-                        eps=eps, copy_names=True)
+    A, B, C, D = _linear(loop, 0.0, np.asarray(op.states, dtype=float),
+                         np.asarray(op.inputs, dtype=float),
+                         dict(params or {}), eps)
+    return ct.ss(A, B, C, D, loop.dt, inputs=loop.input_labels,
+                 outputs=loop.output_labels, states=loop.state_labels,
+                 name=f"{loop.name}$linearized")
+
+
+#: Relative difference of the one-sided derivatives taken as a corner.
+KINK_TOL = 1e-6
+
+
+def _linear(sys, t, x, u, params, eps):
+    """(A, B, C, D) of any system at (x, u), the parameters ``params``
+    merged as python-control merges them."""
+    if isinstance(sys, ct.StateSpace):
+        return sys.A, sys.B, sys.C, sys.D
+    if isinstance(sys, ct.InterconnectedSystem):
+        return _linear_diagram(sys, t, x, u, params, eps)
+    return _linear_block(sys, t, x, u, params, eps)
+
+
+def _parts(diagram):
+    """Each block's state and input offsets in the diagram's vectors."""
+    ix, iu = 0, 0
+    for sys in diagram.syslist:
+        yield sys, slice(ix, ix + sys.nstates), slice(iu, iu + sys.ninputs)
+        ix, iu = ix + sys.nstates, iu + sys.ninputs
+
+
+def _block_params(diagram, sys, params):
+    return sys.params | diagram.params | params
+
+
+def _signals(diagram, t, x, u, params):
+    """The blocks' inputs at (x, u): the fixed point of u_b = M_c y_b + M_i u
+    that python-control's interconnect iterates to."""
+    def output(sys, sx, su):
+        if isinstance(sys, ct.StateSpace):      # takes no parameters
+            return sys.C @ x[sx] + sys.D @ ub[su]
+        return np.reshape(sys.output(t, x[sx], ub[su],
+                                     _block_params(diagram, sys, params)), -1)
+
+    ub = diagram.input_map @ u
+    for _ in range(len(diagram.syslist) + 1):
+        yb = np.concatenate([output(*part) for part in _parts(diagram)])
+        new = diagram.connect_map @ yb + diagram.input_map @ u
+        if np.array_equal(new, ub):
+            return ub
+        ub = new
+    raise RuntimeError(f"loop: '{diagram.name}' has an algebraic loop")
+
+
+def _linear_diagram(diagram, t, x, u, params, eps):
+    ub = _signals(diagram, t, x, u, params)
+    parts = [_linear(sys, t, x[sx], ub[su],
+                     _block_params(diagram, sys, params), eps)
+             for sys, sx, su in _parts(diagram)]
+    Ab, Bb, Cb, Db = (scipy.linalg.block_diag(*m) for m in zip(*parts))
+    Mc, Mi = diagram.connect_map, diagram.input_map
+    ny = Mc.shape[1]
+    Mo_y, Mo_u = diagram.output_map[:, :ny], diagram.output_map[:, ny:]
+    loop_gain = np.eye(Mc.shape[0]) - Mc @ Db
+    if np.linalg.cond(loop_gain) > 1e12:
+        raise RuntimeError(f"loop: the linearized connections of "
+                           f"'{diagram.name}' form a singular algebraic "
+                           f"loop (I - M_c D)")
+    Ux = np.linalg.solve(loop_gain, Mc @ Cb)
+    Uu = np.linalg.solve(loop_gain, Mi)
+    return (Ab + Bb @ Ux, Bb @ Uu, Mo_y @ (Cb + Db @ Ux) + Mo_u @ Ux,
+            Mo_y @ Db @ Uu + Mo_u @ Uu)
+
+
+def _linear_block(sys, t, x, u, params, eps):
+    """Jacobians of one block's dynamics and output (see `linearize`)."""
+    nx = sys.nstates
+
+    def f(v):
+        y = np.reshape(sys.output(t, v[:nx], v[nx:], params), -1)
+        if not nx:
+            return y
+        return np.concatenate([np.reshape(
+            sys.dynamics(t, v[:nx], v[nx:], params), -1), y])
+
+    v = np.concatenate([x, u])
+    f0 = f(v)
+    J = np.zeros((f0.size, v.size))
+    jump = np.zeros_like(J)
+    for j in range(v.size):
+        h = eps * max(1.0, abs(v[j]))
+        e = np.zeros(v.size)
+        e[j] = h
+        right = (4.0 * f(v + e / 2) - f(v + e) - 3.0 * f0) / h
+        left = (3.0 * f0 + f(v - e) - 4.0 * f(v - e / 2)) / h
+        J[:, j] = (right + left) / 2
+        jump[:, j] = right - left
+    bad = np.abs(jump) > KINK_TOL * (1.0 + np.max(np.abs(J), initial=0.0))
+    if np.any(bad):
+        i, j = np.argwhere(bad)[0]
+        names = sys.state_labels + sys.input_labels
+        rows = sys.state_labels + sys.output_labels if nx else \
+            sys.output_labels
+        warnings.warn(f"linearize: block '{sys.name}' is not differentiable "
+                      f"in {names[j]!r} at {v[j]:.6g}: d {rows[i]} / "
+                      f"d {names[j]} is {J[i, j] + jump[i, j] / 2:.6g} to "
+                      f"the right and {J[i, j] - jump[i, j] / 2:.6g} to the "
+                      f"left; the average is used", RuntimeWarning,
+                      stacklevel=4)
+    return J[:nx, :nx], J[:nx, nx:], J[nx:, :nx], J[nx:, nx:]
 
 
 def poles(loop, op=None, *, params=None):
