@@ -21,7 +21,7 @@ from .bndo import bndo
 from .controllers import flc, flc_bndo, flc_i, flc_sldo
 from .model import paper_model
 from .plant import plant, sensor
-from .realization import initial_state as _initial_state
+from .realization import discretize, initial_state as _initial_state
 from .validation import check_dt
 
 __all__ = ["KINDS", "closed_loop", "initial_state"]
@@ -55,7 +55,7 @@ def _parameters(kind, given):
 
 
 def closed_loop(kind, *, model=None, plant_model=None, noise=False, dt=0,
-                name=None, **params):
+                sampled=False, name=None, **params):
     """Plant, observer and controller of one of the paper's designs.
 
     Parameters
@@ -70,8 +70,15 @@ def closed_loop(kind, *, model=None, plant_model=None, noise=False, dt=0,
     noise : bool
         Add the inputs ``n1``, ``n2`` (measurement noise on x1, x2).
     dt : float
-        0 for the continuous loop, > 0 for the discrete one in which every
-        block is realized with sample time dt (see `discretize`).
+        0 for the continuous loop.  ``dt > 0`` gives the discrete loop: the
+        whole continuous loop advanced by one RK4 step per sample, the
+        disturbance and noise held over the step (`discretize`), which is a
+        fixed-step simulation of the paper's diagram as at its 1 ms sampling.
+    sampled : bool
+        With ``dt > 0``: discretize every block separately instead, so that
+        observers and controllers see the plant's states only at the samples
+        and hold their outputs in between (a sampled-data implementation).
+        The SLDO is sensitive to this, see the README.
     **params
         Design parameters, the paper's by default: ``k1=3, k2=5`` for all,
         ``ki=3`` (FLC-I), ``l=(5, 0)`` (FLC-BNDO, FLC-SLDO), and for FLC-SLDO
@@ -92,6 +99,12 @@ def closed_loop(kind, *, model=None, plant_model=None, noise=False, dt=0,
     """
     p = _parameters(kind, params)
     dt = check_dt(dt)
+    if sampled and not dt:
+        raise ValueError("sampled: needs a sample time dt > 0")
+    if dt and not sampled:
+        loop = closed_loop(kind, model=model, plant_model=plant_model,
+                           noise=noise, name=name, **params)
+        return discretize(loop, dt)
     model = paper_model() if model is None else model
     plant_model = model if plant_model is None else plant_model
 

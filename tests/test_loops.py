@@ -102,16 +102,22 @@ def test_linearized_poles(k1, k2, ki, l1):
 
 @pytest.mark.parametrize("kind", ["flc", "flc-i", "flc-bndo"])
 def test_discrete_agrees_with_continuous(kind):
-    """The 1 ms discrete loop against the continuous one over the paper's
-    scenario.  Each block is held over the step, so the difference is O(dt):
-    we require max |x1_d - x1_c| < 2e-3 (x1 is of order 1)."""
+    """The 1 ms discrete loops against the continuous one over the paper's
+    scenario.  The whole-loop RK4 realization differs by the RK4 error
+    (~1e-12) plus the hold of d: the continuous run interpolates d linearly
+    between samples, so at the 0.5 step at 20 s the two see inputs whose
+    integrals differ by 0.5 dt / 2 = 2.5e-4, which x1' = x2 + d passes on to
+    x1 with gain about 1: we require 1.5 x 2.5e-4.  The
+    sampled-data loop holds every block's inputs over the step, an O(dt)
+    difference: we require 2e-3 (x1 is of order 1)."""
     T = fb.paper_time(60.0, 0.001)
     d = fb.paper_disturbance(T)
     rc = simulate(fb.closed_loop(kind), T, d)
-    rd = simulate(fb.closed_loop(kind, dt=0.001), T, d)
-    assert rd.states.shape == rc.states.shape
-    err = np.max(np.abs(rd.outputs["x1"] - rc.outputs["x1"]))
-    assert err < 2e-3, err
+    for sampled, tol in ((False, 1.5 * 0.5 * 0.001 / 2), (True, 2e-3)):
+        rd = simulate(fb.closed_loop(kind, dt=0.001, sampled=sampled), T, d)
+        assert rd.states.shape == rc.states.shape
+        err = np.max(np.abs(rd.outputs["x1"] - rc.outputs["x1"]))
+        assert err < tol, (sampled, err)
 
 
 def test_model_mismatch_plant():
