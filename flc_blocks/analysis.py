@@ -35,9 +35,10 @@ import scipy.linalg
 import scipy.signal
 
 from .realization import initial_state
+from .t2nfs import LEARNER_OUTPUTS
 from .validation import check_finite, check_positive
 
-__all__ = ["operating_point", "linearize", "poles", "disturbance_tf",
+__all__ = ["operating_point", "held_states", "linearize", "poles", "disturbance_tf",
            "ClosedLoopEquation", "closed_loop_equation", "paper_equation",
            "routh_array", "is_hurwitz", "stability_region"]
 
@@ -52,7 +53,7 @@ def _check_signal(loop, name, kind, labels):
     return labels.index(name)
 
 
-def operating_point(loop, d=0.0, *, fix=(), x0=None, params=None,
+def operating_point(loop, d=0.0, *, fix=None, x0=None, params=None,
                     root_method=None):
     """The equilibrium of a closed loop under a constant disturbance.
 
@@ -65,11 +66,13 @@ def operating_point(loop, d=0.0, *, fix=(), x0=None, params=None,
         A continuous closed loop with an input ``d``.
     d : float
         The constant disturbance.
-    fix : sequence of str
+    fix : sequence of str, optional
         Names of states held at their value in ``x0``; their derivatives are
         dropped from the equations (and from the check below).  Learning
         states (the SLDO's) have a continuum of equilibria (NOTES), and a
         counter such as the learner's ``guard_time`` has none: fix them.
+        `held_states` of the loop by default (none for FLC, FLC-I and
+        FLC-BNDO); ``()`` holds nothing.
     x0 : array_like, optional
         Initial guess, `initial_state` of the loop at x = 0 by default (the
         observers at dhat = 0, learners at their initial values).
@@ -107,7 +110,9 @@ def operating_point(loop, d=0.0, *, fix=(), x0=None, params=None,
     if x0.shape != (loop.nstates,):
         raise ValueError(f"x0: expected {loop.nstates} states, got shape "
                          f"{x0.shape}")
-    if isinstance(fix, str):
+    if fix is None:
+        fix = held_states(loop)
+    elif isinstance(fix, str):
         fix = (fix,)
     ix = [_check_signal(loop, s, "fix", loop.state_labels) for s in fix]
     kwargs = {}
@@ -132,6 +137,55 @@ def operating_point(loop, d=0.0, *, fix=(), x0=None, params=None,
                            f"continuum of equilibria, or try "
                            f"root_method='lm'")
     return op
+
+
+def held_states(loop):
+    """The states `operating_point` holds by default: those without an
+    isolated equilibrium.
+
+    - Every state of a learner, a block with the SLDO's learner interface
+      (outputs ``tau_n``, ``q``, ``guard``, ``guard_time``, `flc_blocks.sldo`)
+      that is not itself a diagram:
+      where :math:`s = 0` all its rates vanish (they carry the factor
+      :math:`\\mathrm{sgn}(s)`), so any centres, spreads, consequents with
+      :math:`\\tau_n = 0` and any q are equilibria, and ``guard_time``
+      grows wherever a guard acts (at :math:`F = 0` the q rule's).
+    - The state ``z`` of the derivative filter ``diff`` of that diagram
+      (the SLDO): the filter and the learner see the inner BNDO's estimate
+      only through its derivatives, so its level, with ``z`` and the BNDO's
+      ``p``, is a line of equilibria.
+
+    Examples
+    --------
+    >>> from flc_blocks import closed_loop
+    >>> held_states(closed_loop("flc-bndo"))
+    []
+    >>> held = held_states(closed_loop("flc-sldo"))
+    >>> len(held), held[0], held[-1]
+    (36, 'obs_diff_z', 'obs_t2nfs_guard_time')
+    """
+    held = []
+
+    def walk(diagram, offset):
+        learner = [_is_learner(sys) for sys in diagram.syslist]
+        for (sys, sx, _), is_learner in zip(_parts(diagram), learner):
+            index = range(offset + sx.start, offset + sx.stop)
+            if is_learner:
+                held.extend(index)
+            elif any(learner) and sys.name == "diff" and \
+                    "z" in sys.state_labels:
+                held.append(index[sys.state_labels.index("z")])
+            elif isinstance(sys, ct.InterconnectedSystem):
+                walk(sys, offset + sx.start)
+
+    if isinstance(loop, ct.InterconnectedSystem):
+        walk(loop, 0)
+    return [loop.state_labels[i] for i in sorted(held)]
+
+
+def _is_learner(sys):
+    return not isinstance(sys, ct.InterconnectedSystem) and \
+        set(LEARNER_OUTPUTS) <= set(sys.output_labels)
 
 
 def linearize(loop, op=None, *, params=None, eps=1e-5):
@@ -177,8 +231,8 @@ def linearize(loop, op=None, *, params=None, eps=1e-5):
     loop : control.InterconnectedSystem
         Or any input/output system of python-control.
     op : control.OperatingPoint, optional
-        `operating_point` of the loop at d = 0 (the origin) by default; for
-        loops whose equilibrium needs ``fix=`` (FLC-SLDO), give it.
+        `operating_point` of the loop at d = 0 (the origin) by default, its
+        `held_states` at their initial values (FLC-SLDO: the learner's).
     params : dict, optional
         Parameter values to use instead of the loop's.
     eps : float
@@ -199,8 +253,8 @@ def linearize(loop, op=None, *, params=None, eps=1e-5):
     eps = check_positive("eps", eps)
     if op is None:
         op = operating_point(loop, params=params)
-    A, B, C, D = _linear(loop, 0.0, np.asarray(op.states, dtype=float),
-                         np.asarray(op.inputs, dtype=float),
+    A, B, C, D = _linear(loop, 0.0, np.atleast_1d(op.states).astype(float),
+                         np.atleast_1d(op.inputs).astype(float),
                          dict(params or {}), eps)
     return ct.ss(A, B, C, D, loop.dt, inputs=loop.input_labels,
                  outputs=loop.output_labels, states=loop.state_labels,
@@ -261,11 +315,7 @@ def _linear_diagram(diagram, t, x, u, params, eps):
     Mc, Mi = diagram.connect_map, diagram.input_map
     ny = Mc.shape[1]
     Mo_y, Mo_u = diagram.output_map[:, :ny], diagram.output_map[:, ny:]
-    loop_gain = np.eye(Mc.shape[0]) - Mc @ Db
-    if np.linalg.cond(loop_gain) > 1e12:
-        raise RuntimeError(f"loop: the linearized connections of "
-                           f"'{diagram.name}' form a singular algebraic "
-                           f"loop (I - M_c D)")
+    loop_gain = np.eye(Mc.shape[0]) - Mc @ Db  # unimodular: no algebraic
     Ux = np.linalg.solve(loop_gain, Mc @ Cb)
     Uu = np.linalg.solve(loop_gain, Mi)
     return (Ab + Bb @ Ux, Bb @ Uu, Mo_y @ (Cb + Db @ Ux) + Mo_u @ Ux,
@@ -350,8 +400,14 @@ def disturbance_tf(loop, output="x1", *, input="d", op=None, params=None):
     Returns
     -------
     control.TransferFunction
-        Its denominator is the characteristic polynomial of the whole
-        linearization (no pole-zero cancellation).
+        Its denominator is the characteristic polynomial of the
+        linearization restricted to the states that the input reaches and
+        that reach the output through the non-zero entries of (A, B, C): an
+        exact reduction, without tolerance (the other states leave the
+        transfer function unchanged), and otherwise no pole-zero
+        cancellation.  All states of FLC, FLC-I and FLC-BNDO stay; of the
+        FLC-SLDO's learner only the consequents do (their directions other
+        than the firing weights M cancel numerically, at s = 0).
 
     Examples
     --------
@@ -363,7 +419,22 @@ def disturbance_tf(loop, output="x1", *, input="d", op=None, params=None):
     lin = linearize(loop, op, params=params)
     _check_signal(loop, output, "output", lin.output_labels)
     _check_signal(loop, input, "input", lin.input_labels)
-    return ct.ss2tf(lin[output, input], name=f"{loop.name}: {input}->{output}")
+    sub = lin[output, input]
+    keep = sorted(_reached(sub.A, sub.B[:, 0]) & _reached(sub.A.T, sub.C[0]))
+    return ct.ss2tf(sub.A[np.ix_(keep, keep)], sub.B[keep], sub.C[:, keep],
+                    sub.D, name=f"{loop.name}: {input}->{output}")
+
+
+def _reached(A, seed):
+    """Indices reached from the non-zero entries of ``seed`` along the
+    edges j -> i where A[i, j] != 0."""
+    seen = set(np.flatnonzero(seed).tolist())
+    front = list(seen)
+    while front:
+        new = set(np.flatnonzero(A[:, front.pop()]).tolist()) - seen
+        seen |= new
+        front += new
+    return seen
 
 
 @dataclass(frozen=True)

@@ -9,11 +9,14 @@ relative (the issue's requirement) for poles and coefficients, 1e-8 for DC
 gains.  Simulations use rtol 1e-8 (conftest.simulate).
 """
 
+import warnings
+
 import numpy as np
 import pytest
 import control as ct
 
 import flc_blocks as fb
+from flc_blocks.analysis import held_states
 from conftest import simulate
 
 PAPER = {"k1": 3.0, "k2": 5.0, "ki": 3.0, "l1": 5.0}
@@ -242,6 +245,8 @@ def test_bad_input_names_the_parameter():
         fb.routh_array([0.0, 0.0])
     with pytest.raises(ValueError, match="^den:"):
         fb.ClosedLoopEquation([0.0, 1.0], [1.0])
+    with pytest.raises(ValueError, match="^eps:"):
+        fb.linearize(loop, eps=0.0)
 
 
 def test_noise_inputs_are_held_at_zero():
@@ -250,3 +255,217 @@ def test_noise_inputs_are_held_at_zero():
     G = fb.disturbance_tf(fb.closed_loop("flc-bndo"))
     Gn = fb.disturbance_tf(fb.closed_loop("flc-bndo", noise=True))
     assert complex(Gn(1j)) == pytest.approx(complex(G(1j)), rel=1e-8)
+
+
+# ---------------------------------------------------------------- FLC-SLDO
+
+SLDO_SETS = [
+    # the paper's (Section 4) and this project's filter (wf = 50, zeta = 0.7)
+    {"k1": 3.0, "k2": 5.0, "l": (5.0, 0.0), "eta": 10.0, "alpha": 0.03,
+     "wf": 50.0, "zeta": 0.7},
+    # slower, lightly damped filter; smaller eta; sgn_delta = 0.1 by params
+    {"k1": 8.0, "k2": 2.0, "l": (2.0, 0.0), "eta": 3.0, "alpha": 0.1,
+     "wf": 20.0, "zeta": 0.4},
+    # overdamped filter, l2 != 0, a type-1 learner with 2 x 4 rules
+    {"k1": 0.4, "k2": 7.0, "l": (3.0, 1.5), "eta": 5.0, "alpha": 0.01,
+     "wf": 30.0, "zeta": 1.2, "type2": False, "n_mf": (2, 4)},
+]
+SLDO_DELTA = [0.05, 0.1, 0.05]
+
+
+def sldo_polynomials(k1, k2, l, eta, alpha, wf, zeta, delta=0.05, **_):
+    """(s^2 + k2 s + k1, Delta_o(s), Pf(s)) of the linearized FLC-SLDO; see
+    `test_sldo_poles_are_roots_of_derived_polynomial`."""
+    l1, g = l[0], alpha / delta
+    Pf = np.array([1.0, 2.0 * zeta * wf, wf * wf])
+    Do = np.polyadd(np.polymul([1.0, 0.0, 0.0], Pf),
+                    wf * wf * np.array([eta * l1, l1 + g * (1.0 + eta * l1),
+                                        g * l1]))
+    return np.array([1.0, k2, k1]), Do, Pf
+
+
+def sldo_tf(s, k1, k2, l, eta, alpha, wf, zeta, delta=0.05, **_):
+    """The derived d -> x1 transfer function of the linearized FLC-SLDO,
+    (s + k2) s^2 Pf(s) / ((s^2 + k2 s + k1) Delta_o(s))."""
+    P, Do, Pf = sldo_polynomials(k1, k2, l, eta, alpha, wf, zeta, delta)
+    return (s + k2) * s * s * np.polyval(Pf, s) / (
+        np.polyval(P, s) * np.polyval(Do, s))
+
+
+@pytest.mark.parametrize("case", range(len(SLDO_SETS)))
+def test_sldo_poles_are_roots_of_derived_polynomial(case):
+    """FLC-SLDO linearized at the origin (d = 0, learner at its initial
+    state), against the characteristic polynomial derived by hand from the
+    blocks' equations; nonzero poles to 1e-6 relative.
+
+    Derivation.  Plant (1) with the law (53), b = 1 cancelling a(x):
+    x1' = x2 + d, x2' = -k1 x1 - k2 (x2 + dhat) - tau, with tau = dhat' (the
+    SLDO's rate) so that, with e_d = d - dhat, (54):
+    (s^2 + k2 s + k1) x1 = (s + k2) e_d.  Inside the SLDO: the BNDO fed the
+    SLDO's estimate (NOTES item 1) gives dhat_bn' = l1 (d - dhat) whatever
+    l2; the filter gives xi1 = s F(s) dhat_bn, xi2 = s^2 F(s) dhat_bn,
+    F = wf^2 / Pf, Pf(s) = s^2 + 2 zeta wf s + wf^2; the law (17), (26):
+    tau_c = xi1 + eta xi2, s_ = xi1 + (eta + 1/l1) xi2; dhat' = tau_c - tau_n.
+
+    The learner at its initial state has consequents F = 0, inputs xi = 0
+    and s_ = 0, so sgn(s_) = 0 with slope 1/delta (56).  Its rules there:
+    the centres (27)-(28), r' = -xi alpha sgn(s_), are a product of two
+    vanishing factors (no linear term); the spreads (29)-(32) move,
+    sigma' = -(sigma^3 / r^2) (alpha/delta) s_ (guard 1 inactive: |r|/sigma
+    >= 0.5 > N_min; guard 2 inactive: sigma inside its bounds), but tau_n =
+    F . M does not depend on sigma, r or q while F = 0; the consequents (33)
+    give F' = -M/(M.M) (alpha/delta) s_, so tau_n' = M . F' =
+    -(alpha/delta) s_ = -g s_; the q rule (34) acts not: D = F (W_lo -
+    W_up)^T = 0 < D_min, guard 3 holds q (q' = 0, the output guard = 1;
+    type 1 has no q and guard = 0).  So g = alpha/delta (0.6 for the paper),
+    not the appendix's 2 alpha/delta.
+
+    Eliminating, s^2 dhat = wf^2 l1 K(s) / Pf(s) (d - dhat) with
+    K = eta s^2 + (1 + g (eta + 1/l1)) s + g, hence
+    Delta_o(s) dhat = wf^2 l1 K(s) d,
+    Delta_o(s) = s^2 Pf(s) + wf^2 (eta l1 s^2 + (l1 + g (1 + eta l1)) s
+    + g l1), and det(sI - A) = (s^2 + k2 s + k1) Delta_o(s) s^n_L, n_L the
+    number of learner states: one s for the level of dhat_bn (seen only
+    through its derivatives: dhat_bn, z, p shift together, a line of
+    equilibria), and n_L - 1 from the learner, all of whose states but the
+    one direction M of the consequents have zero columns in A (they do not
+    reach tau_n at F = 0, nor any rate while sgn(s_) = 0).
+
+    Zero eigenvalues: |lambda| < 1e-8 (measured ~2e-12; semisimple, so they
+    are not spread by sqrt(rounding)); the others are > 1e-2.
+    """
+    p, delta = SLDO_SETS[case], SLDO_DELTA[case]
+    loop = fb.closed_loop("flc-sldo", **p)
+    params = {"sgn_delta": delta}
+    op = fb.operating_point(loop, params=params)
+    y = dict(zip(loop.output_labels, op.outputs))
+    assert y["guard"] == (1.0 if p.get("type2", True) else 0.0)
+    assert y["s"] == 0.0 and y["tau_n"] == 0.0
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")     # no block has a corner here
+        lam = fb.poles(loop, op, params=params)
+    n_learner = sum(s.startswith("obs_t2nfs_") for s in loop.state_labels)
+    zero = np.abs(lam) < 1e-8
+    assert np.sum(zero) == n_learner
+    assert np.min(np.abs(lam[~zero])) > 1e-2
+    P, Do, _ = sldo_polynomials(**p, delta=delta)
+    assert_same_roots(lam[~zero], np.roots(np.polymul(P, Do)), 1e-6)
+
+
+def test_sldo_paper_poles():
+    """The paper's FLC-SLDO: observer poles -34.65 +- 355.32j (the filter's
+    pair, moved by the loop through eta l1 = 50), -0.6002, -0.0980 and the
+    FLC's -4.3028, -0.6972 (4 decimals; roots of the polynomials above)."""
+    lam = fb.poles(fb.closed_loop("flc-sldo"))
+    lam = lam[np.abs(lam) > 1e-8]
+    np.testing.assert_allclose(
+        lam, [-34.6509 - 355.3180j, -34.6509 + 355.3180j, -4.3028, -0.6972,
+              -0.6002, -0.0980], atol=1e-4)
+
+
+@pytest.mark.parametrize("case", [0, 2])
+@pytest.mark.parametrize("d", [0.0, 0.5])
+def test_sldo_operating_point_is_analytic(d, case):
+    """FLC-SLDO under a constant d, with the held states (`held_states`:
+    the learner's, and the filter's z) at their values in x0: x1* = 0,
+    x2* = -d (x1' = 0), dhat* = d (dhat_bn' = l1 (d - dhat) = 0), zdot* = 0
+    and z* = z0 (the filter at rest, so dhat_bn* = z0: xi = 0, tau_c = s =
+    0), p* = dhat_bn* - l1 x1* - l2 x2* = z0 + l2 d (7); tau_n = 0 at F = 0;
+    u* = -a(0, -d) (x2' = 0).  atol 1e-9, the solver's residual bound.
+    Holding nothing fails for the type-2 learner: guard_time' = 1 where the
+    q rule's guard acts."""
+    p = SLDO_SETS[case]
+    loop = fb.closed_loop("flc-sldo", **p)
+    l2 = p["l"][1]
+    names = loop.state_labels
+    held = held_states(loop)
+    assert held == ["obs_diff_z"] + [s for s in names
+                                     if s.startswith("obs_t2nfs_")]
+    for z0 in (0.0, 0.3):
+        x0 = fb.initial_state(loop, 0.0, 0.0)
+        x0[names.index("obs_diff_z")] = z0
+        op = fb.operating_point(loop, d=d, x0=x0)
+        x = dict(zip(names, op.states))
+        expected = {"plant_x1": 0.0, "plant_x2": -d, "obs_bndo_p":
+                    z0 + l2 * d, "obs_diff_z": z0, "obs_diff_zdot": 0.0,
+                    "obs_int_dhat": d}
+        for s, v in expected.items():
+            assert x[s] == pytest.approx(v, abs=1e-9), s
+        learner = [names.index(s) for s in held[1:]]
+        np.testing.assert_array_equal(op.states[learner], x0[learner])
+        y = dict(zip(loop.output_labels, op.outputs))
+        expected = {"dhat": d, "dhat_rate": 0.0, "tau_c": 0.0, "tau_n": 0.0,
+                    "s": 0.0, "xi1": 0.0, "xi2": 0.0, "dhat_bn": z0,
+                    "u": -fb.paper_model().a(0.0, -d)}
+        for s, v in expected.items():
+            assert y[s] == pytest.approx(v, abs=1e-9), s
+    if p.get("type2", True):
+        with pytest.raises(RuntimeError, match="no equilibrium"):
+            fb.operating_point(loop, d=d, fix=())
+
+
+@pytest.mark.parametrize("case", range(len(SLDO_SETS)))
+def test_sldo_disturbance_tf_is_derived(case):
+    """fb.disturbance_tf of FLC-SLDO equals the derived
+    (s + k2) s^2 Pf(s) / ((s^2 + k2 s + k1) Delta_o(s)) at 0.1-100 rad/s,
+    1e-6 relative (the pole tolerance; measured <= 3e-8).  Below, the
+    double zero at s = 0 makes the relative error grow as 1/w^2 from the
+    linearization's absolute rounding (1e-7 at 0.01 rad/s).  Of the
+    learner's states only the consequents stay in the transfer function;
+    the other states of the loop all do."""
+    p, delta = SLDO_SETS[case], SLDO_DELTA[case]
+    loop = fb.closed_loop("flc-sldo", **p)
+    G = fb.disturbance_tf(loop, params={"sgn_delta": delta})
+    n_mf = p.get("n_mf", (3, 3))
+    assert len(G.poles()) == 6 + n_mf[0] * n_mf[1]
+    for w in (0.1, 0.5, 1.5, 10.0, 100.0):
+        expected = sldo_tf(1j * w, **p, delta=delta)
+        assert complex(G(1j * w)) == pytest.approx(expected, rel=1e-6), w
+
+
+def test_sldo_sinusoid_amplitude_matches_bode():
+    """Steady response of x1 to d = A (sin 0.5t + sin 1.5t), A = 1e-6,
+    simulated (`flc_blocks.simulate`, RK4 at 1 ms, which resolves the
+    -34.65 +- 355j pair: |lambda| h = 0.36) from the origin for 150 s and
+    fitted over the last 50 s: each component equals A G(jw) of the
+    linearization, magnitude and phase, to 2e-4 relative.
+
+    The amplitude keeps the smoothed sign (56) linear: max |s| = 3.4e-6,
+    7e-5 of its delta = 0.05 (asserted < 1e-4 delta); the relative error of
+    sgn's linear term is |s|/delta, and the measured one scales with A
+    (2.6e-3 at A = 1e-4, where max |s| / delta = 7e-3; 0.24 at A = 0.01,
+    where |s| reaches 0.033: no longer linear).  The transient of the
+    slowest pole, -0.098, is exp(-0.098 * 100) = 6e-5 at the window's
+    start.  Measured: 2.5e-5 (0.5 rad/s), 1.7e-5 (1.5 rad/s).  About 6 s
+    with numba (compiled code cached on disk), skipped without it."""
+    pytest.importorskip("numba", reason="the 150 s FLC-SLDO run needs the "
+                        "compiled simulator (flc_blocks[fast])")
+    from flc_blocks.simulate import simulate
+    loop = fb.closed_loop("flc-sldo")
+    G = fb.disturbance_tf(loop)
+    T = np.arange(15001) * 0.01
+    A, ws = 1e-6, (0.5, 1.5)
+    d = A * (np.sin(ws[0] * T) + np.sin(ws[1] * T))
+    resp = simulate(loop, T, d, fb.initial_state(loop, 0.0, 0.0),
+                    substeps=10)
+    assert np.max(np.abs(resp.outputs["s"])) < 1e-4 * 0.05
+    window = T >= 100.0
+    Y = steady_phasors(T[window], resp.outputs["x1"][window], ws)
+    for w, y in zip(ws, Y):
+        expected = A * complex(G(1j * w))
+        assert abs(y - expected) <= 2e-4 * abs(expected), (w, y, expected)
+
+
+def test_linearize_warns_at_a_corner():
+    """A block without a derivative at the point (x' = -x + |d| at d = 0:
+    one-sided slopes +1 and -1 in d) is reported, and the average, 0, is
+    returned; the smooth part is exact (A = -1, 1e-9)."""
+    corner = ct.nlsys(lambda t, x, u, params: -x + np.abs(u),
+                      lambda t, x, u, params: x, inputs=["d"],
+                      outputs=["y"], states=["x"], name="corner")
+    op = ct.find_operating_point(corner, [0.0], [0.0])
+    with pytest.warns(RuntimeWarning, match="'corner' is not differentiable"
+                      " in 'd' at 0: d x / d d is 1 to the right and -1"):
+        lin = fb.linearize(corner, op)
+    assert lin.B[0, 0] == 0.0
+    assert lin.A[0, 0] == pytest.approx(-1.0, abs=1e-9)
