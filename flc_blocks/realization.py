@@ -58,15 +58,29 @@ def _pack(params, names):
     return np.array([params[k] for k in names], dtype=float)
 
 
-def _guarded(fn, name):
-    """Re-raise numerical faults of a kernel with the block and the time."""
+def _guarded(fn, name, what, labels):
+    """Name the block, the time and the signal of a numerical fault.
+
+    A kernel's own `FloatingPointError` (b(x) vanishing) is re-raised with
+    the block and the time; a non-finite result (``what`` = 'output' or
+    'derivative', of the signals ``labels``) raises one, rather than letting
+    NaN or inf flow on into the diagram and the response.
+    """
     def call(t, x, u, p):
         try:
-            return fn(t, x, u, p)
+            value = fn(t, x, u, p)
         except FloatingPointError as err:
             raise FloatingPointError(
                 f"block '{name}' at t = {t:.6g} s: {err.args[0]}"
                 + (f" {err.args[1:]}" if len(err.args) > 1 else "")) from err
+        bad = ~np.isfinite(value)
+        if bad.any():
+            k = int(np.argmax(bad))
+            raise FloatingPointError(
+                f"block '{name}' at t = {t:.6g} s: non-finite {what} of "
+                f"'{labels[k]}' ({value[k]}) from state {list(x)} and input "
+                f"{list(u)}")
+        return value
     return call
 
 
@@ -80,14 +94,14 @@ def block(kernel, *, inputs, outputs, states=(), name, dt=0, **kwargs):
     dt = check_dt(dt)
     update, output = kernel.make(no_jit)
     names = tuple(kernel.params)
-    output = _guarded(output, name)
+    output = _guarded(output, name, "output", list(outputs))
 
     def outfcn(t, x, u, params):
         return output(t, x, u, _pack(params, names))
 
     updfcn = None
     if update is not None:
-        update = _guarded(update, name)
+        update = _guarded(update, name, "derivative", list(states))
 
         def updfcn(t, x, u, params):
             return update(t, x, u, _pack(params, names))

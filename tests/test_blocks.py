@@ -107,3 +107,14 @@ def test_discrete_block_is_rk4_step(model):
     np.testing.assert_allclose(pd.dynamics(0, x, u),
                                x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4),
                                rtol=1e-15)
+
+
+def test_non_finite_signal_names_block_signal_and_time():
+    """A model whose a(x) overflows: the plant's derivative of x2 is inf and
+    the error names the block, the state and the time."""
+    m = fb.Model(a=lambda x1, x2: np.exp(x1), b=lambda x1, x2: 1.0)
+    with np.errstate(over="ignore"):
+        with pytest.raises(FloatingPointError,
+                           match=r"block 'plant' at t = 1\.5 s: non-finite "
+                                 r"derivative of 'x2'"):
+            fb.plant(m).dynamics(1.5, [1000.0, 0.0], [0.0, 0.0])
