@@ -11,9 +11,20 @@ d -> x1 transfer function.  The paper's remarks read off it:
   zero DC gain too, but it peaks near 1.5 rad/s at about 0.39: the
   multi-sine's 0.5 and 1.5 rad/s are attenuated, not rejected (Remark 4).
   FLC-I even amplifies them (its resonance near 0.8 rad/s).
+- FLC-SLDO, (54) with the SLDO linearized at the learner's initial state:
+  G(s) = (s + k2) s^2 Pf(s) / ((s^2 + k2 s + k1) Delta_o(s)) (derived in
+  tests/test_analysis.py): a double zero at s = 0, and 0.0167 / 0.0126 at
+  0.5 / 1.5 rad/s, 16 and 31 times below FLC-BNDO.  Its slowest pole, -0.098,
+  nearly cancels against a zero of dhat/d (-0.0977): it does not limit the
+  bandwidth.  This holds for small signals only: the smoothed sign (56) is
+  linear for |s| << 0.05, which d = 1e-6 (sin 0.5t + sin 1.5t) keeps
+  (|s| < 3.4e-6); at d = 0.01 (...) |s| reaches 0.033 and the amplitude at
+  0.5 rad/s is 24 % above the linear one; the paper's 0.15 is far outside.
 
 The markers are simulated: the steady amplitude of x1 under
-d = 0.1 (sin 0.5t + sin 1.5t), divided by 0.1; they sit on the curves.
+d = A (sin 0.5t + sin 1.5t), divided by A, A = 0.1 (FLC-SLDO: A = 1e-6,
+150 s with the compiled simulator `flc_blocks.simulate`); they sit on the
+curves.
 
 Run:  python examples/linear_bode.py [--show]
 Saves linear_bode.png beside this file.
@@ -30,13 +41,14 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import flc_blocks as fb
+from flc_blocks.simulate import simulate
 
-KINDS = ("flc", "flc-i", "flc-bndo")
+KINDS = ("flc", "flc-i", "flc-bndo", "flc-sldo")
 MULTISINE = (0.5, 1.5)                 # rad/s, the paper's multi-sine
+#: amplitude, horizon [s] and start of the fitted window [s]: transients
+#: (slowest pole FLC-I -0.26, FLC-SLDO -0.098) have died by then
+RUN = {"flc-sldo": (1e-6, 150.0, 100.0)}
 w = np.logspace(-2, 2, 400)
-T = fb.paper_time(60.0, 0.01)
-d = 0.1 * sum(np.sin(wk * T) for wk in MULTISINE)
-late = T >= 35.0                       # transients have died by then
 
 fig, ax = plt.subplots(figsize=(8, 5))
 for kind in KINDS:
@@ -44,15 +56,25 @@ for kind in KINDS:
     G = fb.disturbance_tf(loop)
     mag = np.abs(G(1j * w))
     line, = ax.loglog(w, mag, label=f"{kind.upper()}")
-    print(f"{kind.upper():9s} {fb.closed_loop_equation(loop)},  "
-          f"DC gain {float(ct.dcgain(G)):.3g}")
+    # FLC-SLDO's equation has the order of its 41 states: not printed
+    equation = "" if kind == "flc-sldo" else \
+        f"{fb.closed_loop_equation(loop)}, "
+    print(f"{kind.upper():9s} {equation} DC gain {float(ct.dcgain(G)):.3g}")
 
-    resp = ct.input_output_response(loop, T, d, np.zeros(loop.nstates))
+    A, t_end, t_fit = RUN.get(kind, (0.1, 60.0, 35.0))
+    T = fb.paper_time(t_end, 0.01)
+    d = A * sum(np.sin(wk * T) for wk in MULTISINE)
+    x0 = fb.initial_state(loop, 0.0, 0.0)
+    if kind == "flc-sldo":             # stiff (-34.65 +- 355j): RK4 at 1 ms
+        resp = simulate(loop, T, d, x0, substeps=10)
+    else:
+        resp = ct.input_output_response(loop, T, d, x0)
+    late = T >= t_fit
     t, x1 = T[late], resp.outputs["x1"][late]
     M = np.column_stack([np.ones_like(t)] + [f(wk * t) for wk in MULTISINE
                                               for f in (np.sin, np.cos)])
     coef = np.linalg.lstsq(M, x1, rcond=None)[0]
-    simulated = np.hypot(coef[1::2], coef[2::2]) / 0.1
+    simulated = np.hypot(coef[1::2], coef[2::2]) / A
     ax.loglog(MULTISINE, simulated, "o", mfc="none", ms=9,
               color=line.get_color())
     for wk, s in zip(MULTISINE, simulated):
@@ -62,7 +84,7 @@ for wk in MULTISINE:
     ax.axvline(wk, color="0.7", lw=0.8)
 ax.set_xlabel("frequency [rad/s]")
 ax.set_ylabel("|x1 / d|")
-ax.set_ylim(1e-3, 3)
+ax.set_ylim(1e-5, 3)
 ax.grid(True, which="both", alpha=0.4)
 ax.legend(title="linearized (lines), simulated (o)")
 ax.set_title("Disturbance to x1 of the linearized closed loops")

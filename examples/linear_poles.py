@@ -8,6 +8,15 @@ polynomial and d -> x1 numerator are read off (`fb.closed_loop_equation`),
 printed beside the paper's (`fb.paper_equation`).  The equilibria under a
 constant d = 0.5 show Remark 1: only FLC keeps x1* = k2 d / k1.
 
+FLC-SLDO has no closed form in the paper ((54) leaves e_d to the SLDO).  Its
+linearization at the learner's initial state (consequents 0, the q rule held
+by its guard, so tau_n' = -(alpha/delta) s) has the poles of
+(s^2 + k2 s + k1) Delta_o(s) (derived in tests/test_analysis.py) and one zero
+eigenvalue per learner state: the learner's other states reach nothing at
+that point, and the level of the inner BNDO's estimate is a line of
+equilibria.  The table at the end compares the observers: the slowest
+observer pole and the d -> x1 gains at the multi-sine's 0.5 and 1.5 rad/s.
+
 The figure shows the poles at the paper's gains, and how FLC-I's poles move
 as the integral gain ki grows: they cross into the right half-plane at
 ki = k1 k2 = 15 (Routh-Hurwitz, see linear_stability_region.py).
@@ -27,24 +36,48 @@ import numpy as np
 
 import flc_blocks as fb
 
-KINDS = ("flc", "flc-i", "flc-bndo")
+KINDS = ("flc", "flc-i", "flc-bndo", "flc-sldo")
+ZERO = 1e-8                            # |pole| below: a zero eigenvalue
 loops = {kind: fb.closed_loop(kind) for kind in KINDS}
+held = fb.analysis.held_states(loops["flc-sldo"])
 
 for kind, loop in loops.items():
     print(f"{kind.upper()}")
-    print(f"  paper:   {fb.paper_equation(kind)}")
-    print(f"  blocks:  {fb.closed_loop_equation(loop)}")
+    if kind != "flc-sldo":
+        print(f"  paper:   {fb.paper_equation(kind)}")
+        print(f"  blocks:  {fb.closed_loop_equation(loop)}")
     op = fb.operating_point(loop, d=0.5)
     states = ", ".join(f"{s} = {v:.4f}"
-                       for s, v in zip(loop.state_labels, op.states))
+                       for s, v in zip(loop.state_labels, op.states)
+                       if s not in held)
     print(f"  equilibrium under d = 0.5:  {states}")
-    print(f"  poles:   {np.round(fb.poles(loop), 4)}")
+    p = fb.poles(loop)
+    print(f"  poles:   {np.round(p[np.abs(p) > ZERO], 4)}"
+          + (f" and {np.sum(np.abs(p) <= ZERO)} at 0 ({len(held) - 2} of "
+             f"the {len(held) - 1} learner states, 1 the inner BNDO's level)"
+             if kind == "flc-sldo" else ""))
+
+print("\nkind       slowest observer pole   |G(j0.5)|   |G(j1.5)|   (d -> x1)")
+for kind, loop in loops.items():
+    G = fb.disturbance_tf(loop)
+    p = fb.poles(loop)
+    slow = "-"                         # FLC, FLC-I: no observer
+    if kind == "flc-bndo":             # (10): e_d' + l1 e_d = d'
+        obs = next(s for s in loop.syslist if s.name == "obs")
+        slow = f"{-obs.params['l1']:.4f}"
+    elif kind == "flc-sldo":           # Delta_o's slowest root
+        slow = f"{np.max(p[np.abs(p) > ZERO].real):.4f}"
+    print(f"{kind.upper():9s}  {slow:>21s}   {abs(G(0.5j)):9.4f}   "
+          f"{abs(G(1.5j)):9.4f}")
 
 fig, (ax0, ax1) = plt.subplots(1, 2, figsize=(11, 4.5))
-for (kind, loop), marker in zip(loops.items(), "xo+"):
+for (kind, loop), marker in zip(loops.items(), "xo+s"):
     p = fb.poles(loop)
+    p = p[(np.abs(p) > ZERO) & (np.abs(p) < 20.0)]
     ax0.plot(p.real, p.imag, marker, ms=9, mfc="none", label=kind.upper())
-ax0.set_title("poles at the paper's gains (k1 = 3, k2 = 5, ki = 3, l1 = 5)")
+ax0.set_title("poles at the paper's gains (k1 = 3, k2 = 5, ki = 3, l1 = 5)\n"
+              "not shown: FLC-SLDO's -34.65 ± 355.32j and its 35 poles at 0",
+              fontsize=10)
 
 loop = loops["flc-i"]
 kis = np.linspace(0.2, 30.0, 150)

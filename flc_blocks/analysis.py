@@ -5,8 +5,9 @@ Every function takes a closed loop built by `closed_loop` or any
 interconnect with an input ``d`` (other inputs, such as the noise ``n1``,
 ``n2``, are held at zero) and named outputs.  Everything is computed from the
 blocks' equations: `operating_point` solves :math:`f(x, u) = 0` with
-`control.find_operating_point`, `linearize` differentiates the diagram with
-`control.linearize` (signal names kept), and the rest reads the linear model.
+`control.find_operating_point`, `linearize` differentiates each block at its
+own operating point and connects the linear blocks as the diagram connects
+them (signal names kept), and the rest reads the linear model.
 
 `paper_equation` gives the paper's closed-loop equations, with which the
 toolbox's, `closed_loop_equation`, can be set side by side:
@@ -38,7 +39,8 @@ from .realization import initial_state
 from .t2nfs import LEARNER_OUTPUTS
 from .validation import check_finite, check_positive
 
-__all__ = ["operating_point", "held_states", "linearize", "poles", "disturbance_tf",
+__all__ = ["operating_point", "held_states", "linearize", "poles",
+           "disturbance_tf",
            "ClosedLoopEquation", "closed_loop_equation", "paper_equation",
            "routh_array", "is_hurwitz", "stability_region"]
 
@@ -189,7 +191,7 @@ def _is_learner(sys):
 
 
 def linearize(loop, op=None, *, params=None, eps=1e-5):
-    """The linearization of a closed loop at an operating point, block by block.
+    """The linearization of a closed loop at an operating point, by blocks.
 
     .. math:: \\dot{\\delta x} = A\\,\\delta x + B\\,\\delta u, \\qquad
               \\delta y = C\\,\\delta x + D\\,\\delta u, \\qquad
@@ -208,14 +210,15 @@ def linearize(loop, op=None, *, params=None, eps=1e-5):
     with :math:`A_b, B_b, C_b, D_b` block-diagonal over the blocks.  So every
     finite difference perturbs one block's own input or state: the T2NFS
     learner sees a step in ``s`` itself, not the step of ``s`` that a state
-    of the derivative filter causes through the gain
-    :math:`\\partial s/\\partial z \\approx -\\omega_f^2 (\\eta + 1/l_1)`, which
+    of the derivative filter causes through the gain :math:`\\partial
+    s/\\partial z \\approx -\\omega_f^2 (\\eta + 1/l_1)`, which
     is far outside the linear range of the smoothed sign (56).
 
     A block's Jacobian is the average of the one-sided Richardson-extrapolated
     differences
 
-    .. math:: R_\\pm = \\pm\\big(4 f(v \\pm h/2) - f(v \\pm h) - 3 f(v)\\big)/h,
+    .. math:: R_\\pm = \\pm\\big(4 f(v \\pm h/2) - f(v \\pm h)
+              - 3 f(v)\\big)/h,
               \\qquad h = \\epsilon \\max(1, |v_j|)
 
     per coordinate :math:`v_j`.  Each is exact to :math:`O(h^2)` on its side
@@ -315,7 +318,8 @@ def _linear_diagram(diagram, t, x, u, params, eps):
     Mc, Mi = diagram.connect_map, diagram.input_map
     ny = Mc.shape[1]
     Mo_y, Mo_u = diagram.output_map[:, :ny], diagram.output_map[:, ny:]
-    loop_gain = np.eye(Mc.shape[0]) - Mc @ Db  # unimodular: no algebraic
+    # M_c D_b is nilpotent (`_signals` rejects algebraic loops): solvable
+    loop_gain = np.eye(Mc.shape[0]) - Mc @ Db
     Ux = np.linalg.solve(loop_gain, Mc @ Cb)
     Uu = np.linalg.solve(loop_gain, Mi)
     return (Ab + Bb @ Ux, Bb @ Uu, Mo_y @ (Cb + Db @ Ux) + Mo_u @ Ux,
