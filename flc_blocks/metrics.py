@@ -17,13 +17,21 @@ metric                 definition
 `settling_time`        last time :math:`|y - y_f| > 2\\% A`, from the start
 `iae`, `ise`           :math:`\\int |y - y_f|\\,dt`, :math:`\\int (y - y_f)^2 dt`
                        (trapezoidal rule), with y_f = 0 for regulation
+`mse`, `rms`           mean of :math:`(y - r)^2` over the samples, its root
 =====================  =========================================================
+
+``response="auto"`` (the default) picks between the two readings above from
+the data; ``response="step"`` forces the move from y_0 (A = |y_0 - y_f|) and
+``response="return"`` the returning reading (A = the peak deviation), for a
+segment whose start is known to be a step or a disturbance being rejected.
 """
 
 import numpy as np
 
 __all__ = ["overshoot", "rise_time", "settling_time", "iae", "ise",
-           "peak", "segment"]
+           "peak", "segment", "mse", "rms"]
+
+RESPONSES = ("auto", "step", "return")
 
 
 def _prepare(t, y, y_final):
@@ -37,16 +45,23 @@ def _prepare(t, y, y_final):
     return t, y, yf
 
 
-def _amplitude(y, yf):
+def _amplitude(y, yf, response="auto"):
     move = abs(y[0] - yf)
     dev = np.max(np.abs(y - yf))
-    return (move, True) if move > 1e-3 * dev and move > 0 else (dev, False)
+    if response == "auto":
+        moving = move > 1e-3 * dev and move > 0
+    elif response in ("step", "return"):
+        moving = response == "step"
+    else:
+        raise ValueError(f"response: must be one of {RESPONSES}, got "
+                         f"{response!r}")
+    return (move, True) if moving else (dev, False)
 
 
-def overshoot(t, y, y_final=None):
+def overshoot(t, y, y_final=None, response="auto"):
     """Overshoot in percent of the reference amplitude."""
     t, y, yf = _prepare(t, y, y_final)
-    amp, moving = _amplitude(y, yf)
+    amp, moving = _amplitude(y, yf, response)
     if amp == 0:
         return 0.0
     if moving:
@@ -57,10 +72,10 @@ def overshoot(t, y, y_final=None):
     return float(max(0.0, (-np.sign(first) * (y - yf)).max()) / amp * 100)
 
 
-def rise_time(t, y, y_final=None, low=0.1, high=0.9):
+def rise_time(t, y, y_final=None, low=0.1, high=0.9, response="auto"):
     """10-90 % rise time (the time to the peak for a returning response)."""
     t, y, yf = _prepare(t, y, y_final)
-    amp, moving = _amplitude(y, yf)
+    amp, moving = _amplitude(y, yf, response)
     if amp == 0:
         return 0.0
     if not moving:
@@ -72,10 +87,14 @@ def rise_time(t, y, y_final=None, low=0.1, high=0.9):
     return float(t_high - t_low)
 
 
-def settling_time(t, y, y_final=None, band=0.02):
-    """Time after which y stays within ``band`` (2 %) of A around y_f."""
+def settling_time(t, y, y_final=None, band=0.02, response="auto"):
+    """Time after which y stays within ``band`` (2 %) of A around y_f.
+
+    A response still outside the band at its last sample gets the segment's
+    length: it does not settle within the segment.
+    """
     t, y, yf = _prepare(t, y, y_final)
-    amp, _ = _amplitude(y, yf)
+    amp, _ = _amplitude(y, yf, response)
     outside = np.nonzero(np.abs(y - yf) > band * amp)[0]
     if outside.size == 0:
         return 0.0
@@ -106,3 +125,23 @@ def segment(t, y, start, stop):
     t, y = np.asarray(t), np.asarray(y)
     on = (t >= start - 1e-12) & (t <= stop + 1e-12)
     return t[on], y[on]
+
+
+def mse(y, reference=0.0):
+    """Mean squared error of the samples ``y`` against ``reference``.
+
+    Examples
+    --------
+    >>> mse([1.0, 2.0, 3.0], [1.0, 1.0, 1.0])
+    1.6666666666666667
+    """
+    y = np.asarray(y, dtype=float)
+    e = y - np.broadcast_to(np.asarray(reference, dtype=float), y.shape)
+    if e.size == 0 or not np.all(np.isfinite(e)):
+        raise ValueError("y, reference: must be non-empty and finite")
+    return float(np.mean(e ** 2))
+
+
+def rms(y, reference=0.0):
+    """Root mean square of ``y - reference`` over the samples, sqrt(`mse`)."""
+    return float(np.sqrt(mse(y, reference)))

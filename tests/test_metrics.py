@@ -59,3 +59,40 @@ def test_segment_and_bad_input():
         m.overshoot([0.0, 1.0], [0.0, np.nan])
     with pytest.raises(ValueError, match="t, y"):
         m.iae([0.0], [1.0])
+
+
+@pytest.mark.parametrize("zeta, wn", [(0.2, 1.0), (0.5, 2.0)])
+def test_second_order_disturbance_rejection(zeta, wn):
+    """Impulse response of wn^2 / (s^2 + 2 zeta wn s + wn^2), read as a
+    rejected disturbance: time to peak atan(sqrt(1 - zeta^2) / zeta) / wd,
+    the opposite excursion exp(-pi zeta / sqrt(1 - zeta^2)) of the peak."""
+    wd = wn * np.sqrt(1 - zeta ** 2)
+    h = wn / np.sqrt(1 - zeta ** 2) * np.exp(-zeta * wn * T) * np.sin(wd * T)
+    tp = np.arctan(np.sqrt(1 - zeta ** 2) / zeta) / wd
+    ratio = 100 * np.exp(-np.pi * zeta / np.sqrt(1 - zeta ** 2))
+    # a residual offset from an earlier segment: "auto" reads it as a move
+    # from y0, "return" keeps the disturbance reading
+    y = h + 0.01 * h.max() * np.exp(-T)
+    assert m.rise_time(T, h, 0.0, response="return") == pytest.approx(
+        tp, abs=1e-4)
+    assert m.rise_time(T, y, 0.0, response="return") == pytest.approx(
+        tp, abs=5e-3)
+    assert m.overshoot(T, h, 0.0, response="return") == pytest.approx(
+        ratio, abs=1e-3)
+    assert m.overshoot(T, y, 0.0, response="auto") > 1000.0   # % of 0.01
+    assert m.overshoot(T, y, 0.0, response="return") == pytest.approx(
+        ratio, abs=0.5)
+    # forcing "step" on a step response changes nothing
+    s = second_order(zeta, wn, T)
+    assert m.settling_time(T, s, 1.0, response="step") == \
+        m.settling_time(T, s, 1.0)
+    with pytest.raises(ValueError, match="response"):
+        m.overshoot(T, s, 1.0, response="ramp")
+
+
+def test_mse_and_rms():
+    t = np.linspace(0.0, 2 * np.pi, 100001)[:-1]          # whole periods
+    assert m.rms(3.0 * np.sin(t)) == pytest.approx(3.0 / np.sqrt(2), rel=1e-9)
+    assert m.mse(np.sin(t) + 0.5, 0.5) == pytest.approx(0.5, rel=1e-9)
+    with pytest.raises(ValueError, match="finite"):
+        m.mse([1.0, np.inf])
