@@ -272,7 +272,9 @@ def _initial(I, J, type2, q0, centres, sigma_upper, sigma_lower, consequents,
 
     if sigma_upper is None:
         sigma_upper = (spacing(c1), spacing(c2))
-    if sigma_lower is None:
+    if not type2:
+        sigma_lower = sigma_upper        # one set of spreads, lower = upper
+    elif sigma_lower is None:
         sigma_lower = (0.8 * np.asarray(sigma_upper[0], float),
                        0.8 * np.asarray(sigma_upper[1], float))
     su1 = check_vector("sigma_upper[0]", sigma_upper[0], I)
