@@ -17,8 +17,8 @@ from .t2nfs import t2nfs, sgn
 from .sldo import sldo, differentiator, conventional_law
 from .signals import paper_time, step, multisine, paper_disturbance
 from .loops import KINDS, closed_loop, initial_state
-from .analysis import (held_states, operating_point, linearize, poles, disturbance_tf,
-                       ClosedLoopEquation, closed_loop_equation,
+from .analysis import (held_states, operating_point, linearize, poles,
+                       disturbance_tf, ClosedLoopEquation, closed_loop_equation,
                        paper_equation, routh_array, is_hurwitz,
                        stability_region)
 
@@ -28,7 +28,8 @@ __all__ = [
     "t2nfs", "sgn", "sldo", "differentiator", "conventional_law",
     "paper_time", "step", "multisine", "paper_disturbance",
     "KINDS", "closed_loop", "initial_state",
-    "held_states", "operating_point", "linearize", "poles", "disturbance_tf",
+    "held_states", "operating_point", "linearize", "poles",
+    "disturbance_tf",
     "ClosedLoopEquation", "closed_loop_equation", "paper_equation",
     "routh_array", "is_hurwitz", "stability_region",
 ]
