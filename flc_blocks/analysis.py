@@ -369,6 +369,15 @@ def poles(loop, op=None, *, params=None):
 
     Returns them sorted by real part, then imaginary part.
 
+    Parameters
+    ----------
+    loop : control.InterconnectedSystem
+        A closed loop (`flc_blocks.closed_loop`) or any continuous diagram.
+    op : OperatingPoint or array_like, optional
+        Where to linearize (`operating_point`); the origin by default.
+    params : dict, optional
+        Parameter values, e.g. other gains, without rebuilding the loop.
+
     Examples
     --------
     >>> from flc_blocks import closed_loop
@@ -513,6 +522,17 @@ def closed_loop_equation(loop, output="x1", *, input="d", op=None,
     for the chosen input and output, so that
     :math:`P(D)\\,y = Q(D)\\,w`.  Compare with `paper_equation`.
 
+    Parameters
+    ----------
+    loop : control.InterconnectedSystem
+        A closed loop (`flc_blocks.closed_loop`) or any continuous diagram.
+    op : OperatingPoint or array_like, optional
+        Where to linearize (`operating_point`); the origin by default.
+    params : dict, optional
+        Parameter values, e.g. other gains, without rebuilding the loop.
+    output, input : str
+        The signals y and w of the equation.
+
     Examples
     --------
     >>> from flc_blocks import closed_loop
@@ -531,6 +551,13 @@ def paper_equation(kind, *, k1=3.0, k2=5.0, ki=3.0, l1=5.0):
 
     See the table of this module: (3), (5) corrected, (10) with (13).  The
     defaults are the paper's gains (Section 4).
+
+    Parameters
+    ----------
+    kind : {"flc", "flc-i", "flc-bndo"}
+        The loop.
+    k1, k2, ki, l1 : float
+        Gains; those a kind does not use are ignored.
 
     Examples
     --------
@@ -558,6 +585,11 @@ def routh_array(coeffs):
     / r_{i-1,0}`.  Rows below a zero pivot :math:`r_{i-1,0} = 0` are NaN:
     the polynomial is then not Hurwitz and the special cases of the
     criterion are not needed here.
+
+    Parameters
+    ----------
+    coeffs : array_like
+        Polynomial coefficients, highest power first.
 
     Examples
     --------
@@ -590,6 +622,11 @@ def is_hurwitz(coeffs):
     For the paper's loops this gives: FLC and FLC-BNDO stable iff
     :math:`k_1, k_2 > 0` (and :math:`l_1 > 0`); FLC-I iff
     :math:`k_1, k_2, k_i > 0` and :math:`k_1 k_2 > k_i`.
+
+    Parameters
+    ----------
+    coeffs : array_like
+        Polynomial coefficients, highest power first.
 
     Examples
     --------

@@ -31,6 +31,22 @@ def bndo(model, l=(5.0, 0.0), *, innovation="own", name="bndo", dt=0,
     ``dhat``.  Parameters ``l1`` > 0 and ``l2`` (any real).  The initial state
     :math:`p(0) = -l x(0)` gives :math:`\\hat d(0) = 0` (NOTES item 9).
 
+    Parameters
+    ----------
+    model : Model
+        The design model a(x), b(x).
+    l : (float, float)
+        The gain vector [l1, l2]; l1 > 0 (Lemma 1).
+    innovation : {"own", "input"}
+        The estimate subtracted in the innovation, see above.
+    name : str
+        The block's name in a diagram.
+    dt : float
+        0 (continuous) or a sample time for the discrete realization
+        (`flc_blocks.discretize`).
+    **kwargs
+        Passed to `control.nlsys` (which rejects unknown keywords).
+
     Examples
     --------
     >>> from flc_blocks import paper_model

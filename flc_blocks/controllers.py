@@ -87,6 +87,20 @@ def flc(model, k1=3.0, k2=5.0, *, name="flc", dt=0, **kwargs):
     Inputs ``x1``, ``x2``; output ``u``.  Closed loop (3):
     :math:`\\ddot x_1 + k_2 \\dot x_1 + k_1 x_1 = k_2 d + \\dot d`.
 
+    Parameters
+    ----------
+    model : Model
+        The design model a(x), b(x).
+    k1, k2 : float
+        Positive gains.
+    name : str
+        The block's name in a diagram.
+    dt : float
+        0 (continuous) or a sample time for the discrete realization
+        (`flc_blocks.discretize`).
+    **kwargs
+        Passed to `control.nlsys` (which rejects unknown keywords).
+
     Examples
     --------
     >>> from flc_blocks import paper_model
@@ -104,6 +118,20 @@ def flc_bndo(model, k1=3.0, k2=5.0, *, name="flc_bndo", dt=0, **kwargs):
 
     Inputs ``x1``, ``x2``, ``dhat``; output ``u``.  Closed loop (13):
     :math:`\\ddot x_1 + k_2 \\dot x_1 + k_1 x_1 = k_2 e_d + \\dot d`.
+
+    Parameters
+    ----------
+    model : Model
+        The design model a(x), b(x).
+    k1, k2 : float
+        Positive gains.
+    name : str
+        The block's name in a diagram.
+    dt : float
+        0 (continuous) or a sample time for the discrete realization
+        (`flc_blocks.discretize`).
+    **kwargs
+        Passed to `control.nlsys` (which rejects unknown keywords).
     """
     return _static_law(model, _gains(k1, k2), ["x1", "x2", "dhat"],
                        _nu_flc_bndo, name, dt, kwargs)
@@ -117,6 +145,20 @@ def flc_sldo(model, k1=3.0, k2=5.0, *, name="flc_sldo", dt=0, **kwargs):
 
     Inputs ``x1``, ``x2``, ``dhat``, ``dhat_rate``; output ``u``.  Closed
     loop (54): :math:`\\ddot x_1 + k_2 \\dot x_1 + k_1 x_1 = k_2 e_d + \\dot e_d`.
+
+    Parameters
+    ----------
+    model : Model
+        The design model a(x), b(x).
+    k1, k2 : float
+        Positive gains.
+    name : str
+        The block's name in a diagram.
+    dt : float
+        0 (continuous) or a sample time for the discrete realization
+        (`flc_blocks.discretize`).
+    **kwargs
+        Passed to `control.nlsys` (which rejects unknown keywords).
     """
     return _static_law(model, _gains(k1, k2),
                        ["x1", "x2", "dhat", "dhat_rate"], _nu_flc_sldo, name,
@@ -133,6 +175,22 @@ def flc_i(model, k1=3.0, k2=5.0, ki=3.0, *, name="flc_i", dt=0, **kwargs):
     output ``u``.  Closed loop, (5) with its typo corrected (NOTES item 7):
     :math:`\\dddot x_1 + k_2 \\ddot x_1 + k_1 \\dot x_1 + k_i x_1 =
     k_2 \\dot d + \\ddot d`.  Stable iff :math:`k_1 k_2 > k_i` (Routh-Hurwitz).
+
+    Parameters
+    ----------
+    model : Model
+        The design model a(x), b(x).
+    k1, k2 : float
+        Positive gains.
+    ki : float
+        Positive integral gain.
+    name : str
+        The block's name in a diagram.
+    dt : float
+        0 (continuous) or a sample time for the discrete realization
+        (`flc_blocks.discretize`).
+    **kwargs
+        Passed to `control.nlsys` (which rejects unknown keywords).
     """
     model = _check_model(model)
     params = _gains(k1, k2) | {"ki": check_positive("ki", ki)}

@@ -79,6 +79,8 @@ def closed_loop(kind, *, model=None, plant_model=None, noise=False, dt=0,
         observers and controllers see the plant's states only at the samples
         and hold their outputs in between (a sampled-data implementation).
         The SLDO is sensitive to this, see the README.
+    name : str, optional
+        The loop's name; ``kind`` by default.
     **params
         Design parameters, the paper's by default: ``k1=3, k2=5`` for all,
         ``ki=3`` (FLC-I), ``l=(5, 0)`` (FLC-BNDO, FLC-SLDO), and for FLC-SLDO

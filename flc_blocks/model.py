@@ -73,7 +73,7 @@ def paper_model():
     Examples
     --------
     >>> m = paper_model()
-    >>> round(m.a(0.0, 0.0), 12), m.b(0.0, 0.0)
+    >>> round(float(m.a(0.0, 0.0)), 12), m.b(0.0, 0.0)
     (1.3, 1.0)
     """
     return Model(a=_paper_a, b=_paper_b, name="eq_chaotic (55)")

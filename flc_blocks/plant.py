@@ -20,6 +20,18 @@ def plant(model, *, name="plant", dt=0, **kwargs):
 
     .. math:: \\dot x_1 = x_2 + d, \\qquad \\dot x_2 = a(x) + b(x)\\,u
 
+    Parameters
+    ----------
+    model : Model
+        The true dynamics a(x), b(x).
+    name : str
+        The block's name in a diagram.
+    dt : float
+        0 (continuous) or a sample time for the discrete realization
+        (`flc_blocks.discretize`).
+    **kwargs
+        Passed to `control.nlsys` (which rejects unknown keywords).
+
     Inputs ``u``, ``d``; states and outputs ``x1``, ``x2``.
 
     Examples
@@ -57,6 +69,16 @@ def sensor(*, name="sensor", dt=0, **kwargs):
     """Measured states: the true states plus measurement noise.
 
     .. math:: x_{1m} = x_1 + n_1, \\qquad x_{2m} = x_2 + n_2
+
+    Parameters
+    ----------
+    name : str
+        The block's name in a diagram.
+    dt : float
+        0 (continuous) or a sample time for the discrete realization
+        (`flc_blocks.discretize`).
+    **kwargs
+        Passed to `control.nlsys` (which rejects unknown keywords).
 
     Inputs ``x1``, ``x2``, ``n1``, ``n2``; outputs ``x1m``, ``x2m``.  In the
     closed loops the observers and controllers see ``x1m``, ``x2m``; the plant

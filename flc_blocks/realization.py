@@ -87,9 +87,19 @@ def _guarded(fn, name, what, labels):
 def block(kernel, *, inputs, outputs, states=(), name, dt=0, **kwargs):
     """Wrap a kernel as a `control.NonlinearIOSystem` with named signals.
 
-    ``dt=0`` gives the continuous block, ``dt > 0`` its discrete realization
-    by `discretize`.  Other keywords go to `control.nlsys`, which rejects
-    unknown ones.
+    Parameters
+    ----------
+    kernel : Kernel
+        The block's equations.
+    inputs, outputs, states : list of str
+        Signal names (no states for a static block).
+    name : str
+        The block's name in a diagram.
+    dt : float
+        0 gives the continuous block, > 0 its discrete realization by
+        `discretize`.
+    **kwargs
+        Passed to `control.nlsys`, which rejects unknown ones.
     """
     dt = check_dt(dt)
     update, output = kernel.make(no_jit)

@@ -23,7 +23,19 @@ def _window(T, start, stop):
 
 
 def step(T, at, size, until=np.inf):
-    """``size`` for ``at <= t < until``, zero elsewhere."""
+    """``size`` for ``at <= t < until``, zero elsewhere.
+
+    Parameters
+    ----------
+    T : array_like
+        Times.
+    at : float
+        Start of the step.
+    size : float
+        Its height.
+    until : float
+        Its end (never, by default).
+    """
     T, on = _window(T, check_finite("at", at), until)
     return np.where(on, check_finite("size", size), 0.0)
 
@@ -35,6 +47,17 @@ def multisine(T, offset=0.25, amplitude=0.15, frequencies=(0.5, 1.5),
     The paper's multi-sine, d = 0.25 + 0.15 (sin 0.5t + sin 1.5t), is the
     default.  Its bounds are :math:`|\\dot d| \\le A \\sum w_k` and
     :math:`|\\ddot d| \\le A \\sum w_k^2` (0.375 for the paper's, NOTES item 8).
+
+    Parameters
+    ----------
+    T : array_like
+        Times.
+    offset, amplitude : float
+        The constant part and the amplitude of each sine.
+    frequencies : sequence of float
+        The sines' frequencies in rad/s.
+    start, until : float
+        The window in which the signal is on (zero outside).
     """
     T, on = _window(T, check_finite("start", start), until)
     w = np.asarray(frequencies, dtype=float)

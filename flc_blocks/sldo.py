@@ -75,6 +75,20 @@ def differentiator(wf=50.0, zeta=0.7, *, name="diff", dt=0, **kwargs):
     Input ``v``; states ``z``, ``zdot``; outputs ``xi1``, ``xi2``.
     Parameters ``wf`` (rad/s) and ``zeta``, both > 0.  Starts at rest,
     z(0) = 0, as the BNDO's estimate does.
+
+    Parameters
+    ----------
+    wf : float
+        Filter bandwidth in rad/s, > 0.
+    zeta : float
+        Filter damping, > 0.
+    name : str
+        The block's name in a diagram.
+    dt : float
+        0 (continuous) or a sample time for the discrete realization
+        (`flc_blocks.discretize`).
+    **kwargs
+        Passed to `control.nlsys` (which rejects unknown keywords).
     """
     params = {"wf": check_positive("wf", wf),
               "zeta": check_positive("zeta", zeta)}
@@ -110,6 +124,20 @@ def conventional_law(eta=10.0, l1=5.0, *, name="law", dt=0, **kwargs):
     with :math:`\\xi_1 = \\dot{\\hat d}_{BN}`, :math:`\\xi_2 = \\ddot{\\hat d}_{BN}`.
     Inputs ``xi1``, ``xi2``; outputs ``tau_c``, ``s``.  Parameters ``eta``
     and ``l1`` (the BNDO's gain; same name, so one value reaches both).
+
+    Parameters
+    ----------
+    eta : float
+        Coefficient of (17), > 0.
+    l1 : float
+        The BNDO's gain, > 0.
+    name : str
+        The block's name in a diagram.
+    dt : float
+        0 (continuous) or a sample time for the discrete realization
+        (`flc_blocks.discretize`).
+    **kwargs
+        Passed to `control.nlsys` (which rejects unknown keywords).
     """
     params = {"eta": check_positive("eta", eta),
               "l1": check_positive("l1", l1)}
@@ -150,6 +178,8 @@ def sldo(model, l1=5.0, eta=10.0, *, l2=0.0, learner=None, wf=50.0,
     dt : float
         0 (continuous) or a sample time: then the whole SLDO is discretized
         as one block by RK4 (`discretize`).
+    name : str
+        The observer's name in a diagram.
 
     Returns
     -------

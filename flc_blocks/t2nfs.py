@@ -138,6 +138,12 @@ def t2nfs(alpha=0.03, n_mf=(3, 3), *, type2=True, learn_q=True, q0=0.5,
         The smoothing constant of (56).
     sigma_bounds, N_min, D_min
         The guards of the module notes.
+    name : str
+        The block's name in a diagram.
+    dt : float
+        0 (continuous) or a sample time for the discrete realization.
+    **kwargs
+        Passed to `control.nlsys` (which rejects unknown keywords).
 
     Inputs ``xi1``, ``xi2``, ``s``; outputs ``tau_n``, ``q``, ``guard``,
     ``guard_time``.  Parameters (python-control ``params``): ``alpha``,
