@@ -22,7 +22,7 @@ from .controllers import flc, flc_bndo, flc_i, flc_sldo
 from .model import paper_model
 from .plant import plant, sensor
 from .realization import discretize, initial_state as _initial_state
-from .validation import check_dt
+from .validation import check_dt, check_finite
 
 __all__ = ["KINDS", "closed_loop", "initial_state"]
 
@@ -172,4 +172,5 @@ def initial_state(loop, x1=1.0, x2=1.0):
     >>> initial_state(closed_loop("flc-bndo"), 1.0, 1.0).tolist()
     [1.0, 1.0, -5.0]
     """
-    return _initial_state(loop, float(x1), float(x2))
+    return _initial_state(loop, check_finite("x1", x1),
+                          check_finite("x2", x2))
