@@ -157,7 +157,7 @@ def simulate(sys, T, U=0., X0=0., params=None, *, substeps=1, compile=None,
     >>> T = fb.paper_time(1.0, 0.001)
     >>> resp = simulate(loop, T, 0.0, fb.initial_state(loop), compile=False)
     >>> round(float(resp.outputs["x1"][-1]), 6)
-    0.794325
+    0.726001
     """
     program = _program(sys, compile)
     T = _check_times(sys, T)
@@ -198,7 +198,8 @@ def simulate_batch(sys, T, Us, X0s=0., params=None, *, substeps=1,
         As for `simulate`.
     keep_states : bool
         Keep the state trajectories (they can be large: ``nruns * nstates *
-        len(T)`` floats); False returns responses without states.
+        len(T)`` floats); False returns responses without states
+        (``resp.x`` is None).
     executor : concurrent.futures.Executor, optional
         Where to run the chunks of runs: anything with ``submit`` returning
         futures, e.g. a ``ThreadPoolExecutor`` or a Dask
@@ -229,7 +230,7 @@ def simulate_batch(sys, T, Us, X0s=0., params=None, *, substeps=1,
     ...                       [{"k1": k} for k in (2.0, 3.0, 4.0)],
     ...                       compile=False)
     >>> [round(float(r.outputs["x1"][-1]), 4) for r in runs]
-    [0.8339, 0.7943, 0.7578]
+    [0.8664, 0.726, 0.6009]
 
     The same sweep on a cluster: ``from dask.distributed import Client``,
     then ``simulate_batch(..., executor=Client(...))``.
@@ -437,7 +438,8 @@ class _Node:
     npar: int
     out: str
     upd: str | None
-    deps: frozenset         # inputs the output depends on
+    deps: frozenset         # inputs the output is known to depend on
+    soft: frozenset         # ... and those it may depend on (a superset)
     pack: Callable          # params passed to it -> list of floats
     both: str | None = None
 
@@ -504,11 +506,11 @@ def _fuse_kernel(sys, b):
     def pack(passed):
         return _values(sys.params | passed, names, sys.name)
 
-    deps = _probe(output, sys, pack({})) if kernel.feedthrough \
-        else frozenset()
+    soft = frozenset(range(sys.ninputs) if kernel.feedthrough else ())
+    deps = _probe(output, sys, pack({})) if soft else soft
     return _Node(sys.nstates, sys.ninputs, sys.noutputs, len(names),
                  k + "_out", k + "_upd" if update is not None else None,
-                 deps, pack)
+                 deps, soft, pack)
 
 
 def _probe(output, sys, p):
@@ -546,7 +548,7 @@ def _fuse_statespace(sys, b):
                f"    return _affine(p, 0, {nx}, {nx}, x, {oB}, {nu}, u)\n")
     deps = frozenset(j for j in range(nu) if np.any(D[:, j] != 0))
     return _Node(nx, nu, ny, len(data), s + "_out",
-                 s + "_upd" if nx else None, deps, lambda passed: data)
+                 s + "_upd" if nx else None, deps, deps, lambda passed: data)
 
 
 def _fuse_discretized(sys, b):
@@ -569,7 +571,7 @@ def _fuse_discretized(sys, b):
         return inner.pack(sys.params | passed)
 
     return _Node(inner.nx, inner.nu, inner.ny, inner.npar, inner.out, upd,
-                 inner.deps, pack)
+                 inner.deps, inner.soft, pack)
 
 
 def _terms(row, names):
@@ -592,25 +594,8 @@ def _fuse_interconnect(sys, b):
         .astype(int)
     order = _order(sys, subs, CM, uo, owner)
 
-    # which outer inputs reach each sub-input and sub-output
-    dep_in = np.zeros((NU, sys.ninputs), dtype=bool)
-    dep_out = np.zeros((NY, sys.ninputs), dtype=bool)
-
-    def reach(g):
-        return (IM[g] != 0) | dep_out[CM[g] != 0].any(axis=0)
-
-    for i in order:
-        for r in range(subs[i].nu):
-            dep_in[uo[i] + r] = reach(uo[i] + r)
-        hit = np.zeros(sys.ninputs, dtype=bool)
-        for r in subs[i].deps:
-            hit |= dep_in[uo[i] + r]
-        dep_out[yo[i]:yo[i] + subs[i].ny] = hit
-    for g in range(NU):
-        dep_in[g] = reach(g)
-    used = np.any(OM != 0, axis=0)
-    deps = frozenset(np.flatnonzero(
-        dep_out[used[:NY]].any(axis=0) | dep_in[used[NY:]].any(axis=0)))
+    deps = _reach(sys, subs, order, "deps")
+    soft = _reach(sys, subs, order, "soft")
 
     def wiring(g):
         expr = " + ".join(e for e in (
@@ -667,29 +652,62 @@ def _fuse_interconnect(sys, b):
         return values
 
     return _Node(sys.nstates, sys.ninputs, sys.noutputs, int(po[-1]),
-                 s + "_out", s + "_upd" if sys.nstates else None, deps, pack,
-                 s + "_both" if sys.nstates else None)
+                 s + "_out", s + "_upd" if sys.nstates else None, deps, soft,
+                 pack, s + "_both" if sys.nstates else None)
 
 
 def _order(sys, subs, CM, uo, owner):
-    """Blocks in an order where each output is computed after its inputs."""
-    after = {i: set() for i in range(len(subs))}   # i needs these first
-    for i, n in enumerate(subs):
-        for r in n.deps:
-            after[i] |= set(owner[np.flatnonzero(CM[uo[i] + r])].tolist())
+    """Blocks in an order where each output is computed after its inputs.
+
+    Dependencies found by probing (``deps``) must be honoured; those that
+    are only possible (``soft``: a feedthrough kernel's other inputs) are
+    honoured where they form no cycle.
+    """
+    def needs(kind):
+        return [set().union(*[owner[np.flatnonzero(CM[uo[i] + r])].tolist()
+                              for r in getattr(n, kind)])
+                for i, n in enumerate(subs)]
+
+    hard, soft = needs("deps"), needs("soft")
     order, done = [], set()
     while len(order) < len(subs):
         ready = [i for i in range(len(subs))
-                 if i not in done and after[i] <= done]
+                 if i not in done and hard[i] <= done]
         if not ready:
             loop = [sys.syslist[i].name for i in range(len(subs))
                     if i not in done]
             raise ValueError(f"sys: algebraic loop in '{sys.name}': the "
                              f"outputs of {loop} depend on each other "
                              "through inputs with direct feedthrough")
-        order.append(ready[0])
-        done.add(ready[0])
+        best = [i for i in ready if soft[i] <= done] or ready
+        order.append(best[0])
+        done.add(best[0])
     return order
+
+
+def _reach(sys, subs, order, kind):
+    """Outer inputs that reach the outputs, by the dependencies ``kind``."""
+    CM, IM, OM = sys.connect_map, sys.input_map, sys.output_map
+    NU, NY = CM.shape
+    uo, yo = sys.input_offset, sys.output_offset
+    dep_in = np.zeros((NU, sys.ninputs), dtype=bool)
+    dep_out = np.zeros((NY, sys.ninputs), dtype=bool)
+
+    def inputs(g):
+        return (IM[g] != 0) | dep_out[CM[g] != 0].any(axis=0)
+
+    for i in order:
+        for r in range(subs[i].nu):
+            dep_in[uo[i] + r] = inputs(uo[i] + r)
+        hit = np.zeros(sys.ninputs, dtype=bool)
+        for r in getattr(subs[i], kind):
+            hit |= dep_in[uo[i] + r]
+        dep_out[yo[i]:yo[i] + subs[i].ny] = hit
+    for g in range(NU):
+        dep_in[g] = inputs(g)
+    used = np.any(OM != 0, axis=0)
+    return frozenset(np.flatnonzero(
+        dep_out[used[:NY]].any(axis=0) | dep_in[used[NY:]].any(axis=0)))
 
 
 _RUN_DISCRETE = '''
@@ -863,6 +881,20 @@ def _cache_dir():
 
 
 _HELPERS = {}
+_KERNELS = {}       # digest of a kernel's Python functions -> jitted ones
+
+
+def _jitted(kernel, update, output):
+    """``kernel.make(numba.njit)``, shared by programs with equal kernels
+    so that numba compiles each kernel once per process."""
+    try:
+        key = _digest([update, output], set())
+    except _NoFingerprint:
+        return kernel.make(numba.njit)
+    with _LOCK:
+        if key not in _KERNELS:
+            _KERNELS[key] = kernel.make(numba.njit)
+        return _KERNELS[key]
 
 
 def _namespace(b, compiled):
@@ -874,7 +906,8 @@ def _namespace(b, compiled):
                             _first_nonfinite=numba.njit(_first_nonfinite))
         ns.update(_HELPERS, _jit=numba.njit)
         for prefix, kernel in b.kernels:
-            update, output = kernel.make(numba.njit)
+            update, output = _jitted(kernel, b.python.get(prefix + "_upd"),
+                                     b.python[prefix + "_out"])
             ns[prefix + "_out"] = output
             if update is not None:
                 ns[prefix + "_upd"] = update
