@@ -18,6 +18,7 @@ from .sldo import sldo, differentiator, conventional_law
 from .signals import paper_time, step, multisine, paper_disturbance
 from .loops import KINDS, closed_loop, initial_state
 from .simulate import simulate, simulate_batch, program_info
+from .reproduce import Study, reproduce
 from .analysis import (held_states, operating_point, linearize, poles,
                        disturbance_tf, ClosedLoopEquation, closed_loop_equation,
                        paper_equation, routh_array, is_hurwitz,
@@ -29,7 +30,7 @@ __all__ = [
     "t2nfs", "sgn", "sldo", "differentiator", "conventional_law",
     "paper_time", "step", "multisine", "paper_disturbance",
     "KINDS", "closed_loop", "initial_state",
-    "simulate", "simulate_batch", "program_info",
+    "simulate", "simulate_batch", "program_info", "Study", "reproduce",
     "held_states", "operating_point", "linearize", "poles",
     "disturbance_tf",
     "ClosedLoopEquation", "closed_loop_equation", "paper_equation",

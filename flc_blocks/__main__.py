@@ -1,0 +1,7 @@
+"""``python -m flc_blocks reproduce --out results/``, as `flc_blocks.cli`."""
+
+import sys
+
+from .cli import main
+
+sys.exit(main())
