@@ -202,17 +202,16 @@ def t2nfs(alpha=0.03, n_mf=(3, 3), *, type2=True, learn_q=True, q0=0.5,
             return 1.0, W[0]
 
         @jit
-        def rates(x, u, p):
-            """State derivative and the number of guards acting."""
+        def learn(x, u, p, W, dx, fill):
+            """The learning rules (27)-(34) with the guards: the number of
+            guards acting, and with ``fill`` the state derivative in dx."""
             alpha, sg = p[0], u[2] / (abs(u[2]) + p[1])
-            dx = np.zeros(nx)
             count = 0
             for k in range(nset):
                 for base_r, base_s, n, xi in ((o_r1, o_s1, I, u[0]),
                                               (o_r2, o_s2, J, u[1])):
                     for i in range(n):
                         r, sig = x[base_r + k * n + i], x[base_s + k * n + i]
-                        dx[base_r + k * n + i] = -xi * alpha * sg
                         if abs(r) < N_min * sig:
                             r = N_min * sig if r >= 0 else -N_min * sig
                             count += 1
@@ -221,13 +220,17 @@ def t2nfs(alpha=0.03, n_mf=(3, 3), *, type2=True, learn_q=True, q0=0.5,
                                 (sig <= s_min and ds < 0):
                             ds = 0.0
                             count += 1
-                        dx[base_s + k * n + i] = ds
-            W = firing(x)
+                        if fill:
+                            dx[base_r + k * n + i] = -xi * alpha * sg
+                            dx[base_s + k * n + i] = ds
             q, M = weights(x, W)
-            dx[o_f:o_f + I * J] = (-M / np.sum(M * M) * alpha * sg).ravel()
+            if fill:
+                dx[o_f:o_f + I * J] = (-M / np.sum(M * M) * alpha * sg).ravel()
             if nset == 2 and learn_q:
-                F = x[o_f:o_f + I * J].reshape(I, J)
-                D = np.sum(F * (W[0] - W[1]))
+                D = 0.0
+                for i in range(I):
+                    for j in range(J):
+                        D += x[o_f + i * J + j] * (W[0, i, j] - W[1, i, j])
                 if abs(D) < D_min:
                     dq = 0.0
                     count += 1
@@ -236,23 +239,26 @@ def t2nfs(alpha=0.03, n_mf=(3, 3), *, type2=True, learn_q=True, q0=0.5,
                 if (q >= 1.0 and dq > 0) or (q <= 0.0 and dq < 0):
                     dq = 0.0
                     count += 1
-                dx[o_q] = dq
-            dx[o_g] = 1.0 if count > 0 else 0.0
-            return dx, count
+                if fill:
+                    dx[o_q] = dq
+            if fill:
+                dx[o_g] = 1.0 if count > 0 else 0.0
+            return count
 
         @jit
         def update(t, x, u, p):
-            return rates(x, u, p)[0]
+            dx = np.zeros(nx)
+            learn(x, u, p, firing(x), dx, True)
+            return dx
 
         @jit
         def output(t, x, u, p):
             W = firing(x)
             q, M = weights(x, W)
-            F = x[o_f:o_f + I * J].reshape(I, J)
             y = np.empty(4)
-            y[0] = np.sum(F * M)
+            y[0] = np.sum(x[o_f:o_f + I * J].reshape(I, J) * M)
             y[1] = q if nset == 2 else q0
-            y[2] = rates(x, u, p)[1]
+            y[2] = learn(x, u, p, W, x, False)
             y[3] = x[o_g]
             return y
 
