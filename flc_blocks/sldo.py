@@ -95,18 +95,16 @@ def differentiator(wf=50.0, zeta=0.7, *, name="diff", dt=0, **kwargs):
 
     def make(jit):
         @jit
-        def output(t, x, u, p):
-            y = np.empty(2)
-            y[0] = x[1]
-            y[1] = p[0] * p[0] * (u[0] - x[0]) - 2.0 * p[1] * p[0] * x[1]
-            return y
-
-        @jit
         def update(t, x, u, p):
+            """(z, z') -> (z', z''), the filter's equation."""
             dx = np.empty(2)
             dx[0] = x[1]
             dx[1] = p[0] * p[0] * (u[0] - x[0]) - 2.0 * p[1] * p[0] * x[1]
             return dx
+
+        @jit
+        def output(t, x, u, p):
+            return update(t, x, u, p)      # xi1 = z', xi2 = z''
 
         return update, output
 
