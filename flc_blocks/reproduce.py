@@ -767,13 +767,15 @@ def write_csv(path, rows):
 
 
 def markdown_table(rows, columns=None):
-    """Rows as a Markdown table (4 significant digits, "–" for None)."""
+    """Rows as a Markdown table (4 significant digits, "–" for None, "|" in
+    a cell escaped)."""
     columns = columns or list(rows[0])
     lines = ["| " + " | ".join(columns) + " |",
              "| " + " | ".join("---" for _ in columns) + " |"]
     for r in rows:
-        lines.append("| " + " | ".join(_cell(r.get(c), 4) or "–"
-                                       for c in columns) + " |")
+        lines.append("| " + " | ".join(
+            (_cell(r.get(c), 4) or "–").replace("|", "\\|")
+            for c in columns) + " |")
     return "\n".join(lines) + "\n"
 
 
