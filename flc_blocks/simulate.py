@@ -88,7 +88,7 @@ from typing import Callable
 import numpy as np
 import control as ct
 
-from .realization import no_jit, rk4_step
+from .realization import no_jit
 
 try:
     import numba
@@ -408,17 +408,16 @@ def _batch_arguments(Us, X0s, params):
 # ------------------------------------------------------ the fused program
 
 
-def _affine(p, om, rows, n, x, on, m, u):
-    """``M x + N u`` with M (rows x n) and N (rows x m) stored in p."""
-    y = np.zeros(rows)
+def _affine_into(p, om, rows, n, x, xo, on, m, u, uo, out, oo):
+    """``out[oo:oo + rows] = M x[xo:xo + n] + N u[uo:uo + m]``, with M
+    (rows x n) and N (rows x m) stored in p from offsets om and on."""
     for i in range(rows):
         acc = 0.0
         for j in range(n):
-            acc += p[om + i * n + j] * x[j]
+            acc += p[om + i * n + j] * x[xo + j]
         for j in range(m):
-            acc += p[on + i * m + j] * u[j]
-        y[i] = acc
-    return y
+            acc += p[on + i * m + j] * u[uo + j]
+        out[oo + i] = acc
 
 
 def _first_nonfinite(v):
@@ -430,18 +429,51 @@ def _first_nonfinite(v):
 
 
 @dataclass
-class _Node:
-    """A fused system: the names of its generated functions and sizes."""
+class _Leaf:
+    """One elementary block of a flattened diagram."""
+    name: str
     nx: int
     nu: int
     ny: int
     npar: int
-    out: str
-    upd: str | None
+    out: str | None         # generated function (t, x, u, p) -> y
+    upd: str | None         # ... -> dx (continuous) or x_next (discrete)
     deps: frozenset         # inputs the output is known to depend on
     soft: frozenset         # ... and those it may depend on (a superset)
+    affine: tuple | None = None     # StateSpace: offsets (oB, oC, oD) in p
+
+
+@dataclass
+class _Flat:
+    """A diagram flattened to its leaves and two linear maps.
+
+    With L the leaves' outputs (concatenated in leaf order) and v the
+    diagram's inputs, the leaves' inputs are ``Gin @ [L; v]`` and the
+    diagram's outputs ``Gout @ [L; v]``.  Leaves are in python-control's
+    state order, so states and parameters are concatenated in that order.
+    """
+    name: str
+    leaves: list
+    nin: int
+    Gin: np.ndarray
+    Gout: np.ndarray
     pack: Callable          # params passed to it -> list of floats
-    both: str | None = None
+
+    def offsets(self, attr):
+        sizes = [getattr(leaf, attr) for leaf in self.leaves]
+        return np.concatenate([[0], np.cumsum(sizes)]).astype(int)
+
+    @property
+    def nl(self):
+        return sum(leaf.ny for leaf in self.leaves)
+
+    @property
+    def ni(self):
+        return sum(leaf.nu for leaf in self.leaves)
+
+    @property
+    def nx(self):
+        return sum(leaf.nx for leaf in self.leaves)
 
 
 @dataclass
@@ -460,16 +492,24 @@ class _Builder:
         self.lines.append(text)
 
 
-def _fuse(sys, b):
-    """Fuse a system into generated functions; return its `_Node`."""
+def _single(leaf, pack):
+    """The diagram of one leaf: its inputs are the diagram's, and so on."""
+    nu, ny = leaf.nu, leaf.ny
+    return _Flat(leaf.name, [leaf], nu,
+                 np.hstack([np.zeros((nu, ny)), np.eye(nu)]),
+                 np.hstack([np.eye(ny), np.zeros((ny, nu))]), pack)
+
+
+def _flatten(sys, b):
+    """Flatten a system into leaves and wiring; return its `_Flat`."""
     if hasattr(sys, "continuous"):
-        return _fuse_discretized(sys, b)
+        return _flatten_discretized(sys, b)
     if hasattr(sys, "kernel"):
-        return _fuse_kernel(sys, b)
+        return _flatten_kernel(sys, b)
     if isinstance(sys, ct.InterconnectedSystem):
-        return _fuse_interconnect(sys, b)
+        return _flatten_interconnect(sys, b)
     if isinstance(sys, ct.StateSpace):
-        return _fuse_statespace(sys, b)
+        return _flatten_statespace(sys, b)
     raise TypeError(
         f"sys: cannot fuse '{sys.name}' ({type(sys).__name__}); simulate "
         "takes blocks with a kernel, control.StateSpace systems, "
@@ -490,7 +530,7 @@ def _values(params, names, block):
     return out
 
 
-def _fuse_kernel(sys, b):
+def _flatten_kernel(sys, b):
     kernel, names = sys.kernel, tuple(sys.kernel.params)
     update, output = kernel.make(no_jit)
     if (update is None) != (sys.nstates == 0):
@@ -508,9 +548,10 @@ def _fuse_kernel(sys, b):
 
     soft = frozenset(range(sys.ninputs) if kernel.feedthrough else ())
     deps = _probe(output, sys, pack({})) if soft else soft
-    return _Node(sys.nstates, sys.ninputs, sys.noutputs, len(names),
-                 k + "_out", k + "_upd" if update is not None else None,
-                 deps, soft, pack)
+    leaf = _Leaf(sys.name, sys.nstates, sys.ninputs, sys.noutputs,
+                 len(names), k + "_out",
+                 k + "_upd" if update is not None else None, deps, soft)
+    return _single(leaf, pack)
 
 
 def _probe(output, sys, p):
@@ -532,46 +573,157 @@ def _probe(output, sys, p):
     return frozenset(deps)
 
 
-def _fuse_statespace(sys, b):
+def _flatten_statespace(sys, b):
     A, B, C, D = (np.atleast_2d(np.asarray(M, dtype=float))
                   for M in (sys.A, sys.B, sys.C, sys.D))
     nx, nu, ny = sys.nstates, sys.ninputs, sys.noutputs
+    D = D.reshape(ny, nu)
+    if nx == 0:
+        # static (summing junctions, gains): y = D u is wiring, no leaf
+        return _Flat(sys.name, [], nu, np.zeros((0, nu)), D.copy(),
+                     lambda passed: [])
     data = np.concatenate([A.ravel()[:nx * nx], B.ravel()[:nx * nu],
                            C.ravel()[:ny * nx], D.ravel()]).tolist()
     oB, oC = nx * nx, nx * nx + nx * nu
     oD = oC + ny * nx
-    s = b.name("ss")
-    b.emit(f"@_jit\ndef {s}_out(t, x, u, p):\n"
-           f"    return _affine(p, {oC}, {ny}, {nx}, x, {oD}, {nu}, u)\n")
-    if nx:
-        b.emit(f"@_jit\ndef {s}_upd(t, x, u, p):\n"
-               f"    return _affine(p, 0, {nx}, {nx}, x, {oB}, {nu}, u)\n")
     deps = frozenset(j for j in range(nu) if np.any(D[:, j] != 0))
-    return _Node(nx, nu, ny, len(data), s + "_out",
-                 s + "_upd" if nx else None, deps, deps, lambda passed: data)
+    leaf = _Leaf(sys.name, nx, nu, ny, len(data), None, None, deps, deps,
+                 affine=(oB, oC, oD))
+    return _single(leaf, lambda passed: data)
 
 
-def _fuse_discretized(sys, b):
-    inner = _fuse(sys.continuous, b)
+def _flatten_discretized(sys, b):
+    """A discretization nested in a diagram: one leaf, its own RK4."""
+    inner = _flatten(sys.continuous, b)
+    f, order = _emit_flat(inner, b)
+    nw, ny = max(1, inner.nl + inner.ni), inner.Gout.shape[0]
+    d = b.name("dsc")
+    code = (f"@_jit\ndef {d}_out(t, x, u, p):\n"
+            f"    w = np.zeros({nw})\n    y = np.empty({ny})\n"
+            f"    {f}_sig(t, x, u, p, w)\n    {f}_y(w, u, y)\n"
+            f"    return y\n")
     upd = None
     if inner.nx:
-        nx, nu = inner.nx, inner.nu
-        d = b.name("dsc")
-        b.emit(f"@_jit\ndef {d}_f(t, z):\n"
-               f"    dz = np.zeros(z.size)\n"
-               f"    dz[:{nx}] = {inner.upd}(t, z[:{nx}], z[{nx}:{nx + nu}], "
-               f"z[{nx + nu}:])\n"
-               f"    return dz\n\n\n"
-               f"{d}_step = _jit(_rk4_step({d}_f, {float(sys.dt)!r}))\n\n\n"
-               f"@_jit\ndef {d}_upd(t, x, u, p):\n"
-               f"    return {d}_step(t, np.concatenate((x, u, p)))[:{nx}]\n")
+        nx = inner.nx
+        code += (f"\n\n@_jit\ndef {d}_upd(t, x, u, p):\n"
+                 f"    w = np.zeros({nw})\n    k = np.empty((4, {nx}))\n"
+                 f"    xs = np.empty({nx})\n    xn = np.empty({nx})\n"
+                 f"    {f}_sig(t, x, u, p, w)\n"
+                 f"    {f}_step(t, x, u, u, u, p, {float(sys.dt)!r}, w, k, "
+                 f"xs, xn)\n    return xn\n")
         upd = d + "_upd"
+    b.emit(code)
 
     def pack(passed):
         return inner.pack(sys.params | passed)
 
-    return _Node(inner.nx, inner.nu, inner.ny, inner.npar, inner.out, upd,
-                 inner.deps, inner.soft, pack)
+    leaf = _Leaf(sys.name, inner.nx, inner.nin, ny, len(pack({})),
+                 d + "_out", upd, _reach(inner, order, "deps"),
+                 _reach(inner, order, "soft"))
+    return _single(leaf, pack)
+
+
+def _flatten_interconnect(sys, b):
+    """Compose the subsystems' maps with the diagram's connection maps.
+
+    With yy = A L + B uu the subsystems' outputs (in terms of their
+    leaves' outputs L and their inputs uu) and uu = CM yy + IM v, the
+    inputs are uu = P L + Q v with P = S CM A, Q = S IM, S = (I - CM B)^-1
+    (a finite sum: CM B only passes inputs straight on to outputs).
+    """
+    subs = [_flatten(s, b) for s in sys.syslist]
+    CM, IM, OM = (np.asarray(M, dtype=float) for M in
+                  (sys.connect_map, sys.input_map, sys.output_map))
+    NU, NY = CM.shape
+    uo, yo = sys.input_offset, sys.output_offset
+    lo = np.concatenate([[0], np.cumsum([f.nl for f in subs])]).astype(int)
+    io = np.concatenate([[0], np.cumsum([f.ni for f in subs])]).astype(int)
+    NL, NI = int(lo[-1]), int(io[-1])
+    A, B = np.zeros((NY, NL)), np.zeros((NY, NU))
+    GL, GU = np.zeros((NI, NL)), np.zeros((NI, NU))
+    for i, f in enumerate(subs):
+        nl, nu, ny = f.nl, f.nin, f.Gout.shape[0]
+        rows, cols = slice(yo[i], yo[i] + ny), slice(lo[i], lo[i + 1])
+        ins, irows = slice(uo[i], uo[i] + nu), slice(io[i], io[i + 1])
+        A[rows, cols], B[rows, ins] = f.Gout[:, :nl], f.Gout[:, nl:]
+        GL[irows, cols], GU[irows, ins] = f.Gin[:, :nl], f.Gin[:, nl:]
+    M = CM @ B
+    S, power = np.eye(NU), M
+    for _ in range(NU):
+        if not power.any():
+            break
+        S, power = S + power, power @ M
+    if power.any():
+        raise ValueError(f"sys: algebraic loop in '{sys.name}': signals "
+                         "pass from inputs straight to outputs in a cycle")
+    P, Q = S @ CM @ A, S @ IM
+    Gin = np.hstack([GL + GU @ P, GU @ Q])
+    Gout = OM[:, :NY] @ np.hstack([A + B @ P, B @ Q]) + \
+        OM[:, NY:] @ np.hstack([P, Q])
+
+    def pack(passed):
+        values = []
+        for sub, f in zip(sys.syslist, subs):
+            values += f.pack(sub.params | sys.params | passed)
+        return values
+
+    return _Flat(sys.name, [leaf for f in subs for leaf in f.leaves],
+                 sys.ninputs, Gin, Gout, pack)
+
+
+def _owners(F):
+    """The leaf of each entry of L."""
+    return np.array([j for j, leaf in enumerate(F.leaves)
+                     for _ in range(leaf.ny)], dtype=int)
+
+
+def _order(F):
+    """Leaves in an order where each output is computed after its inputs.
+
+    Dependencies found by probing (``deps``) must be honoured; those that
+    are only possible (``soft``: a feedthrough kernel's other inputs) are
+    honoured where they form no cycle.
+    """
+    owner, io, NL = _owners(F), F.offsets("nu"), F.nl
+
+    def needs(kind):
+        return [set().union(*[owner[np.flatnonzero(F.Gin[io[j] + r, :NL])]
+                              .tolist() for r in getattr(leaf, kind)])
+                for j, leaf in enumerate(F.leaves)]
+
+    hard, soft = needs("deps"), needs("soft")
+    n = len(F.leaves)
+    order, done = [], set()
+    while len(order) < n:
+        ready = [j for j in range(n) if j not in done and hard[j] <= done]
+        if not ready:
+            loop = [F.leaves[j].name for j in range(n) if j not in done]
+            raise ValueError(f"sys: algebraic loop in '{F.name}': the "
+                             f"outputs of {loop} depend on each other "
+                             "through inputs with direct feedthrough")
+        best = [j for j in ready if soft[j] <= done] or ready
+        order.append(best[0])
+        done.add(best[0])
+    return order
+
+
+def _reach(F, order, kind):
+    """Outer inputs that reach the outputs, by the dependencies ``kind``."""
+    NL, io, lo = F.nl, F.offsets("nu"), F.offsets("ny")
+    dep_out = np.zeros((NL, F.nin), dtype=bool)
+
+    def reached(row):
+        return (row[NL:] != 0) | dep_out[row[:NL] != 0].any(axis=0)
+
+    for j in order:
+        leaf, hit = F.leaves[j], np.zeros(F.nin, dtype=bool)
+        for r in getattr(leaf, kind):
+            hit |= reached(F.Gin[io[j] + r])
+        dep_out[lo[j]:lo[j + 1]] = hit
+    out = np.zeros(F.nin, dtype=bool)
+    for row in F.Gout:
+        out |= reached(row)
+    return frozenset(np.flatnonzero(out).tolist())
 
 
 def _terms(row, names):
@@ -584,227 +736,189 @@ def _terms(row, names):
     return " + ".join(out)
 
 
-def _fuse_interconnect(sys, b):
-    subs = [_fuse(s, b) for s in sys.syslist]
-    CM, IM, OM = sys.connect_map, sys.input_map, sys.output_map
-    NU, NY = CM.shape
-    xo, uo, yo = sys.state_offset, sys.input_offset, sys.output_offset
-    po = np.concatenate([[0], np.cumsum([n.npar for n in subs])]).astype(int)
-    owner = np.concatenate([[i] * n.ny for i, n in enumerate(subs)]) \
-        .astype(int)
-    order = _order(sys, subs, CM, uo, owner)
+def _emit_flat(F, b, step=True):
+    """Generate the functions of a flattened diagram; return their prefix.
 
-    deps = _reach(sys, subs, order, "deps")
-    soft = _reach(sys, subs, order, "soft")
+    ``w`` is one work vector, the leaves' outputs then their inputs:
 
-    def wiring(g):
-        expr = " + ".join(e for e in (
-            _terms(CM[g], lambda c: f"yy[{c}]"),
-            _terms(IM[g], lambda e: f"u[{e}]")) if e)
-        return f"    uu[{g}] = {expr}\n" if expr else ""
-
-    def args(i):
-        n = subs[i]
-        return (f"t, x[{xo[i]}:{xo[i] + n.nx}], uu[{uo[i]}:{uo[i] + n.nu}], "
-                f"p[{po[i]}:{po[i + 1]}]")
-
-    s = b.name("ic")
-    code = [f"@_jit\ndef {s}_sig(t, x, u, p):\n"
-            f"    uu = np.zeros({NU})\n    yy = np.zeros({NY})\n"]
-    for i in order:
-        code += [wiring(g) for g in range(uo[i], uo[i] + subs[i].nu)]
-        code.append(f"    yy[{yo[i]}:{yo[i] + subs[i].ny}] = "
-                    f"{subs[i].out}({args(i)})\n")
-    code += [wiring(g) for g in range(NU) if np.any(CM[g])]
-    code.append("    return yy, uu\n\n\n")
-    code.append(f"@_jit\ndef {s}_y(yy, uu):\n"
-                f"    y = np.zeros({sys.noutputs})\n")
-    for k in range(sys.noutputs):
-        expr = " + ".join(e for e in (
-            _terms(OM[k, :NY], lambda c: f"yy[{c}]"),
-            _terms(OM[k, NY:], lambda c: f"uu[{c}]")) if e)
-        if expr:
-            code.append(f"    y[{k}] = {expr}\n")
-    code.append("    return y\n\n\n")
-    code.append(f"@_jit\ndef {s}_out(t, x, u, p):\n"
-                f"    yy, uu = {s}_sig(t, x, u, p)\n"
-                f"    return {s}_y(yy, uu)\n")
-    if sys.nstates:
-        code.append(f"\n\n@_jit\ndef {s}_dx(t, x, uu, p):\n"
-                    f"    dx = np.zeros({sys.nstates})\n")
-        for i, n in enumerate(subs):
-            if n.upd is not None:
-                code.append(f"    dx[{xo[i]}:{xo[i] + n.nx}] = "
-                            f"{n.upd}({args(i)})\n")
-        code.append("    return dx\n\n\n")
-        code.append(f"@_jit\ndef {s}_upd(t, x, u, p):\n"
-                    f"    yy, uu = {s}_sig(t, x, u, p)\n"
-                    f"    return {s}_dx(t, x, uu, p)\n\n\n")
-        code.append(f"@_jit\ndef {s}_both(t, x, u, p):\n"
-                    f"    yy, uu = {s}_sig(t, x, u, p)\n"
-                    f"    return {s}_y(yy, uu), {s}_dx(t, x, uu, p)\n")
-    b.emit("".join(code))
-
-    def pack(passed):
-        values = []
-        for sub, node in zip(sys.syslist, subs):
-            values += node.pack(sub.params | sys.params | passed)
-        return values
-
-    return _Node(sys.nstates, sys.ninputs, sys.noutputs, int(po[-1]),
-                 s + "_out", s + "_upd" if sys.nstates else None, deps, soft,
-                 pack, s + "_both" if sys.nstates else None)
-
-
-def _order(sys, subs, CM, uo, owner):
-    """Blocks in an order where each output is computed after its inputs.
-
-    Dependencies found by probing (``deps``) must be honoured; those that
-    are only possible (``soft``: a feedthrough kernel's other inputs) are
-    honoured where they form no cycle.
+    * ``{f}_sig(t, x, u, p, w)``: every leaf's inputs and outputs, in
+      dependency order, each evaluated once;
+    * ``{f}_y(w, u, y)``: the diagram's outputs into y;
+    * ``{f}_dx(t, x, p, w, dx)``: every leaf's update into dx;
+    * ``{f}_step(t, x, ua, ub, uc, p, h, w, k, xs, xn)``: one classical RK4
+      step of ``x' = dx``, inputs ua, ub, uc at t, t + h/2, t + h, given
+      that w holds the signals at (t, x, ua); the new state into xn.
     """
-    def needs(kind):
-        return [set().union(*[owner[np.flatnonzero(CM[uo[i] + r])].tolist()
-                              for r in getattr(n, kind)])
-                for i, n in enumerate(subs)]
+    order = _order(F)
+    NL = F.nl
+    xo, po, lo, io = (F.offsets(a) for a in ("nx", "npar", "ny", "nu"))
+    f = b.name("f")
 
-    hard, soft = needs("deps"), needs("soft")
-    order, done = [], set()
-    while len(order) < len(subs):
-        ready = [i for i in range(len(subs))
-                 if i not in done and hard[i] <= done]
-        if not ready:
-            loop = [sys.syslist[i].name for i in range(len(subs))
-                    if i not in done]
-            raise ValueError(f"sys: algebraic loop in '{sys.name}': the "
-                             f"outputs of {loop} depend on each other "
-                             "through inputs with direct feedthrough")
-        best = [i for i in ready if soft[i] <= done] or ready
-        order.append(best[0])
-        done.add(best[0])
-    return order
+    def expr(row, done):
+        keep = row.copy()
+        for j, leaf in enumerate(F.leaves):
+            if j not in done:
+                keep[lo[j]:lo[j + 1]] = 0.0
+        text = " + ".join(e for e in (
+            _terms(keep[:NL], lambda c: f"w[{c}]"),
+            _terms(keep[NL:], lambda e: f"u[{e}]")) if e)
+        return text or "0.0", bool(np.any(keep != row))
+
+    def call(j, what, into):
+        leaf = F.leaves[j]
+        x = f"x[{xo[j]}:{xo[j + 1]}]"
+        u = f"w[{NL + io[j]}:{NL + io[j + 1]}]"
+        if leaf.affine is not None:
+            oB, oC, oD = leaf.affine
+            if what == "out":
+                return (f"    _affine_into(p, {po[j] + oC}, {leaf.ny}, "
+                        f"{leaf.nx}, x, {xo[j]}, {po[j] + oD}, {leaf.nu}, "
+                        f"w, {NL + io[j]}, w, {lo[j]})\n")
+            return (f"    _affine_into(p, {po[j]}, {leaf.nx}, {leaf.nx}, "
+                    f"x, {xo[j]}, {po[j] + oB}, {leaf.nu}, w, "
+                    f"{NL + io[j]}, {into}, {xo[j]})\n")
+        fn = leaf.out if what == "out" else leaf.upd
+        target = f"w[{lo[j]}:{lo[j + 1]}]" if what == "out" else \
+            f"{into}[{xo[j]}:{xo[j + 1]}]"
+        return f"    {target} = {fn}(t, {x}, {u}, p[{po[j]}:{po[j + 1]}])\n"
+
+    sig, done, partial = [], set(), []
+    for j in order:
+        for r in range(F.leaves[j].nu):
+            g = io[j] + r
+            text, dropped = expr(F.Gin[g], done)
+            sig.append(f"    w[{NL + g}] = {text}\n")
+            if dropped:
+                partial.append(g)
+        if F.leaves[j].ny:
+            sig.append(call(j, "out", "w"))
+        done.add(j)
+    everything = set(range(len(F.leaves)))
+    sig += [f"    w[{NL + g}] = {expr(F.Gin[g], everything)[0]}\n"
+            for g in partial]
+    code = [f"@_jit\ndef {f}_sig(t, x, u, p, w):\n"] + (sig or ["    pass\n"])
+    code.append(f"\n\n@_jit\ndef {f}_y(w, u, y):\n")
+    code += [f"    y[{k}] = {expr(row, everything)[0]}\n"
+             for k, row in enumerate(F.Gout)] or ["    pass\n"]
+    dx = [call(j, "upd", "dx") for j, leaf in enumerate(F.leaves) if leaf.nx]
+    code.append(f"\n\n@_jit\ndef {f}_dx(t, x, p, w, dx):\n")
+    code += dx or ["    pass\n"]
+    if step:
+        code.append(_STEP.format(f=f))
+    b.emit("".join(code))
+    return f, order
 
 
-def _reach(sys, subs, order, kind):
-    """Outer inputs that reach the outputs, by the dependencies ``kind``."""
-    CM, IM, OM = sys.connect_map, sys.input_map, sys.output_map
-    NU, NY = CM.shape
-    uo, yo = sys.input_offset, sys.output_offset
-    dep_in = np.zeros((NU, sys.ninputs), dtype=bool)
-    dep_out = np.zeros((NY, sys.ninputs), dtype=bool)
+_STEP = '''
 
-    def inputs(g):
-        return (IM[g] != 0) | dep_out[CM[g] != 0].any(axis=0)
+@_jit
+def {f}_step(t, x, ua, ub, uc, p, h, w, k, xs, xn):
+    {f}_dx(t, x, p, w, k[0])
+    for j in range(x.size):
+        xs[j] = x[j] + h / 2 * k[0, j]
+    {f}_sig(t + h / 2, xs, ub, p, w)
+    {f}_dx(t + h / 2, xs, p, w, k[1])
+    for j in range(x.size):
+        xs[j] = x[j] + h / 2 * k[1, j]
+    {f}_sig(t + h / 2, xs, ub, p, w)
+    {f}_dx(t + h / 2, xs, p, w, k[2])
+    for j in range(x.size):
+        xs[j] = x[j] + h * k[2, j]
+    {f}_sig(t + h, xs, uc, p, w)
+    {f}_dx(t + h, xs, p, w, k[3])
+    for j in range(x.size):
+        xn[j] = x[j] + h / 6 * (k[0, j] + 2 * k[1, j] + 2 * k[2, j]
+                                + k[3, j])
+'''
 
-    for i in order:
-        for r in range(subs[i].nu):
-            dep_in[uo[i] + r] = inputs(uo[i] + r)
-        hit = np.zeros(sys.ninputs, dtype=bool)
-        for r in getattr(subs[i], kind):
-            hit |= dep_in[uo[i] + r]
-        dep_out[yo[i]:yo[i] + subs[i].ny] = hit
-    for g in range(NU):
-        dep_in[g] = inputs(g)
-    used = np.any(OM != 0, axis=0)
-    return frozenset(np.flatnonzero(
-        dep_out[used[:NY]].any(axis=0) | dep_in[used[NY:]].any(axis=0)))
-
-
-_RUN_DISCRETE = '''
+# the run loop: y_i from the signals at (T_i, x_i, U_i); then the state
+# advances by {advance}; the signals of the output are the first stage of
+# the step (RK4) or the map's arguments (discrete)
+_RUN = '''
 @_entry
 def run(T, U, x0, p, substeps, Y, X, info):
     x = x0.copy()
+    xn = np.empty(x.size)
+    xs = np.empty(x.size)
+    k = np.empty((4, x.size))
+    w = np.zeros({nw})
+    y = np.empty({ny})
+    ua = np.empty({nu})
+    ub = np.empty({nu})
+    uc = np.empty({nu})
     for i in range(T.size):
         info[0] = i
-        k = _first_nonfinite(x)
-        if k >= 0:
+        k0 = _first_nonfinite(x)
+        if k0 >= 0:
             info[1] = 1
-            info[2] = k
+            info[2] = k0
             return
-        y, xn = {both}(T[i], x, U[i], p)
-        k = _first_nonfinite(y)
-        if k >= 0:
+        {f}_sig(T[i], x, U[i], p, w)
+        {f}_y(w, U[i], y)
+        k0 = _first_nonfinite(y)
+        if k0 >= 0:
             info[1] = 2
-            info[2] = k
+            info[2] = k0
             return
         Y[i] = y
         if X.shape[0]:
             X[i] = x
-        x = xn
-'''
+{advance}'''
 
-# z = [x, t_i, h, frac_0, 1/substeps, u_i, u_{i+1}, p]: RK4 with unit step
-# in the scaled time s of one substep, the input interpolated linearly
-_RUN_CONTINUOUS = '''
-@_jit
-def top_g(s, z):
-    frac = z[{nx} + 2] + s * z[{nx} + 3]
-    t = z[{nx}] + frac * z[{nx} + 1]
-    u = z[{u0}:{u1}] * (1.0 - frac) + z[{u1}:{p0}] * frac
-    dz = np.zeros(z.size)
-    dz[:{nx}] = (z[{nx} + 1] * z[{nx} + 3]) * {upd}(t, z[:{nx}], u, z[{p0}:])
-    return dz
-
-
-top_step = _jit(_rk4_step(top_g, 1.0))
-
-
-@_entry
-def run(T, U, x0, p, substeps, Y, X, info):
-    z = np.zeros({p0} + p.size)
-    z[:{nx}] = x0
-    z[{nx} + 3] = 1.0 / substeps
-    z[{p0}:] = p
-    for i in range(T.size):
-        info[0] = i
-        x = z[:{nx}].copy()
-        k = _first_nonfinite(x)
-        if k >= 0:
-            info[1] = 1
-            info[2] = k
-            return
-        y = {out}(T[i], x, U[i], p)
-        k = _first_nonfinite(y)
-        if k >= 0:
-            info[1] = 2
-            info[2] = k
-            return
-        Y[i] = y
-        if X.shape[0]:
-            X[i] = x
+_ADVANCE = {
+    "static": "",
+    "map": '''\
+        {f}_dx(T[i], x, p, w, xn)
+        x, xn = xn, x
+''',
+    "rk4": '''\
+        {f}_step(T[i], x, U[i], U[i], U[i], p, {h!r}, w, k, xs, xn)
+        x, xn = xn, x
+''',
+    # the input interpolated linearly between samples, as python-control
+    "ode": '''\
         if i + 1 < T.size:
-            z[{nx}] = T[i]
-            z[{nx} + 1] = T[i + 1] - T[i]
-            z[{u0}:{u1}] = U[i]
-            z[{u1}:{p0}] = U[i + 1]
+            span = T[i + 1] - T[i]
+            h = span / substeps
             for j in range(substeps):
-                z[{nx} + 2] = j / substeps
-                z = top_step(0.0, z)
-'''
+                fa = j / substeps
+                fb = (j + 0.5) / substeps
+                fc = (j + 1.0) / substeps
+                for e in range(U.shape[1]):
+                    ua[e] = U[i, e] * (1.0 - fa) + U[i + 1, e] * fa
+                    ub[e] = U[i, e] * (1.0 - fb) + U[i + 1, e] * fb
+                    uc[e] = U[i, e] * (1.0 - fc) + U[i + 1, e] * fc
+                t = T[i] + fa * span
+                if j > 0:
+                    {f}_sig(t, x, ua, p, w)
+                {f}_step(t, x, ua, ub, uc, p, h, w, k, xs, xn)
+                x, xn = xn, x
+''',
+}
 
 
 def _generate(sys):
     """Source of the fused program of sys, its kernels and its packer."""
     b = _Builder()
-    top = _fuse(sys, b)
-    if sys.isctime() and top.nx:
-        nx, nu = top.nx, top.nu
-        u0 = nx + 4
-        b.emit(_RUN_CONTINUOUS.format(nx=nx, u0=u0, u1=u0 + nu,
-                                      p0=u0 + 2 * nu, upd=top.upd,
-                                      out=top.out))
+    if hasattr(sys, "continuous"):
+        flat = _flatten(sys.continuous, b)
+        pack = flat.pack
+        flat.pack = lambda passed: pack(sys.params | passed)
+        mode = "rk4"
     else:
-        both = top.both
-        if both is None:
-            both = "top_both"
-            nxt = f"{top.upd}(t, x, u, p)" if top.upd else "x.copy()"
-            b.emit(f"@_jit\ndef top_both(t, x, u, p):\n"
-                   f"    return {top.out}(t, x, u, p), {nxt}\n")
-        b.emit(_RUN_DISCRETE.format(both=both))
+        flat = _flatten(sys, b)
+        mode = "map" if sys.isdtime(strict=True) else "ode"
+    if not flat.nx:
+        mode = "static"
+    f, _ = _emit_flat(flat, b, step=mode in ("rk4", "ode"))
+    advance = _ADVANCE[mode].format(
+        f=f, h=float(sys.dt) if mode == "rk4" else None)
+    b.emit(_RUN.format(f=f, nw=max(1, flat.nl + flat.ni),
+                       ny=flat.Gout.shape[0], nu=flat.nin, advance=advance))
     source = ('"""Fused program generated by flc_blocks.simulate for '
               f"'{sys.name}'.\"\"\"\n\nimport numpy as np\n\n\n"
               + "\n\n".join(b.lines))
-    return source, b, top
+    return source, b, flat
 
 
 # ----------------------------------------------------- fingerprint, cache
@@ -867,7 +981,7 @@ def _digest(obj, seen):
 
 def _fingerprint(source, b, compiled):
     try:
-        text = _digest([source, sorted(b.python.items()), rk4_step, _affine,
+        text = _digest([source, sorted(b.python.items()), _affine_into,
                         _first_nonfinite, compiled,
                         numba.__version__ if numba else None], set())
     except _NoFingerprint:
@@ -899,10 +1013,10 @@ def _jitted(kernel, update, output):
 
 def _namespace(b, compiled):
     """What the generated source refers to, compiled or plain Python."""
-    ns = {"np": np, "_rk4_step": rk4_step}
+    ns = {"np": np}
     if compiled:
         if not _HELPERS:
-            _HELPERS.update(_affine=numba.njit(_affine),
+            _HELPERS.update(_affine_into=numba.njit(_affine_into),
                             _first_nonfinite=numba.njit(_first_nonfinite))
         ns.update(_HELPERS, _jit=numba.njit)
         for prefix, kernel in b.kernels:
@@ -912,7 +1026,8 @@ def _namespace(b, compiled):
             if update is not None:
                 ns[prefix + "_upd"] = update
     else:
-        ns.update(_affine=_affine, _first_nonfinite=_first_nonfinite,
+        ns.update(_affine_into=_affine_into,
+                  _first_nonfinite=_first_nonfinite,
                   _jit=no_jit, _entry=no_jit)
         ns.update(b.python)
     return ns

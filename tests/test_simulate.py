@@ -10,6 +10,7 @@ error is far smaller); 1e-4 with measurement noise, whose kinks at every
 sample RK45 steps across.  No timing here: speed is measured in benchmarks/.
 """
 
+import importlib
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -17,7 +18,8 @@ import pytest
 import control as ct
 
 import flc_blocks as fb
-from flc_blocks import simulate as sim
+# the module (the package attribute `simulate` is the function)
+sim = importlib.import_module("flc_blocks.simulate")
 from conftest import simulate as ct_simulate
 
 DT = 0.001
