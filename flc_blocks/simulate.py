@@ -420,6 +420,16 @@ def _affine_into(p, om, rows, n, x, xo, on, m, u, uo, out, oo):
         out[oo + i] = acc
 
 
+#: results of up to this many entries are copied entry by entry
+_UNROLL = 8
+
+
+def _copy_into(v, out, oo):
+    """``out[oo:oo + v.size] = v``, without numba's generic slice setter."""
+    for i in range(v.size):
+        out[oo + i] = v[i]
+
+
 def _first_nonfinite(v):
     """Index of the first non-finite entry of v, or -1."""
     for k in range(v.size):
@@ -777,10 +787,13 @@ def _emit_flat(F, b, step=True):
             return (f"    _affine_into(p, {po[j]}, {leaf.nx}, {leaf.nx}, "
                     f"x, {xo[j]}, {po[j] + oB}, {leaf.nu}, w, "
                     f"{NL + io[j]}, {into}, {xo[j]})\n")
-        fn = leaf.out if what == "out" else leaf.upd
-        target = f"w[{lo[j]}:{lo[j + 1]}]" if what == "out" else \
-            f"{into}[{xo[j]}:{xo[j + 1]}]"
-        return f"    {target} = {fn}(t, {x}, {u}, p[{po[j]}:{po[j + 1]}])\n"
+        fn, dst, at, n = (leaf.out, "w", lo[j], leaf.ny) if what == "out" \
+            else (leaf.upd, into, xo[j], leaf.nx)
+        value = f"{fn}(t, {x}, {u}, p[{po[j]}:{po[j + 1]}])"
+        if n > _UNROLL:
+            return f"    _copy_into({value}, {dst}, {at})\n"
+        return (f"    r = {value}\n"
+                + "".join(f"    {dst}[{at + e}] = r[{e}]\n" for e in range(n)))
 
     sig, done, partial = [], set(), []
     for j in order:
@@ -982,7 +995,7 @@ def _digest(obj, seen):
 def _fingerprint(source, b, compiled):
     try:
         text = _digest([source, sorted(b.python.items()), _affine_into,
-                        _first_nonfinite, compiled,
+                        _copy_into, _first_nonfinite, compiled,
                         numba.__version__ if numba else None], set())
     except _NoFingerprint:
         return None
@@ -1017,6 +1030,7 @@ def _namespace(b, compiled):
     if compiled:
         if not _HELPERS:
             _HELPERS.update(_affine_into=numba.njit(_affine_into),
+                            _copy_into=numba.njit(_copy_into),
                             _first_nonfinite=numba.njit(_first_nonfinite))
         ns.update(_HELPERS, _jit=numba.njit)
         for prefix, kernel in b.kernels:
@@ -1026,7 +1040,7 @@ def _namespace(b, compiled):
             if update is not None:
                 ns[prefix + "_upd"] = update
     else:
-        ns.update(_affine_into=_affine_into,
+        ns.update(_affine_into=_affine_into, _copy_into=_copy_into,
                   _first_nonfinite=_first_nonfinite,
                   _jit=no_jit, _entry=no_jit)
         ns.update(b.python)
