@@ -13,10 +13,13 @@ Rows:
   horizon (``--ct-seconds``) and scaled by the number of steps (its cost per
   step is constant);
 - the Table 1 Monte Carlo: 2 learner types x 3 SNR x 20 seeds, 60 s at 1 ms,
-  with measurement noise n1, n2 of the given SNR, by `simulate_batch`.
+  with measurement noise n1, n2 of the given SNR, by `simulate_batch`
+  (one thread per core: the compiled program releases the GIL), and ten of
+  its runs in one thread against one thread per core.
 """
 
 import argparse
+import os
 import time
 
 import numpy as np
@@ -217,6 +220,15 @@ def main():
         t_mc = time.perf_counter() - start
         rows.append(("Table 1 Monte Carlo, 2 x 3 x 20 runs of 60 s", t_mc,
                      f"{t_mc / 120 * 1e3:.0f} ms a run"))
+        # the same first 10 runs in one thread and in one per core
+        few, noisy = Us[:10], loops[True]
+        X0n = fb.initial_state(noisy)
+        t_one, _ = best_of(lambda: fb.simulate_batch(noisy, T, few, X0n,
+                                                     chunks=1), 1)
+        t_all, _ = best_of(lambda: fb.simulate_batch(noisy, T, few, X0n), 1)
+        rows.append(("10 of those runs, one thread", t_one, "1.0"))
+        rows.append((f"10 of those runs, {os.cpu_count()} threads", t_all,
+                     f"{t_one / t_all:.1f} x faster"))
 
     width = max(len(r[0]) for r in rows)
     print(f"numba {numba.__version__}, control {ct.__version__}; "
