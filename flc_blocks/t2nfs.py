@@ -177,29 +177,43 @@ def t2nfs(alpha=0.03, n_mf=(3, 3), *, type2=True, learn_q=True, q0=0.5,
     params = {"alpha": alpha, "sgn_delta": sgn_delta}
 
     def make(jit):
+        # Written with loops over scalars and one array per call, so that
+        # the compiled kernel allocates little (the fast simulator calls it
+        # four times a step).
+
         @jit
         def firing(x):
-            """Normalized firing strengths W[k] of set k (0 lower, 1 upper)."""
+            """Normalized firing strengths W[k, i, j] of set k (0 lower,
+            1 upper), (19)-(25)."""
             W = np.empty((nset, I, J))
             for k in range(nset):
-                E = np.empty((I, J))
+                low = np.inf
                 for i in range(I):
                     s1 = min(max(x[o_s1 + k * I + i], s_min), s_max)
                     n1 = (x[o_r1 + k * I + i] / s1) ** 2
                     for j in range(J):
                         s2 = min(max(x[o_s2 + k * J + j], s_min), s_max)
-                        E[i, j] = n1 + (x[o_r2 + k * J + j] / s2) ** 2
-                w = np.exp(-(E - E.min()))
-                W[k] = w / w.sum()
+                        W[k, i, j] = n1 + (x[o_r2 + k * J + j] / s2) ** 2
+                        low = min(low, W[k, i, j])
+                total = 0.0
+                for i in range(I):
+                    for j in range(J):
+                        W[k, i, j] = np.exp(low - W[k, i, j])
+                        total += W[k, i, j]
+                for i in range(I):
+                    for j in range(J):
+                        W[k, i, j] /= total
             return W
 
         @jit
-        def weights(x, W):
-            """q, and the weight M = q W_lower + (1 - q) W_upper of (33)."""
-            if nset == 2:
-                q = min(max(x[o_q], 0.0), 1.0)
-                return q, q * W[0] + (1.0 - q) * W[1]
-            return 1.0, W[0]
+        def weight_q(x):
+            """q, clipped to [0, 1] (1 for type 1, where it has no role)."""
+            return min(max(x[o_q], 0.0), 1.0) if nset == 2 else 1.0
+
+        @jit
+        def mix(W, q, i, j):
+            """M_ij = q W_lower + (1 - q) W_upper, the weight of (24), (33)."""
+            return q * W[0, i, j] + (1.0 - q) * W[nset - 1, i, j]
 
         @jit
         def learn(x, u, p, W, dx, fill):
@@ -223,9 +237,16 @@ def t2nfs(alpha=0.03, n_mf=(3, 3), *, type2=True, learn_q=True, q0=0.5,
                         if fill:
                             dx[base_r + k * n + i] = -xi * alpha * sg
                             dx[base_s + k * n + i] = ds
-            q, M = weights(x, W)
+            q = weight_q(x)
             if fill:
-                dx[o_f:o_f + I * J] = (-M / np.sum(M * M) * alpha * sg).ravel()
+                norm = 0.0
+                for i in range(I):
+                    for j in range(J):
+                        norm += mix(W, q, i, j) ** 2
+                for i in range(I):
+                    for j in range(J):
+                        dx[o_f + i * J + j] = -mix(W, q, i, j) / norm \
+                            * alpha * sg
             if nset == 2 and learn_q:
                 D = 0.0
                 for i in range(I):
@@ -254,9 +275,12 @@ def t2nfs(alpha=0.03, n_mf=(3, 3), *, type2=True, learn_q=True, q0=0.5,
         @jit
         def output(t, x, u, p):
             W = firing(x)
-            q, M = weights(x, W)
+            q = weight_q(x)
             y = np.empty(4)
-            y[0] = np.sum(x[o_f:o_f + I * J].reshape(I, J) * M)
+            y[0] = 0.0
+            for i in range(I):
+                for j in range(J):
+                    y[0] += x[o_f + i * J + j] * mix(W, q, i, j)
             y[1] = q if nset == 2 else q0
             y[2] = learn(x, u, p, W, x, False)
             y[3] = x[o_g]
