@@ -9,15 +9,23 @@ one fused program, once per structure:
   contributes the functions of ``kernel.make(jit)``, the single place its
   equations are written;
 * a discrete realization (`flc_blocks.discretize`, leaf or whole diagram)
-  contributes `flc_blocks.realization.rk4_step` of the fused continuous
-  system, its inputs held over the step, as python-control computes it;
+  contributes the classical RK4 step of its fused continuous system (the
+  formula of `flc_blocks.realization.rk4_step`), its inputs held over the
+  step, as python-control computes it;
 * a `control.StateSpace` (`ss`, `summing_junction`, ...) contributes
-  :math:`A x + B u`, :math:`C x + D u`;
+  :math:`A x + B u`, :math:`C x + D u`; a static one (a summing junction, a
+  gain) is only wiring, :math:`y = D u`;
 * a `control.InterconnectedSystem` (nested to any depth) contributes its
   wiring, resolved once from ``connect_map``, ``input_map`` and
-  ``output_map``: the blocks' outputs are evaluated in an order found by a
-  topological sort of which outputs depend on which inputs, then their
-  updates.
+  ``output_map``.  Nested interconnects are flattened: the maps are composed
+  down to the elementary blocks (the leaves), so the whole diagram is one
+  pass that evaluates every leaf's output once, in an order found by a
+  topological sort of which outputs depend on which inputs, into one work
+  vector, and then the leaves' updates.  A discretization nested inside a
+  diagram stays one leaf with its own RK4 step.
+
+Per step of a discrete realization of a diagram this is four such passes:
+the output's pass at :math:`(t_k, x_k, u_k)` is also the first RK4 stage.
 
 The program is Python source generated from that description.  With numba
 installed (the extra ``flc_blocks[fast]``) it is compiled with
@@ -544,9 +552,9 @@ def _flatten_kernel(sys, b):
     kernel, names = sys.kernel, tuple(sys.kernel.params)
     update, output = kernel.make(no_jit)
     if (update is None) != (sys.nstates == 0):
+        has = "has no" if update is None else "an"
         raise TypeError(f"sys: block '{sys.name}' has {sys.nstates} states "
-                        f"but its kernel {'has no' if update is None else 'an'}"
-                        " update function")
+                        f"but its kernel {has} update function")
     k = b.name("k")
     b.kernels.append((k, kernel))
     b.python[k + "_out"] = output
@@ -627,7 +635,8 @@ def _flatten_discretized(sys, b):
     def pack(passed):
         return inner.pack(sys.params | passed)
 
-    leaf = _Leaf(sys.name, inner.nx, inner.nin, ny, len(pack({})),
+    leaf = _Leaf(sys.name, inner.nx, inner.nin, ny,
+                 sum(sub.npar for sub in inner.leaves),
                  d + "_out", upd, _reach(inner, order, "deps"),
                  _reach(inner, order, "soft"))
     return _single(leaf, pack)
