@@ -3,9 +3,11 @@
 Every block of the toolbox keeps its equations in one `Kernel`: a function
 ``make(jit)`` returning ``(update, output)``, two plain functions of
 ``(t, x, u, p)`` where ``p`` holds the block's parameters as a float array in
-the order of ``Kernel.params``.  `block` wraps a kernel as a
-`control.NonlinearIOSystem`; the fast simulator (`flc_blocks.simulate`) builds
-the very same functions again with ``jit=numba.njit``.
+the order of ``Kernel.params``, and optionally a third, ``both``, that
+computes the two together into given arrays.  `block` wraps a kernel as a
+`control.NonlinearIOSystem` (from update and output); the fast simulator
+(`flc_blocks.simulate`) builds the very same functions again with
+``jit=numba.njit`` and calls ``both`` where it can.
 
 A discrete realization is made by `discretize`: the classical fourth-order
 Runge-Kutta step of the continuous dynamics, inputs held over the step
@@ -38,8 +40,16 @@ class Kernel:
     Parameters
     ----------
     make : callable
-        ``make(jit) -> (update, output)``; ``update`` is None for a static
-        block.  Both take ``(t, x, u, p)`` and return float arrays.
+        ``make(jit) -> (update, output)`` or ``(update, output, both)``;
+        ``update`` is None for a static block.  ``update`` and ``output``
+        take ``(t, x, u, p)`` and return float arrays (python-control calls
+        these).  The optional ``both(t, x, u, p, y, dx)`` is a fast path for
+        the fused simulator: it writes the output into ``y`` and, for a block
+        with states, the derivative into ``dx`` (every entry; the arrays may
+        hold stale values), returning nothing, with the values that
+        ``output`` and ``update`` give, computing what they share once.
+        Give it only when the two share work worth saving; write the
+        equations once, in helpers that all three call.
     params : dict
         Parameter names and values, in the order in which ``p`` holds them.
     x0 : callable, optional
@@ -52,6 +62,16 @@ class Kernel:
     params: dict = field(default_factory=dict)
     x0: Callable | None = None
     feedthrough: bool = True
+
+    def functions(self, jit):
+        """``(update, output, both)`` of ``make(jit)``; ``both`` is None
+        when the kernel gives no fast path."""
+        made = tuple(self.make(jit))
+        if len(made) not in (2, 3):
+            raise TypeError(f"Kernel.make must return (update, output) or "
+                            f"(update, output, both), got {len(made)} "
+                            "functions")
+        return made if len(made) == 3 else made + (None,)
 
 
 def _pack(params, names):
@@ -102,7 +122,7 @@ def block(kernel, *, inputs, outputs, states=(), name, dt=0, **kwargs):
         Passed to `control.nlsys`, which rejects unknown ones.
     """
     dt = check_dt(dt)
-    update, output = kernel.make(no_jit)
+    update, output, _ = kernel.functions(no_jit)
     names = tuple(kernel.params)
     output = _guarded(output, name, "output", list(outputs))
 

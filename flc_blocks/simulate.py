@@ -7,7 +7,10 @@ one fused program, once per structure:
 
 * a block with a ``kernel`` (every elementary block of this toolbox)
   contributes the functions of ``kernel.make(jit)``, the single place its
-  equations are written;
+  equations are written; where the kernel gives the optional ``both`` (the
+  T2NFS learner) and the block's inputs are all known when its output is
+  computed, the pass calls it once for the output and the derivative,
+  which it writes straight into the work vector and the RK4 stage;
 * a discrete realization (`flc_blocks.discretize`, leaf or whole diagram)
   contributes the classical RK4 step of its fused continuous system (the
   formula of `flc_blocks.realization.rk4_step`), its inputs held over the
@@ -459,6 +462,7 @@ class _Leaf:
     deps: frozenset         # inputs the output is known to depend on
     soft: frozenset         # ... and those it may depend on (a superset)
     affine: tuple | None = None     # StateSpace: offsets (oB, oC, oD) in p
+    both: str | None = None   # (t, x, u, p, y, dx): output and update at once
 
 
 @dataclass
@@ -550,7 +554,7 @@ def _values(params, names, block):
 
 def _flatten_kernel(sys, b):
     kernel, names = sys.kernel, tuple(sys.kernel.params)
-    update, output = kernel.make(no_jit)
+    update, output, both = kernel.functions(no_jit)
     if (update is None) != (sys.nstates == 0):
         has = "has no" if update is None else "an"
         raise TypeError(f"sys: block '{sys.name}' has {sys.nstates} states "
@@ -560,6 +564,8 @@ def _flatten_kernel(sys, b):
     b.python[k + "_out"] = output
     if update is not None:
         b.python[k + "_upd"] = update
+    if both is not None and update is not None:
+        b.python[k + "_both"] = both
 
     def pack(passed):
         return _values(sys.params | passed, names, sys.name)
@@ -568,7 +574,8 @@ def _flatten_kernel(sys, b):
     deps = _probe(output, sys, pack({})) if soft else soft
     leaf = _Leaf(sys.name, sys.nstates, sys.ninputs, sys.noutputs,
                  len(names), k + "_out",
-                 k + "_upd" if update is not None else None, deps, soft)
+                 k + "_upd" if update is not None else None, deps, soft,
+                 both=k + "_both" if k + "_both" in b.python else None)
     return _single(leaf, pack)
 
 
@@ -618,7 +625,8 @@ def _flatten_discretized(sys, b):
     d = b.name("dsc")
     code = (f"@_jit\ndef {d}_out(t, x, u, p):\n"
             f"    w = np.zeros({nw})\n    y = np.empty({ny})\n"
-            f"    {f}_sig(t, x, u, p, w)\n    {f}_y(w, u, y)\n"
+            f"    dx = np.empty({inner.nx})\n"
+            f"    {f}_sig(t, x, u, p, w, dx)\n    {f}_y(w, u, y)\n"
             f"    return y\n")
     upd = None
     if inner.nx:
@@ -626,7 +634,7 @@ def _flatten_discretized(sys, b):
         code += (f"\n\n@_jit\ndef {d}_upd(t, x, u, p):\n"
                  f"    w = np.zeros({nw})\n    k = np.empty((4, {nx}))\n"
                  f"    xs = np.empty({nx})\n    xn = np.empty({nx})\n"
-                 f"    {f}_sig(t, x, u, p, w)\n"
+                 f"    {f}_sig(t, x, u, p, w, k[0])\n"
                  f"    {f}_step(t, x, u, u, u, p, {float(sys.dt)!r}, w, k, "
                  f"xs, xn)\n    return xn\n")
         upd = d + "_upd"
@@ -760,13 +768,18 @@ def _emit_flat(F, b, step=True):
 
     ``w`` is one work vector, the leaves' outputs then their inputs:
 
-    * ``{f}_sig(t, x, u, p, w)``: every leaf's inputs and outputs, in
-      dependency order, each evaluated once;
+    * ``{f}_sig(t, x, u, p, w, dx)``: every leaf's inputs and outputs, in
+      dependency order, each evaluated once; a leaf whose kernel gives
+      ``both`` and whose inputs are all known when its output is computed
+      (a feedthrough kernel whose inputs precede it) also writes its update
+      into dx there, in the same call;
     * ``{f}_y(w, u, y)``: the diagram's outputs into y;
-    * ``{f}_dx(t, x, p, w, dx)``: every leaf's update into dx;
+    * ``{f}_dx(t, x, p, w, dx)``: the other leaves' updates into dx (so
+      ``_sig`` then ``_dx`` with the same dx give every leaf's update);
     * ``{f}_step(t, x, ua, ub, uc, p, h, w, k, xs, xn)``: one classical RK4
       step of ``x' = dx``, inputs ua, ub, uc at t, t + h/2, t + h, given
-      that w holds the signals at (t, x, ua); the new state into xn.
+      that w holds the signals at (t, x, ua) and k[0] what that pass wrote
+      into dx; the new state into xn.
     """
     order = _order(F)
     NL = F.nl
@@ -804,25 +817,39 @@ def _emit_flat(F, b, step=True):
         return (f"    r = {value}\n"
                 + "".join(f"    {dst}[{at + e}] = r[{e}]\n" for e in range(n)))
 
-    sig, done, partial = [], set(), []
+    def call_both(j):
+        leaf = F.leaves[j]
+        return (f"    {leaf.both}(t, x[{xo[j]}:{xo[j + 1]}], "
+                f"w[{NL + io[j]}:{NL + io[j + 1]}], p[{po[j]}:{po[j + 1]}], "
+                f"w[{lo[j]}:{lo[j + 1]}], dx[{xo[j]}:{xo[j + 1]}])\n")
+
+    sig, done, partial, fused = [], set(), [], set()
     for j in order:
+        complete = True
         for r in range(F.leaves[j].nu):
             g = io[j] + r
             text, dropped = expr(F.Gin[g], done)
             sig.append(f"    w[{NL + g}] = {text}\n")
             if dropped:
                 partial.append(g)
-        if F.leaves[j].ny:
+                complete = False
+        leaf = F.leaves[j]
+        if leaf.both is not None and leaf.nx and leaf.ny and complete:
+            sig.append(call_both(j))
+            fused.add(j)
+        elif leaf.ny:
             sig.append(call(j, "out", "w"))
         done.add(j)
     everything = set(range(len(F.leaves)))
     sig += [f"    w[{NL + g}] = {expr(F.Gin[g], everything)[0]}\n"
             for g in partial]
-    code = [f"@_jit\ndef {f}_sig(t, x, u, p, w):\n"] + (sig or ["    pass\n"])
+    code = [f"@_jit\ndef {f}_sig(t, x, u, p, w, dx):\n"] + (sig or
+                                                          ["    pass\n"])
     code.append(f"\n\n@_jit\ndef {f}_y(w, u, y):\n")
     code += [f"    y[{k}] = {expr(row, everything)[0]}\n"
              for k, row in enumerate(F.Gout)] or ["    pass\n"]
-    dx = [call(j, "upd", "dx") for j, leaf in enumerate(F.leaves) if leaf.nx]
+    dx = [call(j, "upd", "dx") for j, leaf in enumerate(F.leaves)
+          if leaf.nx and j not in fused]
     code.append(f"\n\n@_jit\ndef {f}_dx(t, x, p, w, dx):\n")
     code += dx or ["    pass\n"]
     if step:
@@ -838,15 +865,15 @@ def {f}_step(t, x, ua, ub, uc, p, h, w, k, xs, xn):
     {f}_dx(t, x, p, w, k[0])
     for j in range(x.size):
         xs[j] = x[j] + h / 2 * k[0, j]
-    {f}_sig(t + h / 2, xs, ub, p, w)
+    {f}_sig(t + h / 2, xs, ub, p, w, k[1])
     {f}_dx(t + h / 2, xs, p, w, k[1])
     for j in range(x.size):
         xs[j] = x[j] + h / 2 * k[1, j]
-    {f}_sig(t + h / 2, xs, ub, p, w)
+    {f}_sig(t + h / 2, xs, ub, p, w, k[2])
     {f}_dx(t + h / 2, xs, p, w, k[2])
     for j in range(x.size):
         xs[j] = x[j] + h * k[2, j]
-    {f}_sig(t + h, xs, uc, p, w)
+    {f}_sig(t + h, xs, uc, p, w, k[3])
     {f}_dx(t + h, xs, p, w, k[3])
     for j in range(x.size):
         xn[j] = x[j] + h / 6 * (k[0, j] + 2 * k[1, j] + 2 * k[2, j]
@@ -855,7 +882,8 @@ def {f}_step(t, x, ua, ub, uc, p, h, w, k, xs, xn):
 
 # the run loop: y_i from the signals at (T_i, x_i, U_i); then the state
 # advances by {advance}; the signals of the output are the first stage of
-# the step (RK4) or the map's arguments (discrete)
+# the step (RK4) or the map's arguments (discrete), and the updates that
+# pass computes go {into}
 _RUN = '''
 @_entry
 def run(T, U, x0, p, substeps, Y, X, info):
@@ -875,7 +903,7 @@ def run(T, U, x0, p, substeps, Y, X, info):
             info[1] = 1
             info[2] = k0
             return
-        {f}_sig(T[i], x, U[i], p, w)
+        {f}_sig(T[i], x, U[i], p, w, {into})
         {f}_y(w, U[i], y)
         k0 = _first_nonfinite(y)
         if k0 >= 0:
@@ -912,7 +940,7 @@ _ADVANCE = {
                     uc[e] = U[i, e] * (1.0 - fc) + U[i + 1, e] * fc
                 t = T[i] + fa * span
                 if j > 0:
-                    {f}_sig(t, x, ua, p, w)
+                    {f}_sig(t, x, ua, p, w, k[0])
                 {f}_step(t, x, ua, ub, uc, p, h, w, k, xs, xn)
                 x, xn = xn, x
 ''',
@@ -935,8 +963,12 @@ def _generate(sys):
     f, _ = _emit_flat(flat, b, step=mode in ("rk4", "ode"))
     advance = _ADVANCE[mode].format(
         f=f, h=float(sys.dt) if mode == "rk4" else None)
+    # where the output's pass writes the updates it computes: the map's
+    # new state, or the first RK4 stage
+    into = {"static": "xn", "map": "xn", "rk4": "k[0]", "ode": "k[0]"}[mode]
     b.emit(_RUN.format(f=f, nw=max(1, flat.nl + flat.ni),
-                       ny=flat.Gout.shape[0], nu=flat.nin, advance=advance))
+                       ny=flat.Gout.shape[0], nu=flat.nin, advance=advance,
+                       into=into))
     source = ('"""Fused program generated by flc_blocks.simulate for '
               f"'{sys.name}'.\"\"\"\n\nimport numpy as np\n\n\n"
               + "\n\n".join(b.lines))
@@ -1020,16 +1052,16 @@ _HELPERS = {}
 _KERNELS = {}       # digest of a kernel's Python functions -> jitted ones
 
 
-def _jitted(kernel, update, output):
-    """``kernel.make(numba.njit)``, shared by programs with equal kernels
-    so that numba compiles each kernel once per process."""
+def _jitted(kernel, update, output, both):
+    """``kernel.functions(numba.njit)``, shared by programs with equal
+    kernels so that numba compiles each kernel once per process."""
     try:
-        key = _digest([update, output], set())
+        key = _digest([update, output, both], set())
     except _NoFingerprint:
-        return kernel.make(numba.njit)
+        return kernel.functions(numba.njit)
     with _LOCK:
         if key not in _KERNELS:
-            _KERNELS[key] = kernel.make(numba.njit)
+            _KERNELS[key] = kernel.functions(numba.njit)
         return _KERNELS[key]
 
 
@@ -1043,11 +1075,14 @@ def _namespace(b, compiled):
                             _first_nonfinite=numba.njit(_first_nonfinite))
         ns.update(_HELPERS, _jit=numba.njit)
         for prefix, kernel in b.kernels:
-            update, output = _jitted(kernel, b.python.get(prefix + "_upd"),
-                                     b.python[prefix + "_out"])
+            update, output, both = _jitted(
+                kernel, b.python.get(prefix + "_upd"),
+                b.python[prefix + "_out"], b.python.get(prefix + "_both"))
             ns[prefix + "_out"] = output
             if update is not None:
                 ns[prefix + "_upd"] = update
+            if prefix + "_both" in b.python:
+                ns[prefix + "_both"] = both
     else:
         ns.update(_affine_into=_affine_into, _copy_into=_copy_into,
                   _first_nonfinite=_first_nonfinite,

@@ -179,7 +179,9 @@ def t2nfs(alpha=0.03, n_mf=(3, 3), *, type2=True, learn_q=True, q0=0.5,
     def make(jit):
         # Written with loops over scalars and one array per call, so that
         # the compiled kernel allocates little (the fast simulator calls it
-        # four times a step).
+        # four times a step); `both` computes the firing strengths and the
+        # learning pass (guard count and derivative) once for the output
+        # and the update, and writes into the simulator's arrays.
 
         @jit
         def firing(x):
@@ -262,31 +264,44 @@ def t2nfs(alpha=0.03, n_mf=(3, 3), *, type2=True, learn_q=True, q0=0.5,
                     count += 1
                 if fill:
                     dx[o_q] = dq
+            elif nset == 2 and fill:
+                dx[o_q] = 0.0                   # q held at q0
             if fill:
                 dx[o_g] = 1.0 if count > 0 else 0.0
             return count
 
         @jit
+        def signals(x, u, p, W, y, dx, fill):
+            """The output (24) into y (the guard count by `learn`, which
+            with ``fill`` also writes the state derivative into dx)."""
+            q = weight_q(x)
+            tau = 0.0
+            for i in range(I):
+                for j in range(J):
+                    tau += x[o_f + i * J + j] * mix(W, q, i, j)
+            y[0] = tau
+            y[1] = q if nset == 2 else q0
+            y[2] = learn(x, u, p, W, dx, fill)
+            y[3] = x[o_g]
+
+        @jit
         def update(t, x, u, p):
-            dx = np.zeros(nx)
+            dx = np.empty(nx)
             learn(x, u, p, firing(x), dx, True)
             return dx
 
         @jit
         def output(t, x, u, p):
-            W = firing(x)
-            q = weight_q(x)
             y = np.empty(4)
-            y[0] = 0.0
-            for i in range(I):
-                for j in range(J):
-                    y[0] += x[o_f + i * J + j] * mix(W, q, i, j)
-            y[1] = q if nset == 2 else q0
-            y[2] = learn(x, u, p, W, x, False)
-            y[3] = x[o_g]
+            signals(x, u, p, firing(x), y, x, False)
             return y
 
-        return update, output
+        @jit
+        def both(t, x, u, p, y, dx):
+            # the firing strengths and the learning pass once for both
+            signals(x, u, p, firing(x), y, dx, True)
+
+        return update, output, both
 
     kernel = Kernel(make, params=params, x0=lambda x1, x2, params: x0.copy())
     return block(kernel, inputs=["xi1", "xi2", "s"], outputs=LEARNER_OUTPUTS,

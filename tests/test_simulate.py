@@ -340,3 +340,35 @@ def test_bad_arguments_are_named():
         sim.simulate_batch(loop, T, [0.0] * 3, X0, [{}, {}])
     with pytest.raises(ValueError, match="chunks"):
         sim.simulate_batch(loop, T, [0.0], X0, chunks=0)
+
+
+@pytest.mark.parametrize("options", [
+    {}, {"type2": False}, {"learn_q": False}, {"n_mf": (2, 4)}])
+def test_learner_both_equals_output_and_update(options):
+    """The learner's fast path `both` gives exactly `output` and `update`,
+    every entry written even into buffers holding stale values."""
+    learner = fb.t2nfs(**options)
+    update, output, both = learner.kernel.functions(sim.no_jit)
+    p = np.array(list(learner.kernel.params.values()))
+    rng = np.random.default_rng(3)
+    x0 = fb.initial_state(learner, 0.0, 0.0)
+    for x in (x0, x0 + 0.05 * rng.standard_normal(x0.size)):
+        for u in ([0.1, -0.2, 0.3], [0.0, 0.0, -1.0], [0.8, 0.9, 0.0]):
+            u = np.array(u)
+            y, dx = np.full(4, np.nan), np.full(x.size, np.nan)
+            both(0.0, x, u, p, y, dx)
+            np.testing.assert_array_equal(y, output(0.0, x, u, p))
+            np.testing.assert_array_equal(dx, update(0.0, x, u, p))
+
+
+def test_fused_pass_calls_both_only_with_known_inputs():
+    """The learner (inputs all before it) is evaluated by `both`, once per
+    pass, and has no separate update; a kernel without `both` keeps
+    output and update."""
+    source = sim.program_info(fb.closed_loop("flc-sldo", dt=DT),
+                              compile=False)["source"]
+    calls = [line for line in source.splitlines() if "_both(" in line]
+    assert len(calls) == 1
+    name = calls[0].split("(")[0].strip()[:-len("_both")]
+    assert name + "_upd(" not in source and name + "_out(" not in source
+    assert "_upd(" in source and "_out(" in source
