@@ -4,7 +4,7 @@ import numpy as np
 
 from .plant import _check_model
 from .realization import Kernel, block
-from .validation import check_finite
+from .validation import check_finite, check_pair
 
 __all__ = ["bndo"]
 
@@ -55,9 +55,8 @@ def bndo(model, l=(5.0, 0.0), *, innovation="own", name="bndo", dt=0,
     [0.0]
     """
     model = _check_model(model)
-    if np.shape(l) != (2,):
-        raise ValueError(f"l: expected two gains [l1, l2], got {l!r}")
-    l1, l2 = check_finite("l[0] (l1)", l[0]), check_finite("l[1] (l2)", l[1])
+    l1, l2 = check_pair("l", l, "[l1, l2]")
+    l1, l2 = check_finite("l[0] (l1)", l1), check_finite("l[1] (l2)", l2)
     if l1 <= 0:
         raise ValueError(f"l[0] (l1): must be positive (Lemma 1), got {l1}")
     if innovation not in ("own", "input"):

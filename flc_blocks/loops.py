@@ -15,14 +15,13 @@ the outputs ``x1``, ``x2``, ``u``, and ``dhat`` for loops with an observer.
 """
 
 import control as ct
-import numpy as np
 
 from .bndo import bndo
 from .controllers import flc, flc_bndo, flc_i, flc_sldo
 from .model import paper_model
 from .plant import plant, sensor
 from .realization import discretize, initial_state as _initial_state
-from .validation import check_dt, check_finite
+from .validation import check_dt, check_finite, check_pair
 
 __all__ = ["KINDS", "closed_loop", "initial_state"]
 
@@ -138,12 +137,10 @@ def closed_loop(kind, *, model=None, plant_model=None, noise=False, dt=0,
         else:
             from .sldo import SLDO_OUTPUTS, sldo
             from .t2nfs import t2nfs
-            if np.shape(p["l"]) != (2,):
-                raise ValueError(f"l: expected two gains [l1, l2], got "
-                                 f"{p['l']!r}")
+            l1, l2 = check_pair("l", p["l"], "[l1, l2]")
             learner = t2nfs(p["alpha"], p["n_mf"], type2=p["type2"],
                             learn_q=p["learn_q"])
-            obs = sldo(model, p["l"][0], p["eta"], l2=p["l"][1],
+            obs = sldo(model, l1, p["eta"], l2=l2,
                        learner=learner, wf=p["wf"], zeta=p["zeta"],
                        innovation=p["innovation"], name="obs", dt=dt)
             ctrl = flc_sldo(model, p["k1"], p["k2"], name="ctrl", dt=dt)

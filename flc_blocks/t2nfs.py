@@ -63,8 +63,8 @@ for inputs that start at 0, as they do in the SLDO.
 import numpy as np
 
 from .realization import Kernel, block
-from .validation import (check_count, check_in_range, check_positive,
-                         check_vector)
+from .validation import (check_count, check_in_range, check_pair,
+                         check_positive, check_vector)
 
 __all__ = ["t2nfs", "sgn", "default_centres", "LEARNER_OUTPUTS"]
 
@@ -157,15 +157,12 @@ def t2nfs(alpha=0.03, n_mf=(3, 3), *, type2=True, learn_q=True, q0=0.5,
     """
     alpha = check_positive("alpha", alpha)
     sgn_delta = check_positive("sgn_delta", sgn_delta)
-    if np.shape(n_mf) != (2,):
-        raise ValueError(f"n_mf: expected (I, J), got {n_mf!r}")
-    I, J = check_count("n_mf[0]", n_mf[0]), check_count("n_mf[1]", n_mf[1])
+    I, J = check_pair("n_mf", n_mf, "(I, J)")
+    I, J = check_count("n_mf[0]", I), check_count("n_mf[1]", J)
     q0 = check_in_range("q0", q0, 0.0, 1.0)
-    if np.shape(sigma_bounds) != (2,):
-        raise ValueError(f"sigma_bounds: expected (min, max), got "
-                         f"{sigma_bounds!r}")
-    s_min = check_positive("sigma_bounds[0]", sigma_bounds[0])
-    s_max = check_positive("sigma_bounds[1]", sigma_bounds[1])
+    s_min, s_max = check_pair("sigma_bounds", sigma_bounds, "(min, max)")
+    s_min = check_positive("sigma_bounds[0]", s_min)
+    s_max = check_positive("sigma_bounds[1]", s_max)
     if s_min >= s_max:
         raise ValueError(f"sigma_bounds: min must be < max, got "
                          f"{sigma_bounds!r}")

@@ -5,7 +5,7 @@ import numbers
 import numpy as np
 
 __all__ = ["check_dt", "check_positive", "check_finite", "check_vector",
-           "check_in_range", "check_count"]
+           "check_in_range", "check_count", "check_pair"]
 
 
 def check_finite(name, value):
@@ -41,6 +41,14 @@ def check_count(name, value):
             or value < 1:
         raise ValueError(f"{name}: must be a positive integer, got {value!r}")
     return int(value)
+
+
+def check_pair(name, value, what):
+    """Two values, e.g. the gains [l1, l2]; ``what`` names them."""
+    if np.shape(value) != (2,):
+        raise ValueError(f"{name}: expected two values {what}, got "
+                         f"{value!r}")
+    return value[0], value[1]
 
 
 def check_vector(name, value, size):
