@@ -9,7 +9,7 @@ work in parallel, the former being the learning error of the latter.
     s = \\tau_c + \\ddot{\\hat d}_{BN} / l_1 \\quad (26), \\qquad
     \\dot{\\hat d}_{SL} = \\tau
 
-The SLDO is an interconnect of five blocks, each replaceable:
+The SLDO is an interconnect of six blocks, each replaceable:
 
 ==============  ============================================  ================
 block           equations                                     signals
