@@ -68,19 +68,15 @@ def bndo(model, l=(5.0, 0.0), *, innovation="own", name="bndo", dt=0,
         a, b = jit(model.a), jit(model.b)
 
         @jit
-        def output(t, x, u, p):
-            y = np.empty(1)
+        def output(t, x, u, p, y):
             y[0] = x[0] + p[0] * u[0] + p[1] * u[1]
-            return y
 
         @jit
-        def update(t, x, u, p):
+        def update(t, x, u, p, dx):
             l1, l2 = p[0], p[1]
             x1, x2, v = u[0], u[1], u[2]
             est = u[3] if external else x[0] + l1 * x1 + l2 * x2
-            dx = np.empty(1)
             dx[0] = -l1 * est - l1 * x2 - l2 * (a(x1, x2) + b(x1, x2) * v)
-            return dx
 
         return update, output
 

@@ -17,8 +17,6 @@ Guard: where :math:`|b(x)| < 10^{-12}` the law is singular and the block raises
 returning an infinite input.
 """
 
-import numpy as np
-
 from .plant import _check_model
 from .realization import Kernel, block
 from .validation import check_positive
@@ -56,10 +54,8 @@ def _static_law(model, params, inputs, nu, name, dt, kwargs):
         law, nu_ = _inverse(model, jit), jit(nu)
 
         @jit
-        def output(t, x, u, p):
-            y = np.empty(1)
+        def output(t, x, u, p, y):
             y[0] = law(u[0], u[1], nu_(u, p))
-            return y
 
         return None, output
 
@@ -199,16 +195,12 @@ def flc_i(model, k1=3.0, k2=5.0, ki=3.0, *, name="flc_i", dt=0, **kwargs):
         law = _inverse(model, jit)
 
         @jit
-        def update(t, x, u, p):
-            dx = np.empty(1)
+        def update(t, x, u, p, dx):
             dx[0] = u[0]
-            return dx
 
         @jit
-        def output(t, x, u, p):
-            y = np.empty(1)
+        def output(t, x, u, p, y):
             y[0] = law(u[0], u[1], p[0] * u[0] + p[1] * u[1] + p[2] * x[0])
-            return y
 
         return update, output
 

@@ -47,15 +47,14 @@ def plant(model, *, name="plant", dt=0, **kwargs):
         a, b = jit(model.a), jit(model.b)
 
         @jit
-        def update(t, x, u, p):
-            dx = np.empty(2)
+        def update(t, x, u, p, dx):
             dx[0] = x[1] + u[1]
             dx[1] = a(x[0], x[1]) + b(x[0], x[1]) * u[0]
-            return dx
 
         @jit
-        def output(t, x, u, p):
-            return x.copy()
+        def output(t, x, u, p, y):
+            y[0] = x[0]
+            y[1] = x[1]
 
         return update, output
 
@@ -86,11 +85,9 @@ def sensor(*, name="sensor", dt=0, **kwargs):
     """
     def make(jit):
         @jit
-        def output(t, x, u, p):
-            y = np.empty(2)
+        def output(t, x, u, p, y):
             y[0] = u[0] + u[2]
             y[1] = u[1] + u[3]
-            return y
 
         return None, output
 

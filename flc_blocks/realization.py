@@ -1,13 +1,16 @@
 """Blocks from equations written once, in continuous or discrete time.
 
 Every block of the toolbox keeps its equations in one `Kernel`: a function
-``make(jit)`` returning ``(update, output)``, two plain functions of
-``(t, x, u, p)`` where ``p`` holds the block's parameters as a float array in
-the order of ``Kernel.params``, and optionally a third, ``both``, that
-computes the two together into given arrays.  `block` wraps a kernel as a
-`control.NonlinearIOSystem` (from update and output); the fast simulator
-(`flc_blocks.simulate`) builds the very same functions again with
-``jit=numba.njit`` and calls ``both`` where it can.
+``make(jit)`` returning ``(update, output)``, two plain functions
+``update(t, x, u, p, dx)`` and ``output(t, x, u, p, y)`` that write the
+derivative into ``dx`` and the output into ``y``, where ``p`` holds the
+block's parameters as a float array in the order of ``Kernel.params``; and
+optionally a third, ``both``, that computes the two together.  `block` wraps
+a kernel as a `control.NonlinearIOSystem` (allocating the arrays that
+python-control expects returned); the fast simulator (`flc_blocks.simulate`)
+builds the very same functions again with ``jit=numba.njit`` and lets them
+write straight into its own arrays, so a compiled step allocates nothing
+for them.
 
 A discrete realization is made by `discretize`: the classical fourth-order
 Runge-Kutta step of the continuous dynamics, inputs held over the step
@@ -41,15 +44,14 @@ class Kernel:
     ----------
     make : callable
         ``make(jit) -> (update, output)`` or ``(update, output, both)``;
-        ``update`` is None for a static block.  ``update`` and ``output``
-        take ``(t, x, u, p)`` and return float arrays (python-control calls
-        these).  The optional ``both(t, x, u, p, y, dx)`` is a fast path for
-        the fused simulator: it writes the output into ``y`` and, for a block
-        with states, the derivative into ``dx`` (every entry; the arrays may
-        hold stale values), returning nothing, with the values that
-        ``output`` and ``update`` give, computing what they share once.
-        Give it only when the two share work worth saving; write the
-        equations once, in helpers that all three call.
+        ``update`` is None for a static block.  ``update(t, x, u, p, dx)``
+        writes the state derivative into ``dx``, ``output(t, x, u, p, y)``
+        the output into ``y``; both write every entry (the arrays may hold
+        stale values) and return nothing.  The optional
+        ``both(t, x, u, p, y, dx)`` does the two at once, with the same
+        values, computing what they share once; give it only when they share
+        work worth saving, and write the equations once, in helpers that all
+        three call.
     params : dict
         Parameter names and values, in the order in which ``p`` holds them.
     x0 : callable, optional
@@ -79,7 +81,9 @@ def _pack(params, names):
 
 
 def _guarded(fn, name, what, labels):
-    """Name the block, the time and the signal of a numerical fault.
+    """The kernel function ``fn`` (writing into an array) as python-control
+    calls it (returning one), naming the block, the time and the signal of
+    a numerical fault.
 
     A kernel's own `FloatingPointError` (b(x) vanishing) is re-raised with
     the block and the time; a non-finite result (``what`` = 'output' or
@@ -87,8 +91,9 @@ def _guarded(fn, name, what, labels):
     NaN or inf flow on into the diagram and the response.
     """
     def call(t, x, u, p):
+        value = np.empty(len(labels))
         try:
-            value = fn(t, x, u, p)
+            fn(t, x, u, p, value)
         except FloatingPointError as err:
             raise FloatingPointError(
                 f"block '{name}' at t = {t:.6g} s: {err.args[0]}"

@@ -7,10 +7,11 @@ one fused program, once per structure:
 
 * a block with a ``kernel`` (every elementary block of this toolbox)
   contributes the functions of ``kernel.make(jit)``, the single place its
-  equations are written; where the kernel gives the optional ``both`` (the
-  T2NFS learner) and the block's inputs are all known when its output is
-  computed, the pass calls it once for the output and the derivative,
-  which it writes straight into the work vector and the RK4 stage;
+  equations are written, which write its output straight into the work
+  vector and its derivative straight into the RK4 stage; where the kernel
+  gives the optional ``both`` (the T2NFS learner) and the block's inputs
+  are all known when its output is computed, the pass calls it once for
+  the two;
 * a discrete realization (`flc_blocks.discretize`, leaf or whole diagram)
   contributes the classical RK4 step of its fused continuous system (the
   formula of `flc_blocks.realization.rk4_step`), its inputs held over the
@@ -431,16 +432,6 @@ def _affine_into(p, om, rows, n, x, xo, on, m, u, uo, out, oo):
         out[oo + i] = acc
 
 
-#: results of up to this many entries are copied entry by entry
-_UNROLL = 8
-
-
-def _copy_into(v, out, oo):
-    """``out[oo:oo + v.size] = v``, without numba's generic slice setter."""
-    for i in range(v.size):
-        out[oo + i] = v[i]
-
-
 def _first_nonfinite(v):
     """Index of the first non-finite entry of v, or -1."""
     for k in range(v.size):
@@ -457,8 +448,8 @@ class _Leaf:
     nu: int
     ny: int
     npar: int
-    out: str | None         # generated function (t, x, u, p) -> y
-    upd: str | None         # ... -> dx (continuous) or x_next (discrete)
+    out: str | None         # kernel function (t, x, u, p, y): y written
+    upd: str | None         # (t, x, u, p, dx): dx (continuous) or x_next
     deps: frozenset         # inputs the output is known to depend on
     soft: frozenset         # ... and those it may depend on (a superset)
     affine: tuple | None = None     # StateSpace: offsets (oB, oC, oD) in p
@@ -588,8 +579,9 @@ def _probe(output, sys, p):
             for j in set(range(sys.ninputs)) - deps:
                 u = base - 0.2 * np.arange(sys.ninputs)
                 u[j] = np.nan
+                y = np.zeros(sys.noutputs)
                 try:
-                    y = np.asarray(output(0.0, x, u, p), dtype=float)
+                    output(0.0, x, u, p, y)
                 except Exception:
                     deps.add(j)
                     continue
@@ -623,20 +615,19 @@ def _flatten_discretized(sys, b):
     f, order = _emit_flat(inner, b)
     nw, ny = max(1, inner.nl + inner.ni), inner.Gout.shape[0]
     d = b.name("dsc")
-    code = (f"@_jit\ndef {d}_out(t, x, u, p):\n"
-            f"    w = np.zeros({nw})\n    y = np.empty({ny})\n"
+    code = (f"@_jit\ndef {d}_out(t, x, u, p, y):\n"
+            f"    w = np.zeros({nw})\n"
             f"    dx = np.empty({inner.nx})\n"
-            f"    {f}_sig(t, x, u, p, w, dx)\n    {f}_y(w, u, y)\n"
-            f"    return y\n")
+            f"    {f}_sig(t, x, u, p, w, dx)\n    {f}_y(w, u, y)\n")
     upd = None
     if inner.nx:
         nx = inner.nx
-        code += (f"\n\n@_jit\ndef {d}_upd(t, x, u, p):\n"
+        code += (f"\n\n@_jit\ndef {d}_upd(t, x, u, p, xn):\n"
                  f"    w = np.zeros({nw})\n    k = np.empty((4, {nx}))\n"
-                 f"    xs = np.empty({nx})\n    xn = np.empty({nx})\n"
+                 f"    xs = np.empty({nx})\n"
                  f"    {f}_sig(t, x, u, p, w, k[0])\n"
                  f"    {f}_step(t, x, u, u, u, p, {float(sys.dt)!r}, w, k, "
-                 f"xs, xn)\n    return xn\n")
+                 f"xs, xn)\n")
         upd = d + "_upd"
     b.emit(code)
 
@@ -811,11 +802,8 @@ def _emit_flat(F, b, step=True):
                     f"{NL + io[j]}, {into}, {xo[j]})\n")
         fn, dst, at, n = (leaf.out, "w", lo[j], leaf.ny) if what == "out" \
             else (leaf.upd, into, xo[j], leaf.nx)
-        value = f"{fn}(t, {x}, {u}, p[{po[j]}:{po[j + 1]}])"
-        if n > _UNROLL:
-            return f"    _copy_into({value}, {dst}, {at})\n"
-        return (f"    r = {value}\n"
-                + "".join(f"    {dst}[{at + e}] = r[{e}]\n" for e in range(n)))
+        return (f"    {fn}(t, {x}, {u}, p[{po[j]}:{po[j + 1]}], "
+                f"{dst}[{at}:{at + n}])\n")
 
     def call_both(j):
         leaf = F.leaves[j]
@@ -1036,7 +1024,7 @@ def _digest(obj, seen):
 def _fingerprint(source, b, compiled):
     try:
         text = _digest([source, sorted(b.python.items()), _affine_into,
-                        _copy_into, _first_nonfinite, compiled,
+                        _first_nonfinite, compiled,
                         numba.__version__ if numba else None], set())
     except _NoFingerprint:
         return None
@@ -1071,7 +1059,6 @@ def _namespace(b, compiled):
     if compiled:
         if not _HELPERS:
             _HELPERS.update(_affine_into=numba.njit(_affine_into),
-                            _copy_into=numba.njit(_copy_into),
                             _first_nonfinite=numba.njit(_first_nonfinite))
         ns.update(_HELPERS, _jit=numba.njit)
         for prefix, kernel in b.kernels:
@@ -1084,7 +1071,7 @@ def _namespace(b, compiled):
             if prefix + "_both" in b.python:
                 ns[prefix + "_both"] = both
     else:
-        ns.update(_affine_into=_affine_into, _copy_into=_copy_into,
+        ns.update(_affine_into=_affine_into,
                   _first_nonfinite=_first_nonfinite,
                   _jit=no_jit, _entry=no_jit)
         ns.update(b.python)

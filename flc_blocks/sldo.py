@@ -42,7 +42,6 @@ this fast loop has no one-step delay), explicit Euler does not.
 """
 
 import control as ct
-import numpy as np
 
 from .bndo import bndo
 from .realization import Kernel, block, discretize
@@ -95,16 +94,14 @@ def differentiator(wf=50.0, zeta=0.7, *, name="diff", dt=0, **kwargs):
 
     def make(jit):
         @jit
-        def update(t, x, u, p):
+        def update(t, x, u, p, dx):
             """(z, z') -> (z', z''), the filter's equation."""
-            dx = np.empty(2)
             dx[0] = x[1]
             dx[1] = p[0] * p[0] * (u[0] - x[0]) - 2.0 * p[1] * p[0] * x[1]
-            return dx
 
         @jit
-        def output(t, x, u, p):
-            return update(t, x, u, p)      # xi1 = z', xi2 = z''
+        def output(t, x, u, p, y):
+            update(t, x, u, p, y)          # xi1 = z', xi2 = z''
 
         return update, output
 
@@ -142,11 +139,9 @@ def conventional_law(eta=10.0, l1=5.0, *, name="law", dt=0, **kwargs):
 
     def make(jit):
         @jit
-        def output(t, x, u, p):
-            y = np.empty(2)
+        def output(t, x, u, p, y):
             y[0] = u[0] + p[0] * u[1]
             y[1] = y[0] + u[1] / p[1]
-            return y
 
         return None, output
 

@@ -174,11 +174,11 @@ def t2nfs(alpha=0.03, n_mf=(3, 3), *, type2=True, learn_q=True, q0=0.5,
     params = {"alpha": alpha, "sgn_delta": sgn_delta}
 
     def make(jit):
-        # Written with loops over scalars and one array per call, so that
-        # the compiled kernel allocates little (the fast simulator calls it
-        # four times a step); `both` computes the firing strengths and the
-        # learning pass (guard count and derivative) once for the output
-        # and the update, and writes into the simulator's arrays.
+        # Written with loops over scalars and one array per call (the
+        # firing strengths), so that the compiled kernel allocates little
+        # (the fast simulator calls it four times a step); `both` computes
+        # the firing strengths and the learning pass (guard count and
+        # derivative) once for the output and the update.
 
         @jit
         def firing(x):
@@ -282,16 +282,12 @@ def t2nfs(alpha=0.03, n_mf=(3, 3), *, type2=True, learn_q=True, q0=0.5,
             y[3] = x[o_g]
 
         @jit
-        def update(t, x, u, p):
-            dx = np.empty(nx)
+        def update(t, x, u, p, dx):
             learn(x, u, p, firing(x), dx, True)
-            return dx
 
         @jit
-        def output(t, x, u, p):
-            y = np.empty(4)
+        def output(t, x, u, p, y):
             signals(x, u, p, firing(x), y, x, False)
-            return y
 
         @jit
         def both(t, x, u, p, y, dx):

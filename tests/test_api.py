@@ -21,6 +21,10 @@ def test_arguments_are_documented(fn):
         assert name in doc, f"{fn.__name__}: argument '{name}' undocumented"
 
 
+def _passthrough(t, x, u, p, y):
+    y[0] = u[0]
+
+
 #: Factories taking **kwargs, with the arguments they need.
 FACTORIES = {
     fb.plant: (fb.paper_model(),), fb.bndo: (fb.paper_model(),),
@@ -28,7 +32,7 @@ FACTORIES = {
     fb.flc_bndo: (fb.paper_model(),), fb.flc_sldo: (fb.paper_model(),),
     fb.sensor: (), fb.t2nfs: (), fb.differentiator: (),
     fb.conventional_law: (), fb.closed_loop: ("flc",),
-    fb.block: (fb.Kernel(lambda jit: (None, lambda t, x, u, p: u)),),
+    fb.block: (fb.Kernel(lambda jit: (None, _passthrough)),),
 }
 FACTORY_KW = {fb.block: {"inputs": ["a"], "outputs": ["b"], "name": "b"}}
 

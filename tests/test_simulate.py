@@ -291,8 +291,8 @@ def gain(k, inp, out, name):
     """A static kernel block y = k u (direct feedthrough)."""
     def make(jit):
         @jit
-        def output(t, x, u, p):
-            return p[0] * u
+        def output(t, x, u, p, y):
+            y[0] = p[0] * u[0]
 
         return None, output
 
@@ -357,8 +357,11 @@ def test_learner_both_equals_output_and_update(options):
             u = np.array(u)
             y, dx = np.full(4, np.nan), np.full(x.size, np.nan)
             both(0.0, x, u, p, y, dx)
-            np.testing.assert_array_equal(y, output(0.0, x, u, p))
-            np.testing.assert_array_equal(dx, update(0.0, x, u, p))
+            y1, dx1 = np.full(4, np.nan), np.full(x.size, np.nan)
+            output(0.0, x, u, p, y1)
+            update(0.0, x, u, p, dx1)
+            np.testing.assert_array_equal(y, y1)
+            np.testing.assert_array_equal(dx, dx1)
 
 
 def test_fused_pass_calls_both_only_with_known_inputs():
