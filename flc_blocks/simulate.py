@@ -1023,8 +1023,9 @@ def _digest(obj, seen):
 
 def _fingerprint(source, b, compiled):
     try:
+        # _jitted's code: how the kernels are compiled
         text = _digest([source, sorted(b.python.items()), _affine_into,
-                        _first_nonfinite, compiled,
+                        _first_nonfinite, _jitted.__code__, compiled,
                         numba.__version__ if numba else None], set())
     except _NoFingerprint:
         return None
@@ -1041,15 +1042,25 @@ _KERNELS = {}       # digest of a kernel's Python functions -> jitted ones
 
 
 def _jitted(kernel, update, output, both):
-    """``kernel.functions(numba.njit)``, shared by programs with equal
-    kernels so that numba compiles each kernel once per process."""
+    """``kernel.functions(jit)`` compiled to be inlined into the fused pass,
+    shared by programs with equal kernels.
+
+    ``inline="always"`` makes numba inline the kernels (and their helpers)
+    into the generated pass, where the slices' offsets are constants; that
+    runs the 60 s FLC-SLDO benchmark in 0.12 s instead of 0.17 s, at the
+    same compile time.  The generated functions themselves are not inlined
+    (the compile time grows five-fold for a tenth less run time).
+    """
+    def functions():
+        return kernel.functions(numba.njit(inline="always"))
+
     try:
         key = _digest([update, output, both], set())
     except _NoFingerprint:
-        return kernel.functions(numba.njit)
+        return functions()
     with _LOCK:
         if key not in _KERNELS:
-            _KERNELS[key] = kernel.functions(numba.njit)
+            _KERNELS[key] = functions()
         return _KERNELS[key]
 
 
