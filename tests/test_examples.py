@@ -5,7 +5,11 @@ import sys
 from pathlib import Path
 
 import matplotlib
+import numpy as np
 import pytest
+
+import flc_blocks as fb
+from conftest import simulate as ct_simulate
 
 matplotlib.use("Agg")
 
@@ -19,3 +23,38 @@ def test_example_runs(path, monkeypatch, tmp_path):
     png.unlink(missing_ok=True)
     runpy.run_path(str(path), run_name="__main__")
     assert png.exists() and png.stat().st_size > 1000
+
+
+@pytest.fixture(scope="module")
+def own_block():
+    """The namespace of examples/own_block.py, a user-written block."""
+    path = Path(__file__).parent.parent / "examples" / "own_block.py"
+    return runpy.run_path(str(path), run_name="own_block")
+
+
+@pytest.mark.parametrize("tau, k1, k2", [(0.02, 3.0, 5.0), (0.3, 10.0, 2.0),
+                                         (0.1, 6.0, 1.0)])
+def test_own_block_poles_are_the_derived_polynomial(own_block, tau, k1, k2):
+    """Linearized, the lagged FLC-BNDO loop has the roots of
+    tau s^3 + (1 + tau) s^2 + k2 s + k1 (derived in the example from the
+    plant's a_x1 = 0, a_x2 = -1 at the origin) and the BNDO's -l1 = -5;
+    1e-6 relative."""
+    loop, P = own_block["loop"], {"tau": tau, "k1": k1, "k2": k2}
+    got = fb.poles(loop, fb.operating_point(loop, params=P), params=P)
+    want = np.concatenate([np.roots([tau, 1 + tau, k2, k1]), [-5.0]])
+    want = want[np.lexsort((want.imag, want.real))]
+    np.testing.assert_allclose(got, want, rtol=1e-6)
+
+
+def test_own_block_fuses_like_ct(own_block):
+    """fb.simulate runs the user's kernel with the toolbox's blocks and
+    agrees with ct.input_output_response (tight RK45) to 2e-5 of the
+    peak, as the toolbox's own continuous loops do."""
+    loop = own_block["loop"]
+    T = fb.paper_time(3.0, 0.001)
+    d = fb.step(T, 1.0, 0.5)
+    ref = ct_simulate(loop, T, d)
+    fast = fb.simulate(loop, T, d, fb.initial_state(loop, 1.0, 1.0))
+    peak = np.maximum(1.0, np.abs(ref.outputs).max(axis=1))
+    assert np.all(np.abs(fast.outputs - ref.outputs).max(axis=1)
+                  < 2e-5 * peak)
