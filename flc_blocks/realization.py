@@ -88,10 +88,11 @@ def _guarded(fn, name, what, labels):
     A kernel's own `FloatingPointError` (b(x) vanishing) is re-raised with
     the block and the time; a non-finite result (``what`` = 'output' or
     'derivative', of the signals ``labels``) raises one, rather than letting
-    NaN or inf flow on into the diagram and the response.
+    NaN or inf flow on into the diagram and the response.  The array starts
+    as NaN, so an entry the kernel forgets to write raises here too.
     """
     def call(t, x, u, p):
-        value = np.empty(len(labels))
+        value = np.full(len(labels), np.nan)
         try:
             fn(t, x, u, p, value)
         except FloatingPointError as err:

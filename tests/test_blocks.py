@@ -118,3 +118,20 @@ def test_non_finite_signal_names_block_signal_and_time():
                            match=r"block 'plant' at t = 1\.5 s: non-finite "
                                  r"derivative of 'x2'"):
             fb.plant(m).dynamics(1.5, [1000.0, 0.0], [0.0, 0.0])
+
+
+def test_kernel_that_leaves_an_output_unwritten_raises():
+    """A kernel must write every entry; python-control's call starts from
+    NaN, so a forgotten one is named instead of returning stale memory."""
+    def make(jit):
+        def output(t, x, u, p, y):
+            y[0] = u[0]                       # y[1] forgotten
+
+        return None, output
+
+    gain = fb.block(fb.Kernel(make), inputs=["a"], outputs=["b", "c"],
+                    name="half")
+    with pytest.raises(FloatingPointError,
+                       match=r"block 'half' at t = 0 s: non-finite output "
+                             r"of 'c'"):
+        gain.output(0.0, [], [1.0])
