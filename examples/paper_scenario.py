@@ -6,6 +6,10 @@ d = 0.25 + 0.15 (sin 0.5t + sin 1.5t) for 40-60 s.  It shows Remarks 1-4:
 FLC keeps an error k2 d / k1 under the step, FLC-I and FLC-BNDO remove it,
 FLC-I's nominal response is slower, and no one rejects the multi-sine.
 
+The loops run in python-control's own `ct.input_output_response`: the
+blocks are ordinary python-control systems.  `fb.simulate(loop, T, d, X0)`
+takes the same arguments and is far faster (sldo_scenario.py uses it).
+
 Run:  python examples/paper_scenario.py [--show]
 Saves paper_scenario.png beside this file.
 """
