@@ -126,6 +126,20 @@ def block(kernel, *, inputs, outputs, states=(), name, dt=0, **kwargs):
         `discretize`.
     **kwargs
         Passed to `control.nlsys`, which rejects unknown ones.
+
+    Examples
+    --------
+    A gain y = k u, its one equation writing into the array it is given:
+
+    >>> def make(jit):
+    ...     @jit
+    ...     def output(t, x, u, p, y):
+    ...         y[0] = p[0] * u[0]
+    ...     return None, output
+    >>> gain = block(Kernel(make, params={"k": 2.0}), inputs=["a"],
+    ...              outputs=["b"], name="gain")
+    >>> gain.output(0.0, [], [1.5]).tolist()
+    [3.0]
     """
     dt = check_dt(dt)
     update, output, _ = kernel.functions(no_jit)
