@@ -86,8 +86,10 @@ for tau in (0.05, 0.1):
 ax1.set(xlabel="t [s]", ylabel="x1", title="FLC-BNDO with an actuator lag")
 ax1.legend()
 
-# Linearized at its equilibrium, the BNDO (l2 = 0) decouples (pole -l1) and
-# the rest has (tau s + 1)(s + 1) s + (k2 - 1) s + k1 = 0, i.e.
+# Linearized at its equilibrium, the BNDO (l2 = 0) decouples (pole -l1).
+# With a(x) of (55) linearized at the origin (a_x1 = 0, a_x2 = -1), the plant
+# gives ua = (s + 1) s x1 and the law u = -(k1 + (k2 - 1) s) x1, so the lag
+# (tau s + 1) ua = u closes (tau s + 1)(s + 1) s + (k2 - 1) s + k1 = 0, i.e.
 #     tau s^3 + (1 + tau) s^2 + k2 s + k1,
 # Hurwitz iff (1 + tau) k2 > tau k1: any lag for k2 >= k1 (the paper's
 # gains), tau < k2 / (k1 - k2) otherwise.
@@ -96,9 +98,9 @@ for k1, k2 in ((3.0, 5.0), (10.0, 2.0)):
     params = {"k1": k1, "k2": k2}
     growth = []
     for tau in taus:
-        op = fb.operating_point(loop, params=params | {"tau": tau})
-        growth.append(fb.poles(loop, op, params=params | {"tau": tau})
-                      .real.max())
+        p = params | {"tau": tau}
+        op = fb.operating_point(loop, params=p)
+        growth.append(fb.poles(loop, op, params=p).real.max())
     label = f"k1 = {k1:g}, k2 = {k2:g}"
     if k2 < k1:
         label += f" (unstable beyond {k2 / (k1 - k2):g} s)"
