@@ -71,10 +71,11 @@ raises `ValueError`.
 Caching
 -------
 Compiled programs are kept in memory, keyed by a fingerprint of the
-generated source and of the code (and closure constants) of every kernel it
-calls; with numba they are also cached on disk (``numba`` ``cache=True``) in
-the directory ``$FLC_BLOCKS_CACHE`` (default ``~/.cache/flc_blocks``), so a
-new process loads instead of compiling.  `program_info` tells whether a
+generated source, of the code (and closure constants) of every kernel it
+calls and of how the kernels are compiled (inlined); with numba they are
+also cached on disk (``numba`` ``cache=True``) in the directory
+``$FLC_BLOCKS_CACHE`` (default ``~/.cache/flc_blocks``), so a new process
+loads instead of compiling.  `program_info` tells whether a
 system's program was compiled, loaded from disk, or reused.
 
 Numerical faults
