@@ -253,7 +253,8 @@ def held_states(loop):
       :math:`\\tau_n = 0` and any q are equilibria, and ``guard_time``
       grows wherever a guard acts (at :math:`F = 0` the q rule's).
     - The state ``z`` of the derivative filter ``diff`` of that diagram
-      (the SLDO): the filter and the learner see the inner BNDO's estimate
+      (the SLDO with ``derivative="filter"``): the filter and the learner
+      see the inner BNDO's estimate
       only through its derivatives, so its level, with ``z`` and the BNDO's
       ``p``, is a line of equilibria.
 
@@ -277,7 +278,9 @@ def held_states(loop):
     []
     >>> held = held_states(closed_loop("flc-sldo"))
     >>> len(held), held[0], held[-1]
-    (36, 'obs_diff_z', 'obs_t2nfs_guard_time')
+    (35, 'obs_t2nfs_r1_lo[0]', 'obs_t2nfs_guard_time')
+    >>> held_states(closed_loop("flc-sldo", derivative="filter"))[0]
+    'obs_diff_z'
     """
     held = []
 
@@ -603,7 +606,14 @@ def _reachable_basis(A, B, tol):
 
 def _minimal(A, B, C, tol=MINREAL_TOL):
     """A minimal realization of (A, B, C): the reachable part, then its
-    observable part."""
+    observable part, after balancing A by a diagonal similarity
+    (`scipy.linalg.matrix_balance`).  Balancing matters where the state
+    coordinates are badly scaled: the higher-order observer's
+    z_i = dhat_i - a_i x1 put entries a0 a2 = 1.9e7 in A beside entries of
+    order 1, and the tolerance, relative to the norm of A, would otherwise
+    drop real directions (a first-order G for the eighth-order FLC-SLDO)."""
+    A, T = scipy.linalg.matrix_balance(A, permute=False)
+    B, C = np.linalg.solve(T, B), C @ T
     R = _reachable_basis(A, B, tol)
     A, B, C = R.T @ A @ R, R.T @ B, C @ R
     O = _reachable_basis(A.T, C.T, tol)

@@ -586,15 +586,14 @@ def consequent_learner(alpha=0.03, n_mf=(3, 3), *, type2=True,
 
 
 def learner_loop(learner, *, noise=False, model=None, plant_model=None,
-                 k1=3.0, k2=5.0, l1=5.0, l2=0.0, eta=10.0, wf=50.0,
-                 zeta=0.7, innovation="sldo", name="flc-sldo"):
+                 name="flc-sldo", **gains):
     """FLC-SLDO (plant, SLDO (16), FLC-SLDO (53)) around any learner block.
 
-    ``closed_loop("flc-sldo", learner=learner, ...)`` (`flc_blocks.loops`)
-    with these keywords, the given learner inside the SLDO in place of the
-    T2NFS; with ``learner=t2nfs()`` it is ``closed_loop("flc-sldo")``.  The
-    paper's gains by default.  `flc_blocks.closed_loop` takes the learner
-    with all its other keywords (``dt``, ``sampled``, ``params``, naming).
+    ``closed_loop("flc-sldo", learner=learner, ...)`` (`flc_blocks.loops`),
+    the given learner inside the SLDO in place of the T2NFS; with
+    ``learner=t2nfs()`` it is ``closed_loop("flc-sldo")``.  The paper's
+    gains by default.  `flc_blocks.closed_loop` takes the learner with all
+    its other keywords (``dt``, ``sampled``, ``params``, naming).
 
     Parameters
     ----------
@@ -605,12 +604,12 @@ def learner_loop(learner, *, noise=False, model=None, plant_model=None,
         Add the inputs ``n1``, ``n2``, measurement noise (`sensor`).
     model, plant_model : Model, optional
         Design model and true plant; the paper's (55) by default.
-    k1, k2, l1, l2, eta, wf, zeta : float
-        The controller's, the BNDO's, (17)'s and the derivative filter's.
-    innovation : {"sldo", "bndo"}
-        As `flc_blocks.sldo`.
     name : str
         The loop's name.
+    **gains
+        ``closed_loop``'s design parameters other than the learner's:
+        ``k1``, ``k2``, ``l1``, ``eta``, ``innovation``, ``derivative`` and
+        its tuning (`flc_blocks.sldo`).
 
     Returns
     -------
@@ -625,6 +624,4 @@ def learner_loop(learner, *, noise=False, model=None, plant_model=None,
     ['x1', 'x2', 'u', 'dhat', 'dhat_rate']
     """
     return closed_loop("flc-sldo", learner=learner, noise=noise, model=model,
-                       plant_model=plant_model, name=name, k1=k1, k2=k2,
-                       l1=l1, l2=l2, eta=eta, wf=wf, zeta=zeta,
-                       innovation=innovation)
+                       plant_model=plant_model, name=name, **gains)

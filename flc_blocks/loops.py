@@ -14,7 +14,8 @@ added to the states that observers and controllers see, docs/deviations.md,
 'Measurement noise') and
 the outputs ``x1``, ``x2``, ``u``, and ``dhat`` for loops with an observer.
 Their parameters are spelled as in ``loop.params`` (``k1``, ``k2``, ``ki``,
-``l1``, ``l2``, ``eta``, ``alpha``, ``wf``, ``zeta``, ``sgn_delta``), in
+``l1``, ``l2``, ``eta``, ``alpha``, ``wo``, ``wf``, ``zeta``,
+``sgn_delta``), in
 `closed_loop`'s keywords, its ``params=`` and python-control's run-time
 ``params`` alike.
 
@@ -50,17 +51,17 @@ _DEFAULTS = {
 }
 
 
-#: The SLDO kinds' parameters that a block given to `closed_loop` replaces:
-#: the learner's (``learner=``), the derivative filter's (``derivative=``),
-#: and with ``front=`` the filter's and the BNDO's l2 (the front end has its
-#: own second-channel gains; it shares l1 and eta with the SLDO).
-_REPLACED = {"learner": ("alpha", "n_mf", "type2", "learn_q", "sgn_delta"),
-             "derivative": ("wf", "zeta"), "front": ("wf", "zeta", "l2")}
+#: The SLDO kinds' parameters that a learner given to `closed_loop`
+#: replaces; a derivative realization takes only its own tuning
+#: (`flc_blocks.sldo`): the others' are then not taken.
+_LEARNER_REPLACES = ("alpha", "n_mf", "type2", "learn_q", "sgn_delta")
+_TUNING_NAMES = ("l2", "wo", "wf", "zeta")
 
 
 def _sldo_defaults(kind="flc-sldo"):
     from .sldo import SLDO_DEFAULTS
-    return (_GAINS if kind == "flc-sldo" else SMC_DEFAULTS) | SLDO_DEFAULTS
+    own = {k: v for k, v in SLDO_DEFAULTS.items() if k != "derivative"}
+    return (_GAINS if kind == "flc-sldo" else SMC_DEFAULTS) | own
 
 
 def _parameters(kind, gains, params):
@@ -93,21 +94,33 @@ def _parameters(kind, gains, params):
 
 
 def _given_blocks(kind, given, gains, params):
-    """The blocks given to replace the SLDO's own (`_REPLACED`), checked,
+    """The blocks and realization given to replace the SLDO's own, checked,
     and the parameters they make unused."""
     given = {k: v for k, v in given.items() if v is not None}
-    if not given:
-        return given, set()
     if not kind.endswith("sldo"):
-        raise TypeError(f"closed_loop: {sorted(given)} only for the SLDO "
-                        f"kinds ('flc-sldo', 'smc-sldo'), not {kind!r}")
-    unused = {k for what in given for k in _REPLACED[what]}
+        if given:
+            raise TypeError(f"closed_loop: {sorted(given)} only for the SLDO "
+                            f"kinds ('flc-sldo', 'smc-sldo'), not {kind!r}")
+        return given, set()
+    from .sldo import SLDO_DEFAULTS, _TUNING, _realization
+    given.setdefault("derivative", SLDO_DEFAULTS["derivative"])
+    realization = _realization(given["derivative"], given.get("front"))
+    unused = set(_TUNING_NAMES) - set(_TUNING[realization])
     named = set(gains) | set(params or {})
-    clash = unused & (named | ({"l1", "l2"} if "l" in named else set()))
+    if "l" in named:
+        named |= {"l1", "l2"}
+    clash = sorted(unused & named)
     if clash:
-        raise TypeError(f"closed_loop: {sorted(clash)} set what the block "
-                        f"given as {sorted(given)} replaces; not taken with "
-                        f"it (set such values on that block)")
+        raise TypeError(f"closed_loop: {clash} not taken with derivative="
+                        f"{realization!r} (the default is 'hodo', tuned by "
+                        f"wo; derivative='filter' takes l2, wf, zeta)")
+    if "learner" in given:
+        unused |= set(_LEARNER_REPLACES)
+        clash = sorted(set(_LEARNER_REPLACES) & named)
+        if clash:
+            raise TypeError(f"closed_loop: {clash} set what the block given "
+                            f"as learner replaces; not taken with it (set "
+                            f"such values on that block)")
     return given, unused
 
 
@@ -131,10 +144,10 @@ def _observer_and_controller(kind, model, p, dt, given=None):
     if learner is None:
         learner = t2nfs(p["alpha"], p["n_mf"], type2=p["type2"],
                         learn_q=p["learn_q"], sgn_delta=p["sgn_delta"])
-    obs = sldo(model, p["l1"], p["eta"], l2=p["l2"], learner=learner,
-               wf=p["wf"], zeta=p["zeta"], innovation=p["innovation"],
-               derivative=given.get("derivative"), front=given.get("front"),
-               name="obs", dt=dt)
+    tuning = {k: p[k] for k in _TUNING_NAMES if k in p}
+    obs = sldo(model, p["l1"], p["eta"], learner=learner,
+               innovation=p["innovation"], derivative=given["derivative"],
+               front=given.get("front"), name="obs", dt=dt, **tuning)
     ctrl = flc_sldo(model, p["k1"], p["k2"], name="ctrl", dt=dt) \
         if kind == "flc-sldo" else _smc(model, p, True, dt)
     return obs, ctrl, [s for s in SLDO_OUTPUTS if s != "dhat"]
@@ -182,12 +195,19 @@ def closed_loop(kind, *, model=None, plant_model=None, noise=False, dt=0,
         parameters join ``loop.params``), e.g.
         `flc_blocks.learners.sign_integrator`; a continuous block with the
         learner's signals (`flc_blocks.sldo`).
-    derivative, front : NonlinearIOSystem, optional
-        FLC-SLDO and SMC-SLDO: another realization of the BNDO's estimate's
-        derivatives (e.g. `flc_blocks.derivatives.levant_differentiator`),
-        or a block replacing the BNDO and that realization both (e.g.
-        `flc_blocks.derivatives.hodo`), passed to `flc_blocks.sldo`; ``wf``,
-        ``zeta`` (and with ``front``, ``l2``) are then not taken.
+    derivative : {"hodo", "filter"} or NonlinearIOSystem, optional
+        FLC-SLDO and SMC-SLDO: how the SLDO makes xi1, xi2
+        (`flc_blocks.sldo`): ``"hodo"`` by default, the higher-order
+        disturbance observer in place of the BNDO (tuned by ``wo``);
+        ``"filter"``, the BNDO and the linear filter of its estimate (tuned
+        by ``l2``, ``wf``, ``zeta``); or a block differentiating the BNDO's
+        estimate (e.g. `flc_blocks.derivatives.levant_differentiator`;
+        tuned on the block, ``l2`` the BNDO's).  Another realization's
+        tuning is refused.
+    front : NonlinearIOSystem, optional
+        A block replacing the BNDO and the derivative realization both (e.g.
+        a retuned `flc_blocks.derivatives.hodo`), passed to
+        `flc_blocks.sldo`; then no tuning is taken.
     inputs, outputs, states : list of str, dict or int, optional
         python-control's naming keywords: new names for the loop's signals
         (`flc_blocks.realization.rename`), e.g. ``inputs={"d": "w"}``.
@@ -198,11 +218,13 @@ def closed_loop(kind, *, model=None, plant_model=None, noise=False, dt=0,
         ``**gains``.
     **gains
         Design parameters, the paper's by default: ``k1=3, k2=5`` for all,
-        ``ki=3`` (FLC-I), ``l1=5, l2=0`` (FLC-BNDO, FLC-SLDO), and for
+        ``ki=3`` (FLC-I), ``l1=5, l2=0`` (FLC-BNDO; FLC-SLDO takes ``l2`` with a
+        BNDO in front), and for
         FLC-SLDO ``eta=10``, ``alpha=0.03``, ``sgn_delta=0.05``,
         ``n_mf=(3, 3)``, ``type2=True``, ``learn_q=True`` (the learner,
-        `flc_blocks.t2nfs`), ``wf=50``, ``zeta=0.7`` (the derivative
-        realization) and ``innovation="sldo"`` (see `flc_blocks.sldo`).
+        `flc_blocks.t2nfs`), ``wo=50`` (or with ``derivative="filter"``
+        ``wf=50``, ``zeta=0.7``: the derivative realization) and
+        ``innovation="sldo"`` (see `flc_blocks.sldo`).
         ``l=(l1, l2)`` is the deprecated spelling of ``l1, l2``.
         SMC-DO and SMC-SLDO take ``c_s=1``, ``k_s=4``, ``phi_s=0.1``
         (`flc_blocks.smc_do`) instead of k1, k2, and the observer's
@@ -233,14 +255,14 @@ def closed_loop(kind, *, model=None, plant_model=None, noise=False, dt=0,
     given, unused = _given_blocks(
         kind, {"learner": learner, "derivative": derivative, "front": front},
         gains, params)
+    p = {k: v for k, v in p.items() if k not in unused}
     dt = check_dt(dt)
     if sampled and not dt:
         raise ValueError("sampled: needs a sample time dt > 0")
     if dt and not sampled:
         loop = closed_loop(kind, model=model, plant_model=plant_model,
                            noise=noise, inputs=inputs, outputs=outputs,
-                           states=states, name=name, **given,
-                           **{k: v for k, v in p.items() if k not in unused})
+                           states=states, name=name, **given, **p)
         return discretize(loop, dt)
     model = paper_model() if model is None else model
     plant_model = model if plant_model is None else plant_model

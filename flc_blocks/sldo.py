@@ -9,14 +9,19 @@ work in parallel, the former being the learning error of the latter.
     s = \\tau_c + \\ddot{\\hat d}_{BN} / l_1 \\quad (26), \\qquad
     \\dot{\\hat d}_{SL} = \\tau
 
-The SLDO is an interconnect of six blocks, each replaceable:
+The SLDO is an interconnect of replaceable blocks:
 
 ==============  ============================================  ================
 block           equations                                     signals
 ==============  ============================================  ================
-``bndo``        BNDO (7) with the SLDO's estimate in its      x1, x2, u,
-                innovation (notes below)                      dhat_in -> dhat
-``diff``        derivative realization, `differentiator`      v -> xi1, xi2
+``front``       the higher-order disturbance observer         x1, x2, u,
+                (`flc_blocks.derivatives.hodo`), by default:  dhat_in, tau_n
+                the BNDO's estimate and its derivatives       -> xi1, xi2,
+                from estimates of d and d'                    dhat0
+``bndo``,       with ``derivative="filter"`` (or a            x1, x2, u,
+``diff``        derivative block) instead: BNDO (7) with the  dhat_in -> dhat;
+                SLDO's estimate in its innovation (notes      v -> xi1, xi2
+                below) and the filter `differentiator`
 ``law``         (17) and (26), `conventional_law`             xi1, xi2 ->
                                                               tau_c, s
 ``t2nfs``       the learner, `flc_blocks.t2nfs`               xi1, xi2, s ->
@@ -34,18 +39,30 @@ default the BNDO inside the SLDO uses :math:`\\hat d_{SL}` in its innovation
 comparison only.
 
 Derivatives of the BNDO's estimate (docs/deviations.md, 'Derivatives of
-the BNDO's estimate'): :math:`\\dot{\\hat d}_{BN}` and
-:math:`\\ddot{\\hat d}_{BN}` are not measured; the paper names no differentiator.  Here a second-order filter
-of bandwidth :math:`\\omega_f` and damping :math:`\\zeta` estimates both.  With
-the loop closed through :math:`\\eta l_1 = 50` its poles move to about
-:math:`-35 \\pm 357j` for :math:`\\omega_f = 50` rad/s, :math:`\\zeta = 0.7`:
-RK4 at 1 ms handles them (the discrete SLDO is discretized as one block, so
-this fast loop has no one-step delay), explicit Euler does not.
+the BNDO's estimate'): :math:`\\xi_1 = \\dot{\\hat d}_{BN}` and
+:math:`\\xi_2 = \\ddot{\\hat d}_{BN}` are not measured; the paper names no
+differentiator.  With the SLDO's estimate in the innovation,
+:math:`\\dot{\\hat d}_{BN} = l_1 (d - \\hat d_{SL})` and
+:math:`\\ddot{\\hat d}_{BN} = l_1 (\\dot d - \\tau)`, so both follow from d
+and d'; by default (``derivative="hodo"``) a higher-order disturbance
+observer estimates those from (x1, x2, u) through the model and no signal
+is differentiated (`flc_blocks.derivatives`).  ``derivative="filter"``
+differentiates the BNDO's estimate with a second-order filter of bandwidth
+:math:`\\omega_f` and damping :math:`\\zeta` instead; the estimate then
+carries the measurement noise differentiated, :math:`\\eta l_1 \\dot n_1`
+within the filter's band, and its MSE at 20 dB is about 500x the
+observer's (the reproduction's derivative study picks the default by a
+stated rule).  With the loop closed through :math:`\\eta l_1 = 50` the
+filter's poles move to about :math:`-35 \\pm 357j` for
+:math:`\\omega_f = 50` rad/s, :math:`\\zeta = 0.7`: RK4 at 1 ms handles
+them (the discrete SLDO is discretized as one block, so this fast loop has
+no one-step delay), explicit Euler does not.
 """
 
 import control as ct
 
 from .bndo import bndo, check_bndo_gains
+from .derivatives import hodo
 from .realization import Kernel, block, discretize, picklable, rename
 from .t2nfs import LEARNER_OUTPUTS, t2nfs
 from .validation import check_dt, check_finite
@@ -54,8 +71,11 @@ __all__ = ["sldo", "differentiator", "conventional_law", "SLDO_DEFAULTS",
            "SLDO_OUTPUTS"]
 
 #: Paper values (Section 4), and this project's derivative realization.
-SLDO_DEFAULTS = {"l1": 5.0, "l2": 0.0, "eta": 10.0, "alpha": 0.03, "wf": 50.0,
-                 "zeta": 0.7, "n_mf": (3, 3), "type2": True, "learn_q": True,
+#: ``derivative`` names the realization of xi1, xi2 (`sldo`), ``wo`` tunes
+#: the default one, ``l2``, ``wf``, ``zeta`` the BNDO and filter's.
+SLDO_DEFAULTS = {"l1": 5.0, "l2": 0.0, "eta": 10.0, "alpha": 0.03,
+                 "derivative": "hodo", "wo": 50.0, "wf": 50.0, "zeta": 0.7,
+                 "n_mf": (3, 3), "type2": True, "learn_q": True,
                  "innovation": "sldo", "sgn_delta": 0.05}
 
 SLDO_OUTPUTS = ["dhat", "dhat_rate", "tau_c", "tau_n", "s", "q", "xi1", "xi2",
@@ -196,40 +216,81 @@ def conventional_law(eta=10.0, l1=5.0, *, inputs=None, outputs=None,
 
 #: The parameters `sldo` takes through ``params=``; the learner's only when
 #: it builds the learner.
-_SLDO_PARAMS = ("l1", "l2", "eta", "wf", "zeta")
+_SLDO_PARAMS = ("l1", "l2", "eta", "wo", "wf", "zeta")
 _LEARNER_PARAMS = ("alpha", "sgn_delta")
 
+#: Each derivative realization's own tuning parameters ("block": a
+#: derivative block after the BNDO; "front": a block given as ``front``).
+_TUNING = {"hodo": ("wo",), "filter": ("l2", "wf", "zeta"),
+           "block": ("l2",), "front": ()}
 
-def sldo(model, l1=5.0, eta=10.0, *, l2=0.0, learner=None, wf=50.0,
-         zeta=0.7, innovation="sldo", derivative=None, front=None,
-         inputs=None, outputs=None, states=None, name="sldo", params=None,
-         dt=0):
+
+def _realization(derivative, front):
+    """Which realization ``derivative`` and ``front`` name, checked."""
+    if front is not None:
+        if isinstance(derivative, str) and derivative == "hodo":
+            return "front"
+        raise ValueError("front: replaces the BNDO and the derivative "
+                         "realization both; give no derivative with it")
+    if isinstance(derivative, str):
+        if derivative not in ("hodo", "filter"):
+            raise ValueError(f"derivative: must be 'hodo', 'filter' or a "
+                             f"block, got {derivative!r}")
+        return derivative
+    if not isinstance(derivative, ct.InputOutputSystem):
+        raise TypeError(f"derivative: must be 'hodo', 'filter' or a block, "
+                        f"got {type(derivative).__name__}")
+    return "block"
+
+
+def _not_taken(name, kind):
+    """The message for a tuning parameter that ``kind`` does not have."""
+    owner = [k for k in ("hodo", "filter") if name in _TUNING[k]]
+    return (f"{name}: not a parameter of derivative={kind!r}"
+            + (f"; it belongs to derivative={owner[0]!r}" if owner else ""))
+
+
+def sldo(model, l1=5.0, eta=10.0, *, l2=None, learner=None,
+         derivative="hodo", wo=None, wf=None, zeta=None, innovation="sldo",
+         front=None, inputs=None, outputs=None, states=None, name="sldo",
+         params=None, dt=0):
     """The SLDO of Section 3.1 as an interconnect of replaceable blocks.
 
     Parameters
     ----------
     model : Model
-        Design model of the BNDO inside.
-    l1, l2 : float
-        BNDO gains (the paper: l1 = 5, l2 = 0); l1 > 0.
+        Design model of the observer's front end.
+    l1 : float
+        The BNDO's gain (the paper: 5), > 0; with ``derivative="hodo"`` the
+        gain of (26) and of the front end's xi1 (`flc_blocks.derivatives`).
     eta : float
         Coefficient of (17), > 0 (the paper: 10).
+    l2 : float, optional
+        The BNDO's second gain (the paper: 0); only with a BNDO in front
+        (``derivative="filter"`` or a derivative block).
     learner : NonlinearIOSystem, optional
         Any block with inputs ``xi1``, ``xi2``, ``s`` and outputs ``tau_n``,
         ``q``, ``guard``, ``guard_time``; ``t2nfs()`` (the paper's) by default.
-    wf, zeta : float
-        The derivative realization, `differentiator`.
-    derivative : NonlinearIOSystem, optional
-        Another derivative realization of the BNDO's estimate: any block
-        with input ``v`` and outputs ``xi1``, ``xi2`` (e.g.
-        `flc_blocks.derivatives.levant_differentiator`); then ``wf`` and
-        ``zeta`` are unused.
+    derivative : {"hodo", "filter"} or NonlinearIOSystem
+        How xi1 = dhat_BN' and xi2 = dhat_BN'' are made (docs/deviations.md,
+        'Derivatives of the BNDO's estimate'): ``"hodo"`` (the default) the
+        higher-order disturbance observer `flc_blocks.derivatives.hodo` in
+        place of the BNDO, which estimates d and d' from (x1, x2, u) and
+        differentiates no signal; ``"filter"`` the BNDO and the linear
+        filter `differentiator` of its estimate; or any block with input
+        ``v`` and outputs ``xi1``, ``xi2`` that differentiates the BNDO's
+        estimate (e.g. `flc_blocks.derivatives.levant_differentiator`).
+    wo : float, optional
+        ``"hodo"``: the observer's bandwidth, rad/s (50 by default).
+    wf, zeta : float, optional
+        ``"filter"``: the filter's bandwidth, rad/s, and damping (50 and
+        0.7 by default).
     front : NonlinearIOSystem, optional
         A block that replaces the BNDO and the derivative realization both:
         inputs ``x1``, ``x2``, ``u``, ``dhat_in`` (the SLDO's estimate),
         ``tau_n`` (the learner's output), outputs ``xi1``, ``xi2``, ``dhat0`` (its
-        estimate of d, output as ``dhat_bn``), e.g.
-        `flc_blocks.derivatives.hodo`.  Needs ``innovation="sldo"``.
+        estimate of d, output as ``dhat_bn``), e.g. a retuned
+        `flc_blocks.derivatives.hodo`; then ``derivative`` is not taken.
     innovation : {"sldo", "bndo"}
         What the inner BNDO subtracts in its innovation (module notes).
     inputs, outputs, states : list of str, dict or int, optional
@@ -238,9 +299,10 @@ def sldo(model, l1=5.0, eta=10.0, *, l2=0.0, learner=None, wf=50.0,
     name : str
         The observer's name in a diagram.
     params : dict, optional
-        python-control's parameter keyword: ``l1``, ``l2``, ``eta``, ``wf``,
-        ``zeta`` and, when the learner is the default one, its ``alpha``,
-        ``sgn_delta``, by name, overriding the arguments.
+        python-control's parameter keyword: ``l1``, ``eta``, the
+        realization's tuning (``wo``; or ``l2``, ``wf``, ``zeta``) and, when
+        the learner is the default one, its ``alpha``, ``sgn_delta``, by
+        name, overriding the arguments.
     dt : float, True or None
         python-control's time base: 0 or None continuous; h > 0 (or True,
         a unit step) discretizes the whole SLDO as one block by RK4
@@ -260,29 +322,52 @@ def sldo(model, l1=5.0, eta=10.0, *, l2=0.0, learner=None, wf=50.0,
     >>> obs.output_labels[:4]
     ['dhat', 'dhat_rate', 'tau_c', 'tau_n']
     >>> sorted(obs.params)
+    ['a0', 'a1', 'a2', 'alpha', 'b0', 'b1', 'b2', 'eta', 'l1', 'sgn_delta', 'tau_lag']
+    >>> sorted(sldo(paper_model(), derivative="filter", wf=20.0).params)
     ['alpha', 'eta', 'l1', 'l2', 'sgn_delta', 'wf', 'zeta']
     """
     dt = check_dt(dt)
     if innovation not in ("sldo", "bndo"):
         raise ValueError(f"innovation: must be 'sldo' or 'bndo', got "
                          f"{innovation!r}")
-    given = {"l1": l1, "l2": l2, "eta": eta, "wf": wf, "zeta": zeta}
+    kind = _realization(derivative, front)
+    takes = _TUNING[kind]
+    tuning = {"l2": l2, "wo": wo, "wf": wf, "zeta": zeta}
+    for k, v in tuning.items():
+        if v is not None and k not in takes:
+            raise ValueError(_not_taken(k, kind))
+    given = {"l1": l1, "eta": eta} | {
+        k: SLDO_DEFAULTS[k] if tuning[k] is None else tuning[k]
+        for k in takes}
     learned = {}
     if params is not None:
         if not isinstance(params, dict):
             raise TypeError(f"params: expected a dict, got "
                             f"{type(params).__name__}")
-        takes = _SLDO_PARAMS + (_LEARNER_PARAMS if learner is None else ())
-        unknown = sorted(set(params) - set(takes), key=str)
+        own = ("l1", "eta") + takes
+        allowed = own + (_LEARNER_PARAMS if learner is None else ())
+        for k in params:
+            if k in _SLDO_PARAMS and k not in allowed:
+                raise ValueError(_not_taken(k, kind))
+        unknown = sorted(set(params) - set(allowed), key=str)
         if unknown:
             raise ValueError(
-                f"params: sldo takes {list(takes)}, got {unknown}"
+                f"params: sldo takes {list(allowed)}, got {unknown}"
                 + ("; set a learner's parameters on the learner"
                    if learner is not None else ""))
-        given |= {k: v for k, v in params.items() if k in _SLDO_PARAMS}
+        given |= {k: v for k, v in params.items() if k in own}
         learned = {k: v for k, v in params.items() if k in _LEARNER_PARAMS}
-    l1, l2 = check_finite("l1", given["l1"]), check_finite("l2", given["l2"])
+    l1 = check_finite("l1", given["l1"])
     check_bndo_gains({"l1": l1})
+    feed = innovation == "sldo"
+    if kind in ("hodo", "front") and not feed:
+        raise ValueError("innovation: 'bndo' needs a BNDO in front; give "
+                         "derivative='filter' or a derivative block")
+    if kind == "hodo":
+        front = hodo(model, given["wo"], l1=l1, eta=given["eta"],
+                     name="front")
+    elif kind == "filter":
+        derivative = differentiator(given["wf"], given["zeta"])
     learner = t2nfs(**learned) if learner is None else learner
     missing = {"xi1", "xi2", "s"} - set(learner.input_labels) | \
         set(LEARNER_OUTPUTS) - set(learner.output_labels)
@@ -292,13 +377,6 @@ def sldo(model, l1=5.0, eta=10.0, *, l2=0.0, learner=None, wf=50.0,
         raise ValueError("learner: give a continuous learner; sldo(dt=...) "
                          "discretizes the whole observer")
     nf = learner.name
-    feed = innovation == "sldo"
-    if front is not None and (derivative is not None or not feed):
-        raise ValueError("front: replaces the BNDO and the derivative "
-                         "realization; give no derivative and keep "
-                         "innovation='sldo'")
-    if derivative is None:
-        derivative = differentiator(given["wf"], given["zeta"])
     source = front if front is not None else derivative
     want = ({"x1", "x2", "u", "dhat_in", "tau_n"}, {"xi1", "xi2", "dhat0"}) \
         if front is not None else ({"v"}, {"xi1", "xi2"})
@@ -312,7 +390,7 @@ def sldo(model, l1=5.0, eta=10.0, *, l2=0.0, learner=None, wf=50.0,
     nd = source.name
     blocks = [
         front if front is not None else
-        bndo(model, l1, l2, innovation="input" if feed else "own",
+        bndo(model, l1, given["l2"], innovation="input" if feed else "own",
              name="bndo"),
         conventional_law(given["eta"], l1),
         learner,

@@ -271,16 +271,19 @@ def test_noise_inputs_are_held_at_zero():
 
 # ---------------------------------------------------------------- FLC-SLDO
 
+# FLC-SLDO with the BNDO and the linear filter (derivative="filter"); the
+# default realization, the higher-order observer, is tested further below.
 SLDO_SETS = [
-    # the paper's (Section 4) and this project's filter (wf = 50, zeta = 0.7)
+    # the paper's (Section 4) and the filter wf = 50, zeta = 0.7
     {"k1": 3.0, "k2": 5.0, "l1": 5.0, "l2": 0.0, "eta": 10.0, "alpha": 0.03,
-     "wf": 50.0, "zeta": 0.7},
+     "wf": 50.0, "zeta": 0.7, "derivative": "filter"},
     # slower, lightly damped filter; smaller eta; sgn_delta = 0.1 by params
     {"k1": 8.0, "k2": 2.0, "l1": 2.0, "l2": 0.0, "eta": 3.0, "alpha": 0.1,
-     "wf": 20.0, "zeta": 0.4},
+     "wf": 20.0, "zeta": 0.4, "derivative": "filter"},
     # overdamped filter, l2 != 0, a type-1 learner with 2 x 4 rules
     {"k1": 0.4, "k2": 7.0, "l1": 3.0, "l2": 1.5, "eta": 5.0, "alpha": 0.01,
-     "wf": 30.0, "zeta": 1.2, "type2": False, "n_mf": (2, 4)},
+     "wf": 30.0, "zeta": 1.2, "type2": False, "n_mf": (2, 4),
+     "derivative": "filter"},
 ]
 SLDO_DELTA = [0.05, 0.1, 0.05]
 
@@ -366,10 +369,11 @@ def test_sldo_poles_are_roots_of_derived_polynomial(case):
 
 
 def test_sldo_paper_poles():
-    """The paper's FLC-SLDO: observer poles -34.65 +- 355.32j (the filter's
-    pair, moved by the loop through eta l1 = 50), -0.6002, -0.0980 and the
-    FLC's -4.3028, -0.6972 (4 decimals; roots of the polynomials above)."""
-    lam = fb.poles(fb.closed_loop("flc-sldo"))
+    """The paper's FLC-SLDO with the filter: observer poles -34.65 +-
+    355.32j (the filter's pair, moved by the loop through eta l1 = 50),
+    -0.6002, -0.0980 and the FLC's -4.3028, -0.6972 (4 decimals; roots of
+    the polynomials above)."""
+    lam = fb.poles(fb.closed_loop("flc-sldo", derivative="filter"))
     lam = lam[np.abs(lam) > 1e-8]
     np.testing.assert_allclose(
         lam, [-34.6509 - 355.3180j, -34.6509 + 355.3180j, -4.3028, -0.6972,
@@ -436,20 +440,184 @@ def test_sldo_disturbance_tf_is_derived(case):
         assert complex(G(1j * w)) == pytest.approx(expected, rel=1e-6), w
 
 
+# ------------------------------------- FLC-SLDO, the higher-order observer
+
+HODO_SETS = [
+    # the paper's gains, the default observer wo = 50 (a triple pole)
+    {"k1": 3.0, "k2": 5.0, "l1": 5.0, "eta": 10.0, "alpha": 0.03},
+    # distinct observer poles (s + 20)(s + 50)(s + 80) by gains; sgn_delta
+    # 0.1, a slower rate lag T_n = 0.05 s; a type-1 learner with 2 x 4 rules
+    {"k1": 8.0, "k2": 2.0, "l1": 2.0, "eta": 3.0, "alpha": 0.1,
+     "gains": (150.0, 6600.0, 80000.0), "tau_lag": 0.05, "delta": 0.1,
+     "type2": False, "n_mf": (2, 4)},
+]
+
+
+def hodo_loop(k1, k2, l1, eta, alpha, gains=None, tau_lag=0.01, delta=0.05,
+              **learner):
+    """FLC-SLDO with the higher-order observer `hodo` in front."""
+    front = None if gains is None and tau_lag == 0.01 else fb.hodo(
+        fb.paper_model(), 50.0, l1=l1, eta=eta, gains=gains,
+        tau_lag=tau_lag)
+    return fb.closed_loop("flc-sldo", k1=k1, k2=k2, l1=l1, eta=eta,
+                          alpha=alpha, sgn_delta=delta, front=front,
+                          **learner)
+
+
+def hodo_polynomials(k1, k2, l1, eta, alpha, gains=None, tau_lag=0.01,
+                     delta=0.05, **_):
+    """(s^2 + k2 s + k1, Ph(s), (1 + eta l1) s + l1, T_n s^2 + s + g):
+    the factors of the linearized loop's characteristic polynomial; see
+    `test_hodo_sldo_poles_factor`."""
+    a = gains or (150.0, 7500.0, 125000.0)
+    g = alpha / delta
+    return (np.array([1.0, k2, k1]), np.array([1.0, *a]),
+            np.array([1.0 + eta * l1, l1]), np.array([tau_lag, 1.0, g]))
+
+
+def hodo_dhat_over_d(s, k1, k2, l1, eta, alpha, gains=None, tau_lag=0.01,
+                     delta=0.05, **_):
+    """dhat(s)/d(s) of the linearized SLDO with the observer, from the
+    blocks' equations by hand (`test_hodo_sldo_poles_factor`), solved at
+    one complex frequency as a 3 x 3 linear system in (dhat, tau_n, w)."""
+    a0, a1, a2 = gains or (150.0, 7500.0, 125000.0)
+    g = alpha / delta
+    Ph = s ** 3 + a0 * s * s + a1 * s + a2
+    H0, H1 = (a0 * s * s + a1 * s + a2) / Ph, s * (a1 * s + a2) / Ph
+    c = l1 / (1.0 + eta * l1)
+    # xi1 = l1 (H0 d - D), xi2 = c (H1 d - xi1 + W), each as (d, D, N, W)
+    xi1 = np.array([l1 * H0, -l1, 0.0, 0.0])
+    xi2 = c * (np.array([H1, 0.0, 0.0, 1.0]) - xi1)
+    surface = xi1 + (eta + 1.0 / l1) * xi2
+    rows = [np.array([0.0, 0.0, -1.0, 1.0 + tau_lag * s]),   # w lags tau_n
+            np.array([0.0, 0.0, s, 0.0]) + g * surface,      # tau_n' = -g s_
+            np.array([0.0, s, 1.0, 0.0]) - xi1 - eta * xi2]  # dhat' = tau
+    M = np.array(rows, dtype=complex)
+    return np.linalg.solve(M[:, 1:], -M[:, 0])[0]
+
+
+@pytest.mark.parametrize("case", range(len(HODO_SETS)))
+def test_hodo_sldo_poles_factor(case):
+    """FLC-SLDO with the observer (the default), linearized at the origin:
+    det(sI - A) = (s^2 + k2 s + k1) Ph(s) ((1 + eta l1) s + l1)
+    (T_n s^2 + s + g) s^(n_L - 1).
+
+    Derivation.  The loop gives (s^2 + k2 s + k1) x1 = (s + k2) (d - dhat)
+    as for the filter (above).  The observer (`flc_blocks.derivatives.hodo`)
+    with the exact model has errors e_i = d^(i) - dhat_i with
+    Ph(s) e_0 = s^3 d, Ph = s^3 + a0 s^2 + a1 s + a2, so
+    dhat_0 = H0 d, H0 = (a0 s^2 + a1 s + a2)/Ph, and dhat_1 = H1 d,
+    H1 = s (a1 s + a2)/Ph; then xi1 = l1 (dhat_0 - dhat),
+    xi2 = l1 (dhat_1 - xi1 + w)/(1 + eta l1), (1 + T_n s) w = tau_n, the
+    law s_ = xi1 + (eta + 1/l1) xi2, tau_c = xi1 + eta xi2, the learner at
+    its initial state tau_n' = -g s_, g = alpha/delta (as above), and
+    dhat' = tau_c - tau_n.  Eliminating (by computer algebra, then checked
+    here numerically) the determinant of this system factors as
+    Ph(s) ((1 + eta l1) s + l1) (T_n s^2 + s + g): the observer's error
+    poles, the SLDO's error pole of (43), (1 + eta l1) e_d' = -l1 e_d
+    + tau_n + d', and the learner with the rate lag.  The learner's other
+    n_L - 1 states have zero columns at F = 0 (as above); unlike the
+    filter there is no line of equilibria (the observer's errors decay).
+
+    Tolerances: distinct roots to 1e-6 relative; the triple root -wo of
+    the paper's set moves by rounding^(1/3) (about 1e-4 relative), so
+    there only the mean of the three is compared (1e-8) and their spread
+    bounded (1e-2); zero eigenvalues |lambda| < 1e-8."""
+    p = HODO_SETS[case]
+    loop = hodo_loop(**p)
+    lam = fb.poles(loop)
+    n_learner = sum(s.startswith("obs_t2nfs_") for s in loop.state_labels)
+    zero = np.abs(lam) < 1e-8
+    assert np.sum(zero) == n_learner - 1
+    P, Ph, E, L = hodo_polynomials(**p)
+    rest = lam[~zero]
+    if "gains" in p:
+        expected = np.roots(np.polymul(np.polymul(P, Ph), np.polymul(E, L)))
+        assert_same_roots(rest, expected, 1e-6)
+    else:
+        near = np.abs(rest + 50.0) < 0.5
+        assert np.sum(near) == 3
+        assert np.mean(rest[near]).real == pytest.approx(-50.0, rel=1e-8)
+        assert np.max(np.abs(rest[near] + 50.0)) < 1e-2 * 50.0
+        expected = np.roots(np.polymul(P, np.polymul(E, L)))
+        assert_same_roots(rest[~near], expected, 1e-6)
+
+
+def test_hodo_sldo_paper_poles():
+    """The default FLC-SLDO's poles: the observer's -50 (triple), the SLDO
+    error pole -l1/(1 + eta l1) = -5/51 = -0.0980, the learner with the lag,
+    roots of 0.01 s^2 + s + 0.6: -0.6036 and -99.3964, and the FLC's
+    -4.3028, -0.6972 (4 decimals; the triple to 1e-2, see above)."""
+    lam = fb.poles(fb.closed_loop("flc-sldo"))
+    lam = np.sort_complex(lam[np.abs(lam) > 1e-8])
+    np.testing.assert_allclose(lam[[0, 4, 5, 6, 7]].real,
+                               [-99.3964, -4.3028, -0.6972, -0.6036,
+                                -0.0980], atol=1e-4)
+    np.testing.assert_allclose(lam[1:4], -50.0, atol=1e-2)
+
+
+@pytest.mark.parametrize("case", range(len(HODO_SETS)))
+def test_hodo_sldo_disturbance_tf_is_derived(case):
+    """fb.disturbance_tf of FLC-SLDO with the observer equals
+    (s + k2) (1 - dhat/d) / (s^2 + k2 s + k1), dhat/d solved from the
+    blocks' equations by hand (`hodo_dhat_over_d`), at 0.1-100 rad/s,
+    1e-6 relative; minimal, of the degree of the derived denominator
+    less the cancellations it shows (8 poles: the loop's 2, the
+    observer's 3, the SLDO's 1, the learner's 2)."""
+    p = HODO_SETS[case]
+    G = fb.disturbance_tf(hodo_loop(**p))
+    assert len(G.poles()) == 8
+    for w in (0.1, 0.5, 1.5, 10.0, 100.0):
+        s = 1j * w
+        expected = (s + p["k2"]) * (1.0 - hodo_dhat_over_d(s, **p)) / (
+            s * s + p["k2"] * s + p["k1"])
+        assert complex(G(s)) == pytest.approx(expected, rel=1e-6), w
+
+
+@pytest.mark.parametrize("d", [0.0, 0.5])
+def test_hodo_sldo_operating_point_is_analytic(d):
+    """The default FLC-SLDO under a constant d, the learner's states held
+    (`held_states`, the only ones): x1* = 0, x2* = -d, the observer's
+    dhat_0* = d, dhat_1* = dhat_2* = 0 (errors at rest; dhat_i = z_i +
+    a_i x1, b_i = 0), w* = tau_n* = 0, dhat* = d (xi1 = 0);
+    u* = -a(0, -d).  atol 1e-9, the solver's residual bound (on dhat_i, not
+    on z_i, which carry a_i = 7500 times x1's residual)."""
+    loop = fb.closed_loop("flc-sldo")
+    names = loop.state_labels
+    assert held_states(loop) == [s for s in names
+                                 if s.startswith("obs_t2nfs_")]
+    op = fb.operating_point(loop, d=d)
+    x = dict(zip(names, op.states))
+    expected = {"plant_x1": 0.0, "plant_x2": -d, "obs_front_w": 0.0,
+                "obs_int_dhat": d}
+    for s, v in expected.items():
+        assert x[s] == pytest.approx(v, abs=1e-9), s
+    front = loop.syslist[-2].syslist[0]            # the observer block
+    for i, v in enumerate((d, 0.0, 0.0)):          # dhat_i = z_i + a_i x1
+        dhat_i = x[f"obs_front_z{i}"] + front.params[f"a{i}"] * x["plant_x1"]
+        assert dhat_i == pytest.approx(v, abs=1e-9), i
+    y = dict(zip(loop.output_labels, op.outputs))
+    expected = {"dhat": d, "dhat_bn": d, "tau_n": 0.0, "xi1": 0.0,
+                "xi2": 0.0, "s": 0.0, "u": -fb.paper_model().a(0.0, -d)}
+    for s, v in expected.items():
+        assert y[s] == pytest.approx(v, abs=1e-9), s
+
+
 def test_sldo_sinusoid_amplitude_matches_bode():
     """Steady response of x1 to d = A (sin 0.5t + sin 1.5t), A = 1e-6,
     simulated (`flc_blocks.simulate`, RK4 at 1 ms, which resolves the
-    -34.65 +- 355j pair: |lambda| h = 0.36) from the origin for 150 s and
-    fitted over the last 50 s: each component equals A G(jw) of the
-    linearization, magnitude and phase, to 2e-4 relative.
+    fastest pole, the learner's -99.4 with the rate lag: |lambda| h = 0.1)
+    from the origin for 150 s and fitted over the last 50 s: each component
+    equals A G(jw) of the linearization, magnitude and phase, to 2e-4
+    relative.
 
-    The amplitude keeps the smoothed sign (56) linear: max |s| = 3.4e-6,
-    7e-5 of its delta = 0.05 (asserted < 1e-4 delta); the relative error of
-    sgn's linear term is |s|/delta, and the measured one scales with A
-    (2.6e-3 at A = 1e-4, where max |s| / delta = 7e-3; 0.24 at A = 0.01,
-    where |s| reaches 0.033: no longer linear).  The transient of the
-    slowest pole, -0.098, is exp(-0.098 * 100) = 6e-5 at the window's
-    start.  Measured: 2.5e-5 (0.5 rad/s), 1.7e-5 (1.5 rad/s).  About 6 s
+    The amplitude keeps the smoothed sign (56) linear: max |s| = 2.5e-6,
+    5e-5 of its delta = 0.05 (asserted < 1e-4 delta); the relative error of
+    sgn's linear term is |s|/delta, so it scales with A (with the filter
+    instead of the observer: 2.6e-3 at A = 1e-4, 0.24 at A = 0.01, where
+    |s| reaches 0.033: no longer linear).  The transient of the slowest
+    pole, -0.098, is exp(-0.098 * 100) = 6e-5 at the window's start.
+    Measured: 3.9e-5 (0.5 rad/s), 1.3e-5 (1.5 rad/s).  About 6 s
     with numba (compiled code cached on disk), skipped without it."""
     pytest.importorskip("numba", reason="the 150 s FLC-SLDO run needs the "
                         "compiled simulator (flc_blocks[fast])")

@@ -1,6 +1,7 @@
 """The differentiator's bandwidth wf against the noise level.
 
-Type-2 FLC-SLDO, zeta as in the study, wf over ``study.bandwidths``; per SNR
+Type-2 FLC-SLDO with the linear filter (``derivative="filter"``, not the
+default observer), zeta as in the study, wf over ``study.bandwidths``; per SNR
 the noise of each seed, scaled as for Table 1 from that wf's own noise-free
 run (docs/deviations.md, "Derivatives of the BNDO's estimate").
 """
@@ -66,7 +67,7 @@ def bandwidth_study(study, progress=None):
     """
     progress = progress or null_progress()
     T, d = scenario(study)
-    loop = study.loop("flc-sldo", noise=True)
+    loop = study.loop("flc-sldo", noise=True, derivative="filter")
     late = segment_mask(T, *study.late, last=True)
     n = study.study_seeds
     rows = []

@@ -28,7 +28,7 @@ import numpy as np
 from .. import metrics as m
 from .simulation import run_controllers, scenario
 from .segments import find_row, segment_mask, segment_metrics
-from .grid import GRID_FILTER
+from .grid import GRID_DERIVATIVE, _tuning
 from .study import D2_BOUND, LABEL, PAPER_TABLE1, STEP
 
 __all__ = ["Evidence", "evidence", "judge", "CLAIMS"]
@@ -379,7 +379,8 @@ def table1_magnitude(ev):
 def theorem2_alpha(ev):
     """Theorem 2: above alpha > d''* the SLDO does better."""
     base = [g for g in ev.grid if g["realization"] == ev.grid[0][
-        "realization"] and (g["wf"], g["zeta"]) == GRID_FILTER[0]
+        "realization"] and g["tuning"] == _tuning(GRID_DERIVATIVE[0])
+        and g["derivative"] == GRID_DERIVATIVE[0]["derivative"]
         and not g["diverged"]] if ev.grid else []
     if len(base) != 2:
         return None

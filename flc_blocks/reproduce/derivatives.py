@@ -30,8 +30,8 @@ of |x1| is also within 1.2x of the filter's at its floor; among those, the
 one with the lowest 20 dB MSE; the filter if there is none.
 
 `markdown` and `figure` turn the rows into derivatives.md and
-fig_derivatives.png.  `sldo_loop` builds FLC-SLDO with any realization,
-wired as `flc_blocks.closed_loop` wires ``"flc-sldo"``.
+fig_derivatives.png.  `sldo_loop` builds FLC-SLDO with any realization
+through `flc_blocks.closed_loop`.
 
 What changed on moving into `flc_blocks.reproduce`: the runs are the
 package's (`noise_free`, `monte_carlo`; they already were, through private
@@ -44,17 +44,12 @@ are new.
 
 import math
 
-import control as ct
 import numpy as np
 
 from .. import metrics as m
-from ..controllers import flc_sldo
 from ..derivatives import hodo, levant_differentiator
+from ..loops import closed_loop
 from ..model import paper_model
-from ..plant import plant, sensor
-from ..realization import discretize
-from ..sldo import SLDO_OUTPUTS, differentiator, sldo
-from ..t2nfs import t2nfs
 from .progress import null_progress
 from .report import markdown_table
 from .segments import segment_mask
@@ -84,32 +79,13 @@ REALIZATIONS = {"filter": ("wf", (10.0, 20.0, 50.0)),
 FILTER_CURVE = (10.0, 20.0, 50.0)
 
 
-def _observer(kind, value, model, *, type2=True, dt=0, zeta=0.7, h=0.01,
-              tau_lag=0.01):
-    learner = t2nfs(0.03, (3, 3), type2=type2)
-    if kind == "filter":
-        return sldo(model, learner=learner,
-                    derivative=differentiator(value, zeta), name="obs",
-                    dt=dt)
-    if kind == "levant":
-        return sldo(model, learner=learner,
-                    derivative=levant_differentiator(value, h=h),
-                    name="obs", dt=dt)
-    if kind == "hodo":
-        return sldo(model, learner=learner,
-                    front=hodo(model, value, tau_lag=tau_lag), name="obs",
-                    dt=dt)
-    raise ValueError(f"kind: must be one of {sorted(REALIZATIONS)}, got "
-                     f"{kind!r}")
-
-
-def sldo_loop(kind="filter", value=50.0, *, noise=False, dt=0,
-              sampled=False, type2=True, **options):
+def sldo_loop(kind="hodo", value=50.0, *, noise=False, dt=0,
+              sampled=False, type2=True, zeta=0.7, h=0.01, tau_lag=None):
     """FLC-SLDO with the derivative realization ``kind`` tuned to ``value``.
 
-    Plant (1), sensor (with ``noise``), SLDO and FLC-SLDO (53), wired as
-    ``closed_loop("flc-sldo")`` wires them (same signals, same names), so
-    every tool that takes that loop takes this one.
+    ``closed_loop("flc-sldo", derivative=...)`` with the paper's gains and
+    learner, named ``flc-sldo-<kind>``, so every tool that takes that loop
+    takes this one.
 
     Parameters
     ----------
@@ -122,9 +98,17 @@ def sldo_loop(kind="filter", value=50.0, *, noise=False, dt=0,
         As for `flc_blocks.closed_loop`.
     type2 : bool
         The learner's structure.
-    **options
-        ``zeta`` (filter), ``h`` (Levant's boundary layer), ``tau_lag``
-        (the observer's rate lag).
+    zeta : float
+        The filter's damping.
+    h : float
+        Levant's boundary-layer step (`levant_differentiator`).
+    tau_lag : float, optional
+        The observer's rate lag (`hodo`; 0.01 s by default).
+
+    Returns
+    -------
+    control.InterconnectedSystem
+        The loop (for ``dt > 0`` without ``sampled``, its discretization).
 
     Examples
     --------
@@ -132,35 +116,19 @@ def sldo_loop(kind="filter", value=50.0, *, noise=False, dt=0,
     >>> loop.output_labels[:4]
     ['x1', 'x2', 'u', 'dhat']
     """
-    if sampled and not dt:
-        raise ValueError("sampled: needs a sample time dt > 0")
-    if dt and not sampled:
-        return discretize(sldo_loop(kind, value, noise=noise, type2=type2,
-                                    **options), dt)
-    model = paper_model()
-    blocks = [plant(model, dt=dt)]
-    connections = [["plant.u", "ctrl.u"]]
-    inplist, inputs = [["plant.d"]], ["d"]
-    x1m, x2m = "plant.x1", "plant.x2"
-    if noise:
-        blocks.append(sensor(dt=dt))
-        connections += [["sensor.x1", "plant.x1"], ["sensor.x2", "plant.x2"]]
-        inplist += [["sensor.n1"], ["sensor.n2"]]
-        inputs += ["n1", "n2"]
-        x1m, x2m = "sensor.x1m", "sensor.x2m"
-    blocks += [_observer(kind, value, model, type2=type2, dt=dt, **options),
-               flc_sldo(model, 3.0, 5.0, name="ctrl", dt=dt)]
-    extra = [s for s in SLDO_OUTPUTS if s != "dhat"]
-    connections += [["ctrl.x1", x1m], ["ctrl.x2", x2m],
-                    ["ctrl.dhat_rate", "obs.dhat_rate"],
-                    ["obs.x1", x1m], ["obs.x2", x2m], ["obs.u", "ctrl.u"],
-                    ["ctrl.dhat", "obs.dhat"]]
-    outlist = ["plant.x1", "plant.x2", "ctrl.u", "obs.dhat"] + \
-        [f"obs.{s}" for s in extra]
-    return ct.interconnect(blocks, connections=connections, inplist=inplist,
-                           inputs=inputs, outlist=outlist,
-                           outputs=["x1", "x2", "u", "dhat"] + extra,
-                           name=f"flc-sldo-{kind}", check_unused=False)
+    if kind not in REALIZATIONS:
+        raise ValueError(f"kind: must be one of {sorted(REALIZATIONS)}, got "
+                         f"{kind!r}")
+    if kind == "filter":
+        how = {"derivative": "filter", "wf": value, "zeta": zeta}
+    elif kind == "levant":
+        how = {"derivative": levant_differentiator(value, h=h)}
+    elif tau_lag is None:
+        how = {"derivative": "hodo", "wo": value}
+    else:
+        how = {"front": hodo(paper_model(), value, tau_lag=tau_lag)}
+    return closed_loop("flc-sldo", noise=noise, dt=dt, sampled=sampled,
+                       type2=type2, name=f"flc-sldo-{kind}", **how)
 
 
 def _tracking(r, study, d):

@@ -8,6 +8,7 @@ alpha = 0.4 is above Theorem 2's bound d''* = 0.375 (docs/deviations.md,
 from dataclasses import replace
 
 from .. import metrics as m
+from ..derivatives import hodo_polynomial
 from .progress import null_progress
 from .report import markdown_table
 from .simulation import run, scenario
@@ -15,18 +16,23 @@ from .segments import segment_mask
 from .study import PAPER_PARAMETERS
 
 __all__ = ["sldo_grid", "sldo_numbers", "markdown", "runs", "GRID_ALPHA",
-           "GRID_FILTER", "GRID_REALIZATION", "GRID_COLUMNS", "NAME",
+           "GRID_DERIVATIVE", "GRID_REALIZATION", "GRID_COLUMNS", "NAME",
            "headline"]
 
 NAME = "sldo_grid"
 
 #: Factors of `sldo_grid`.
 GRID_ALPHA = (0.03, 0.4)
-GRID_FILTER = ((50.0, 0.7), (50.0, 5.0), (20.0, 2.0))
+#: The derivative realizations (`flc_blocks.sldo`), the default first.
+GRID_DERIVATIVE = ({"derivative": "hodo", "wo": 50.0},
+                   {"derivative": "hodo", "wo": 20.0},
+                   {"derivative": "filter", "wf": 50.0, "zeta": 0.7},
+                   {"derivative": "filter", "wf": 20.0, "zeta": 2.0})
 GRID_REALIZATION = ((0.0, False), (1e-3, False), (1e-3, True))
 
 #: Columns shown in the Markdown tables.
-GRID_COLUMNS = ["realization", "alpha", "wf", "zeta", "peak_x1_step",
+GRID_COLUMNS = ["realization", "alpha", "derivative", "tuning",
+                "peak_x1_step",
                 "peak_step_ratio", "max_x1_late", "late_ratio", "x1_at_t2",
                 "guard_time", "tau_n_min", "tau_n_max", "tau_n_share_late",
                 "q_min", "q_max", "mse_dhat", "diverged"]
@@ -45,7 +51,8 @@ def runs(study):
     int
         The number.
     """
-    return len(GRID_REALIZATION) * (1 + len(GRID_ALPHA) * len(GRID_FILTER))
+    return len(GRID_REALIZATION) * (1 + len(GRID_ALPHA) *
+                                    len(GRID_DERIVATIVE))
 
 
 def sldo_numbers(r, ref, study, d):
@@ -90,9 +97,11 @@ def sldo_numbers(r, ref, study, d):
 
 
 def sldo_grid(study, progress=None):
-    """FLC-SLDO against FLC-BNDO over alpha, (wf, zeta) and realization.
+    """FLC-SLDO against FLC-BNDO over alpha, the derivative realization
+    and the loop's realization.
 
-    Every combination of `GRID_ALPHA`, `GRID_FILTER` and `GRID_REALIZATION`;
+    Every combination of `GRID_ALPHA`, `GRID_DERIVATIVE` and
+    `GRID_REALIZATION`;
     the other parameters are the study's.
 
     Parameters
@@ -125,23 +134,42 @@ def sldo_grid(study, progress=None):
         T, d = scenario(s)
         ref = run(s, s.loop("flc-bndo"), T, d, progress=progress)
         progress.advance(1)
-        loop = s.loop("flc-sldo")
+        loops = {}
         for alpha in GRID_ALPHA:
-            for wf, zeta in GRID_FILTER:
-                p = {"alpha": alpha, "wf": wf, "zeta": zeta}
+            for entry in GRID_DERIVATIVE:
+                kind = entry["derivative"]
+                if kind not in loops:
+                    loops[kind] = s.loop("flc-sldo", derivative=kind)
+                p = {"alpha": alpha} | _runtime(entry)
                 try:
-                    r = run(s, loop, T, d, p, progress)
+                    r = run(s, loops[kind], T, d, p, progress)
                     nums = sldo_numbers(r, ref, s, d)
                 except FloatingPointError:
                     nums = {}
-                given = {k: v for k, v in (study.params | p).items()
+                given = {k: v for k, v in (study.params | entry |
+                                           {"alpha": alpha}).items()
                          if v != PAPER_PARAMETERS[k]}
                 rows.append({"realization": s.realization(), "alpha": alpha,
-                             "wf": wf, "zeta": zeta,
+                             "derivative": kind, "tuning": _tuning(entry),
                              "diverged": int(not nums)} | nums |
                             {"command": s.command(params=given)})
                 progress.advance(1)
     return rows
+
+
+def _runtime(entry):
+    """A `GRID_DERIVATIVE` entry's tuning as the loop's run-time
+    parameters (the observer's gains for ``wo``)."""
+    if entry["derivative"] == "hodo":
+        return dict(zip(("a0", "a1", "a2"),
+                        hodo_polynomial(entry["wo"])[1:].tolist()))
+    return {"wf": entry["wf"], "zeta": entry["zeta"]}
+
+
+def _tuning(entry):
+    """A `GRID_DERIVATIVE` entry's tuning as text, e.g. ``wo = 50``."""
+    return ", ".join(f"{k} = {v:g}" for k, v in entry.items()
+                     if k != "derivative")
 
 
 def markdown(rows, study):
@@ -159,7 +187,8 @@ def markdown(rows, study):
     str
         The text.
     """
-    return ("# FLC-SLDO's numbers over alpha, (wf, zeta) and realization\n\n"
+    return ("# FLC-SLDO's numbers over alpha, the derivative realization and "
+            "the loop's realization\n\n"
             + markdown_table(rows, GRID_COLUMNS + ["command"]))
 
 

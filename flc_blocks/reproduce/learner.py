@@ -51,6 +51,7 @@ import math
 from .. import metrics as m
 from ..learners import (adaptive_integrator, consequent_learner, learner_loop,
                         sign_integrator)
+from ..sldo import _TUNING
 from ..t2nfs import t2nfs
 from .progress import null_progress
 from .report import markdown_table
@@ -124,10 +125,12 @@ def _loop(study, variant, alpha, type2=True):
     """The noise loop (inputs d, n1, n2) of a variant, with the study's
     gains."""
     v = study.value
+    kind = v("derivative")
+    tuning = {k: v(k) for k in _TUNING[kind]}
     return learner_loop(make_learner(variant, alpha, type2), noise=True,
-                        k1=v("k1"), k2=v("k2"), l1=v("l1"), l2=v("l2"),
-                        eta=v("eta"), wf=v("wf"), zeta=v("zeta"),
-                        innovation=v("innovation"))
+                        k1=v("k1"), k2=v("k2"), l1=v("l1"), eta=v("eta"),
+                        innovation=v("innovation"), derivative=kind,
+                        **tuning)
 
 
 def _variants(study, variants, type_variants, type_alphas):

@@ -23,12 +23,14 @@ KINDS = ("flc", "flc-i", "flc-bndo", "flc-sldo")
 PEER_KINDS = ("smc-do", "smc-sldo")
 
 #: The paper's parameters (Section 4) and this project's realization
-#: choices (``wf``, ``zeta``, ``innovation``; ``sgn_delta`` is delta of
-#: (56)); ``x0`` is the plant's initial state.  The same values as the
+#: choices (``derivative`` and its tuning ``wo``, or ``l2``, ``wf``,
+#: ``zeta`` with ``derivative="filter"``; ``innovation``; ``sgn_delta`` is
+#: delta of (56)); ``x0`` is the plant's initial state.  The same values as the
 #: loops' defaults (`flc_blocks.closed_loop`, a test checks it).
 PAPER_PARAMETERS = {"k1": 3.0, "k2": 5.0, "ki": 3.0, "x0": (1.0, 1.0),
                     "l1": 5.0, "l2": 0.0, "eta": 10.0, "alpha": 0.03,
-                    "wf": 50.0, "zeta": 0.7, "n_mf": (3, 3), "type2": True,
+                    "derivative": "hodo", "wo": 50.0, "wf": 50.0,
+                    "zeta": 0.7, "n_mf": (3, 3), "type2": True,
                     "learn_q": True, "innovation": "sldo",
                     "sgn_delta": 0.05}
 
@@ -91,7 +93,9 @@ def _choice(*options):
 PARAMETER_RULES = {
     "k1": check_positive, "k2": check_positive, "ki": check_positive,
     "x0": _pair(check_finite), "l1": check_positive, "l2": check_finite,
-    "eta": check_positive, "alpha": check_positive, "wf": check_positive,
+    "eta": check_positive, "alpha": check_positive,
+    "derivative": _choice("hodo", "filter"), "wo": check_positive,
+    "wf": check_positive,
     "zeta": check_positive, "n_mf": _pair(check_count), "type2": _bool,
     "learn_q": _bool, "innovation": _choice("sldo", "bndo"),
     "sgn_delta": check_positive}
@@ -241,6 +245,13 @@ class Study:
                              f" known: {sorted(PAPER_PARAMETERS)}")
         for name, value in self.params.items():
             PARAMETER_RULES[name](name, value)
+        realization = self.value("derivative")
+        other = {"hodo": ("wf", "zeta"), "filter": ("wo",)}[realization]
+        for name in other:
+            if name in self.params:
+                raise ValueError(f"params: {name} tunes another derivative "
+                                 f"realization than {realization!r}; set "
+                                 f"derivative too")
         bad = set(self.controllers) - set(KINDS)
         if bad or not self.controllers:
             raise ValueError(f"controllers: choose from {KINDS}, got "
@@ -363,8 +374,13 @@ class Study:
         ['d']
         """
         from ..loops import closed_loop
+        from ..sldo import _TUNING
         p = {k: v for k, v in (self.params | override).items()
              if kind in _TAKES[k]}
+        if kind.endswith("sldo"):      # only the realization's own tuning
+            own = _TUNING[p.get("derivative", PAPER_PARAMETERS["derivative"])]
+            p = {k: v for k, v in p.items()
+                 if k not in ("l2", "wo", "wf", "zeta") or k in own}
         return closed_loop(kind, noise=noise, dt=self.dt,
                            sampled=self.sampled, **p)
 
