@@ -270,17 +270,39 @@ def test_sldo_rejects_a_mismatched_front():
         fb.sldo(model, front=hodo(model), innovation="bndo")
 
 
-def test_default_derivative_is_the_filter():
-    """sldo() and sldo(derivative=differentiator(50, 0.7)) are the same
-    system: same states and outputs at a point."""
+def test_default_derivative_is_the_observer():
+    """sldo() is sldo(front=hodo(model, 50)) and sldo(derivative="filter")
+    is sldo(derivative=differentiator(50, 0.7)): the same states and, at a
+    point, the same rates and outputs."""
     model = fb.paper_model()
-    a = fb.sldo(model)
-    b = fb.sldo(model, derivative=fb.differentiator(50.0, 0.7))
-    assert a.state_labels == b.state_labels
-    x = np.linspace(-0.3, 0.4, a.nstates)
+    pairs = [(fb.sldo(model), fb.sldo(model, front=hodo(model, 50.0))),
+             (fb.sldo(model, derivative="filter"),
+              fb.sldo(model, derivative=fb.differentiator(50.0, 0.7)))]
     u = [0.1, -0.2, 0.3]
-    np.testing.assert_array_equal(a.dynamics(0, x, u), b.dynamics(0, x, u))
-    np.testing.assert_array_equal(a.output(0, x, u), b.output(0, x, u))
+    for a, b in pairs:
+        assert a.state_labels == b.state_labels
+        x = np.linspace(-0.3, 0.4, a.nstates)
+        np.testing.assert_array_equal(a.dynamics(0, x, u),
+                                      b.dynamics(0, x, u))
+        np.testing.assert_array_equal(a.output(0, x, u), b.output(0, x, u))
+    assert pairs[0][0].state_labels[0] == "front_z0"
+    assert pairs[1][0].state_labels[0] == "bndo_p"
+
+
+def test_sldo_refuses_another_realizations_tuning():
+    model = fb.paper_model()
+    for bad in ({"wf": 20.0}, {"zeta": 1.0}, {"l2": 1.0}):
+        with pytest.raises(ValueError, match=f"{next(iter(bad))}: not a "
+                           "parameter of derivative='hodo'"):
+            fb.sldo(model, **bad)
+    with pytest.raises(ValueError, match="wo: not a parameter of "
+                       "derivative='filter'"):
+        fb.sldo(model, derivative="filter", wo=20.0)
+    with pytest.raises(ValueError, match="derivative: must be"):
+        fb.sldo(model, derivative="spline")
+    with pytest.raises(ValueError, match="wf: not a parameter"):
+        fb.sldo(model, params={"wf": 20.0})
+    assert fb.sldo(model, wo=20.0).params["a2"] == 8000.0   # wo^3
 
 
 def late_max(loop, T, d, late):

@@ -399,8 +399,13 @@ def test_closed_loop_rejects_what_the_blocks_replace():
     with pytest.raises(ValueError, match="learner"):
         fb.closed_loop("flc-sldo", learner=fb.sign_integrator(dt=0.01))
     # the SLDO's own parameters still reach the loop with a learner given
-    loop = fb.closed_loop("flc-sldo", learner=nf, eta=20.0, wf=30.0)
+    loop = fb.closed_loop("flc-sldo", learner=nf, eta=20.0,
+                          derivative="filter", wf=30.0)
     assert (loop.params["eta"], loop.params["wf"]) == (20.0, 30.0)
+    with pytest.raises(TypeError, match="wf"):       # the observer's is wo
+        fb.closed_loop("flc-sldo", wf=30.0)
+    with pytest.raises(TypeError, match="wo"):
+        fb.closed_loop("flc-sldo", derivative="filter", wo=30.0)
     assert loop.params["alpha"] == ALPHA
 
 
@@ -414,8 +419,9 @@ def test_learner_loop_is_closed_loop_with_the_learner():
     """learner_loop, kept for its callers, is the thin call of
     closed_loop("flc-sldo", learner=...)."""
     nf = fb.consequent_learner(ALPHA, (2, 2))
-    a = learner_loop(nf, noise=True, l1=6.0, wf=40.0)
-    b = fb.closed_loop("flc-sldo", learner=nf, noise=True, l1=6.0, wf=40.0)
+    a = learner_loop(nf, noise=True, l1=6.0, derivative="filter", wf=40.0)
+    b = fb.closed_loop("flc-sldo", learner=nf, noise=True, l1=6.0,
+                       derivative="filter", wf=40.0)
     assert a.state_labels == b.state_labels and a.params == b.params
     assert a.input_labels == ["d", "n1", "n2"]
     x = fb.initial_state(a) + 0.01

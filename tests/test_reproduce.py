@@ -36,7 +36,7 @@ def _numbers(path):
         for key, cell in row.items():
             if key in ("controller", "segment", "realization", "command",
                        "signal", "part", "variant", "late_window", "kind",
-                       "parameter"):
+                       "parameter", "derivative", "tuning"):
                 continue
             if cell != "":
                 values.append((key, float(cell)))
@@ -91,8 +91,10 @@ def test_every_file_and_finite_numbers(quick):
 def test_grid_row_is_the_headline(quick):
     """The grid's row of the study's settings is the main run's FLC-SLDO:
     the same simulation, so the same numbers to the CSV's 8 digits."""
+    from flc_blocks.reproduce import grid as G
     grid, _ = _numbers(quick / "sldo_grid.csv")
-    assert len(grid) == 18
+    assert len(grid) == len(G.GRID_REALIZATION) * len(G.GRID_ALPHA) * \
+        len(G.GRID_DERIVATIVE)
     own = [r for r in grid
            if r["command"] == "flc-blocks reproduce --input-hold linear"]
     assert len(own) == 1
@@ -171,8 +173,9 @@ def test_segments_are_half_open(paper):
     FLC's law (2) gives u = -a(x0) - k1 x1 - k2 x2 with a(x) = -x1 - x2 +
     0.3 cos x1 + e^x1 (55): |u(0)| = 8.8804 at x0 = (1, 1); FLC-SLDO starts
     with dhat = 0 and so the same u.  That is the 0-20 s peak of both; the
-    sample at t = 20 s (31.5 for FLC-SLDO, where the step has begun) is the
-    next segment's."""
+    sample at t = 20 s, where the step has begun, is the next segment's.
+    The check by index below would catch closed segments: a segment's end
+    value changes if its end sample is added (asserted)."""
     u0 = abs(-(-2.0 + 0.3 * math.cos(1.0) + math.e) - 3.0 - 5.0)
     assert u0 == pytest.approx(8.8804, abs=1e-4)
     for kind in ("flc", "flc-sldo"):
@@ -180,9 +183,7 @@ def test_segments_are_half_open(paper):
         assert row["peak_abs_u"] == pytest.approx(u0, rel=1e-9)
         assert row["t_peak_u_s"] == 0.0
     T = paper.T
-    u = paper.y("flc-sldo", "u")
-    i20 = int(np.argmin(abs(T - 20.0)))
-    assert abs(u[i20]) > 3 * u0                       # the next one's sample
+    discriminating = False
     for k, (a, b) in enumerate(paper.study.segments):
         n = T.size - 1
         lo, hi = k * n // 3, (k + 1) * n // 3 + (k == 2)   # [a, b) by index
@@ -192,6 +193,9 @@ def test_segments_are_half_open(paper):
             assert row["peak_abs_x1"] == np.max(np.abs(x1[lo:hi]))
             assert row["peak_abs_u"] == np.max(np.abs(uu[lo:hi]))
             assert row["x1_end"] == x1[hi - 1]
+            if k < 2:                       # a closed segment's end
+                discriminating |= bool(x1[hi] != row["x1_end"])
+    assert discriminating
 
 
 # --------------------------------------------------------- figures vs tables
@@ -235,12 +239,18 @@ def test_figures_agree_with_the_tables(paper):
     assert checked == 4 + 4 + 1 + 8 + 3 + 5 + 12
     u_peak = max(abs(r[k]) for (c, s), r in ext.items() if s == "u"
                  for k in ("min", "max"))
-    assert u_peak == pytest.approx(151.2, abs=0.1)        # at 20.004 s
+    assert u_peak == max(np.max(np.abs(r.outputs["u"]))
+                         for r in paper.responses.values())
     for name in ("fig_c_control.png", "fig_e_estimation.png"):
         top = figs[name].axes[0]
-        assert top.get_ylim()[1] < 0.2 * u_peak           # clipped ...
-        text = " ".join(t.get_text() for t in top.texts)
-        assert "true peak" in text and "20.004" in text   # ... and said
+        lines = [ln for ln in top.get_lines() if ln.get_gid()]
+        peak, t = max((np.max(np.abs(ln.get_ydata())),
+                       ln.get_xdata()[np.argmax(np.abs(ln.get_ydata()))])
+                      for ln in lines)
+        assert top.get_ylim()[1] < 0.5 * peak             # clipped ...
+        text = " ".join(t_.get_text() for t_ in top.texts)
+        assert "true peak" in text and f"{t:.3f}" in text  # ... and said
+        assert f"{peak:.4g}" in text.replace("-", "")
     title = figs["fig_phase_b.png"].axes[0].get_title()
     assert "[20, 40)" in title and "start" in title
 
@@ -398,8 +408,8 @@ def test_table1_criteria_flip(paper):
 
 def test_theorem2_criterion_flips(paper):
     """Above the bound smaller late max |x1| holds, larger does not."""
-    base = {"realization": "continuous (RK4, 1 ms)", "wf": 50.0,
-            "zeta": 0.7, "diverged": 0}
+    base = {"realization": "continuous (RK4, 1 ms)", "derivative": "hodo",
+            "tuning": "wo = 50", "diverged": 0}
     ev = C.Evidence(paper.study, paper.responses, paper.metrics)
     for late_hi, want in ((0.0044, "yes"), (0.009, "no")):
         ev.grid = [base | {"alpha": 0.03, "max_x1_late": 0.0076},

@@ -25,10 +25,11 @@ def rows(study):
 
 
 def test_filter_loop_is_closed_loops(study):
-    """sldo_loop('filter', wf) is closed_loop('flc-sldo', wf=wf): the same
-    states and, noise-free over the quick horizon, the same outputs."""
+    """sldo_loop('filter', wf) is closed_loop('flc-sldo', derivative=
+    'filter', wf=wf): the same states and, noise-free over the quick
+    horizon, the same outputs."""
     T, d = scenario(study)
-    a = fb.closed_loop("flc-sldo", noise=True, wf=20.0)
+    a = fb.closed_loop("flc-sldo", noise=True, derivative="filter", wf=20.0)
     b = ds.sldo_loop("filter", 20.0, noise=True)
     assert a.state_labels == b.state_labels
     U = [d, 0.0, 0.0]
@@ -45,7 +46,8 @@ def test_rows_are_the_monte_carlo_of_reproduce(rows, study):
     T, d = scenario(study)
     res = {}
     for type2 in (True, False):
-        loop = fb.closed_loop("flc-sldo", noise=True, wf=50.0, type2=type2)
+        loop = fb.closed_loop("flc-sldo", noise=True, derivative="filter",
+                              wf=50.0, type2=type2)
         power, mse0, _ = noise_free(study, loop, T, d)
         res[type2] = [r[0] for r in monte_carlo(
             study, loop, T, d, power, 20.0, study.study_seeds)]

@@ -63,16 +63,18 @@ def test_sldo_error_dynamics_eq_43():
 
 
 def test_literal_reading_jumps():
-    """The literal reading (innovation='bndo') makes dhat_SL = dhat_BN +
+    """The literal reading (innovation='bndo', which needs a BNDO, so with
+    the filter) makes dhat_SL = dhat_BN +
     eta dhat_BN' - int tau_n: the 0.5 step gives an estimate peak of order
     eta l1 0.5 = 25 (filtered), contradicting the paper (docs/deviations.md,
     'The BNDO inside the SLDO')."""
     T = fb.paper_time(2.0)
     d = fb.step(T, 0.5, 0.5)
-    lit = run("flc-sldo", T, d, innovation="bndo")
-    ours = run("flc-sldo", T, d)
+    lit = run("flc-sldo", T, d, innovation="bndo", derivative="filter")
+    ours = run("flc-sldo", T, d, derivative="filter")
     assert np.max(lit.outputs["dhat"]) > 10.0
     assert np.max(ours.outputs["dhat"]) < 1.0
+    assert np.max(run("flc-sldo", T, d).outputs["dhat"]) < 1.0   # observer
 
 
 def test_nominal_equals_flc():

@@ -514,7 +514,9 @@ def type2_beats_type1(rows, study=None):
             for r in rs)
         out.append(_claim(
             f"At alpha = {_fmt(alpha)} the type-2 T2NFS's MSE is smaller "
-            "than type-1's", "Table 1 (at alpha = 0.03); Section 4",
+            "than type-1's",
+            "Table 1; Section 4" + ("" if alpha == 0.03 else
+                                    " (the paper's table is at alpha = 0.03)"),
             "MSE of dhat over the run, paired over seeds: 95 % interval of "
             "the improvement > 0 and improvement >= 1 %, at every SNR",
             measured, ok))

@@ -57,8 +57,8 @@ class Part:
     >>> [p.name for p in PARTS]
     ['table1', 'sldo_grid', 'bandwidth_noise', 'learner', 'peers', \
 'derivatives']
-    >>> sum(p.runs(Study()) for p in PARTS)   # 122 + 21 + 64 + 282 + 84 + 216
-    789
+    >>> sum(p.runs(Study()) for p in PARTS)   # 122 + 27 + 64 + 282 + 84 + 216
+    795
     """
 
     name: str

@@ -156,8 +156,24 @@ def _settings(study):
             f"{k} = {format_value(study.value(k))}" for k in PAPER_PARAMETERS)
         + (" (overridden: " + ", ".join(sorted(study.params)) + ")"
            if study.params else
-           " (the paper's; wf, zeta, innovation and the learner's guards "
-           f"are this project's choices, {DEVIATIONS})")])
+           " (the paper's; derivative and its tuning, innovation and the "
+           f"learner's guards are this project's choices, {DEVIATIONS})")])
+
+
+def _derivative_text(study):
+    """What Table 1's MSE owes to the study's derivative realization."""
+    if study.value("derivative") == "hodo":
+        return ("here a higher-order disturbance observer (wo = "
+                f"{study.value('wo'):g} rad/s) estimates d and d' and no "
+                "signal is differentiated; with the BNDO and a linear filter "
+                "of its estimate instead, the noise enters twice "
+                "differentiated (eta xi2) and the MSE scales with the "
+                "filter's bandwidth (next section), hundreds of times "
+                "higher.")
+    return ("here the BNDO's estimate is differentiated twice by a linear "
+            f"filter (wf = {study.value('wf'):g} rad/s), so the noise "
+            "enters through eta xi2 and its share of the MSE scales with "
+            "the filter's bandwidth (next section).")
 
 
 def report_markdown(study, claim_rows, results, figures, sections=None):
@@ -263,15 +279,16 @@ def report_markdown(study, claim_rows, results, figures, sections=None):
         f"{g['tau_n_share_late'] if g else math.nan:.3g} over "
         f"{la:g}-{lb:g} s, table above): the conventional law (17) carries "
         "the estimate, whatever the learner; (ii) the MSE grows as the "
-        "noise power, about x100 for 20 dB less SNR, because the SLDO "
-        "differentiates the BNDO's estimate twice (eta xi2): the noise's "
-        "share of the MSE scales with the derivative filter's bandwidth, "
-        "see the next section.  The paper names no differentiator "
-        f"({DEVIATIONS}, 'Derivatives of the BNDO's estimate'), so its "
-        "numbers cannot be matched without choosing one to fit them, which "
-        "this report does not do.", "",
+        "noise power, about x100 for 20 dB less SNR, and its level is set "
+        "by how the SLDO makes dhat_BN's derivatives, which the paper does "
+        f"not say ({DEVIATIONS}, 'Derivatives of the BNDO's estimate'): "
+        + _derivative_text(study) + "  So the paper's numbers cannot be "
+        "matched without choosing a realization to fit them, which this "
+        "report does not do; the derivative study below says which "
+        "realization reproduces which of Table 1's claims.", "",
         "## Derivative bandwidth against noise", "",
-        "Type-2 FLC-SLDO, zeta = " + f"{study.value('zeta'):g}"
+        "Type-2 FLC-SLDO with the linear filter (derivative = filter), "
+        "zeta = " + f"{study.value('zeta'):g}"
         + f", {study.study_seeds} seeds a cell (SNR inf = noise-free).  "
         "A wider differentiator follows dhat_BN's derivatives better "
         "without noise and passes more noise with it.", "",
