@@ -65,7 +65,7 @@ for kind in KINDS:
     T = fb.paper_time(t_end, 0.01)
     d = A * sum(np.sin(wk * T) for wk in MULTISINE)
     x0 = fb.initial_state(loop, 0.0, 0.0)
-    if kind == "flc-sldo":             # stiff (-34.65 +- 355j): RK4 at 1 ms
+    if kind == "flc-sldo":             # stiff (-99.4, -50): RK4 at 1 ms
         resp = simulate(loop, T, d, x0, substeps=10)
     else:
         resp = ct.input_output_response(loop, T, d, x0)

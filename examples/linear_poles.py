@@ -12,10 +12,11 @@ constant d = 0.5 show Remark 1: only FLC keeps x1* = k2 d / k1.
 FLC-SLDO has no closed form in the paper ((54) leaves e_d to the SLDO).  Its
 linearization at the learner's initial state (consequents 0, the q rule held
 by its guard, so tau_n' = -(alpha/delta) s) has the poles of
-(s^2 + k2 s + k1) Delta_o(s) (derived in tests/test_analysis.py) and one zero
-eigenvalue per learner state: the learner's other states reach nothing at
-that point, and the level of the inner BNDO's estimate is a line of
-equilibria.  The table at the end compares the observers: the slowest
+(s^2 + k2 s + k1) Ph(s) ((1 + eta l1) s + l1) (T_n s^2 + s + g): the FLC's,
+the higher-order observer's (s + 50)^3, the SLDO's error pole of (43) and
+the learner's behind the observer's rate lag (derived in
+tests/test_analysis.py), and a zero eigenvalue for each of the learner's
+states but one: they reach nothing at that point.  The table at the end compares the observers: the slowest
 observer pole and the d -> x1 gains at the multi-sine's 0.5 and 1.5 rad/s.
 
 The figure shows the poles at the paper's gains, and how FLC-I's poles move
@@ -54,9 +55,8 @@ for kind, loop in loops.items():
     print(f"  equilibrium under d = 0.5:  {states}")
     p = fb.poles(loop)
     print(f"  poles:   {np.round(p[np.abs(p) > ZERO], 4)}"
-          + (f" and {np.sum(np.abs(p) <= ZERO)} at 0 ({len(held) - 2} of "
-             f"the {len(held) - 1} learner states, 1 the inner BNDO's level)"
-             if kind == "flc-sldo" else ""))
+          + (f" and {np.sum(np.abs(p) <= ZERO)} at 0 (of the {len(held)} "
+             f"learner states)" if kind == "flc-sldo" else ""))
 
 print("\nkind       slowest observer pole   |G(j0.5)|   |G(j1.5)|   (d -> x1)")
 for kind, loop in loops.items():
@@ -66,7 +66,7 @@ for kind, loop in loops.items():
     if kind == "flc-bndo":             # (10): e_d' + l1 e_d = d'
         obs = next(s for s in loop.syslist if s.name == "obs")
         slow = f"{-obs.params['l1']:.4f}"
-    elif kind == "flc-sldo":           # Delta_o's slowest root
+    elif kind == "flc-sldo":           # (43)'s -l1 / (1 + eta l1)
         slow = f"{np.max(p[np.abs(p) > ZERO].real):.4f}"
     print(f"{kind.upper():9s}  {slow:>21s}   {abs(G(0.5j)):9.4f}   "
           f"{abs(G(1.5j)):9.4f}")
@@ -77,7 +77,7 @@ for (kind, loop), marker in zip(loops.items(), "xo+s"):
     p = p[(np.abs(p) > ZERO) & (np.abs(p) < 20.0)]
     ax0.plot(p.real, p.imag, marker, ms=9, mfc="none", label=kind.upper())
 ax0.set_title("poles at the paper's gains (k1 = 3, k2 = 5, ki = 3, l1 = 5)\n"
-              "not shown: FLC-SLDO's -34.65 ± 355.32j and its 35 poles at 0",
+              "not shown: FLC-SLDO's -50 (x3), -99.4 and its 34 poles at 0",
               fontsize=10)
 
 loop = loops["flc-i"]

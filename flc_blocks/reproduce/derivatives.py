@@ -25,9 +25,11 @@ interpolated on the linear filter's curve (floor against MSE, in log-log),
 its 20 dB and 40 dB MSEs are at least 3x lower than the filter's and its
 late max |x1| is within 1.2x of the filter's; it must not diverge at any
 SNR of ``divergence_snr`` (0 and 120 dB).  `choose_default` names the
-realization that would be the default: one that counts and whose step peak
-of |x1| is also within 1.2x of the filter's at its floor; among those, the
-one with the lowest 20 dB MSE; the filter if there is none.
+realization to make the default: one that counts and whose step peak of
+|x1| is also within 1.2x of the filter's at its floor; among those, the one
+with the lowest 20 dB MSE; the filter if there is none.  By this rule the
+toolbox's default is the observer, wo = 50 (`flc_blocks.sldo`); the
+markdown says whether the two agree.
 
 `markdown` and `figure` turn the rows into derivatives.md and
 fig_derivatives.png.  `sldo_loop` builds FLC-SLDO with any realization
@@ -417,7 +419,19 @@ def markdown(rows, study):
         derivative_markdown(rows, SNR), "",
         f"Default by the rule (`choose_default`: lowest {SNR[0]:g} dB MSE "
         "among those that count with the step peak within 1.2x, else the "
-        f"filter): **{kind} {value:g}** ({why}).", ""])
+        f"filter): **{kind} {value:g}** ({why}).  The toolbox's default "
+        f"(`fb.sldo`, `fb.closed_loop`): {_toolbox_default()}"
+        + (", the same." if _toolbox_default() == f"{kind} {value:g}" else
+           ", not the rule's pick."), ""])
+
+
+def _toolbox_default():
+    """The toolbox's default realization and tuning, as `choose_default`
+    names them."""
+    from ..sldo import SLDO_DEFAULTS
+    kind = SLDO_DEFAULTS["derivative"]
+    key = REALIZATIONS[kind][0]
+    return f"{kind} {SLDO_DEFAULTS[key]:g}"
 
 
 def figure(rows, study=None, snr=SNR):
