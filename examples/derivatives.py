@@ -1,4 +1,7 @@
-"""Three ways to give the SLDO its derivatives, and what noise does to each.
+"""Three derivative realizations for the SLDO, under noise
+=======================================================
+
+Three ways to give the SLDO its derivatives, and what noise does to each.
 
 The SLDO's conventional law (17) needs the first and second derivative of
 the inner BNDO's estimate, which the paper does not say how to obtain.  The
@@ -9,8 +12,8 @@ SLDO block takes the realization as a part:
   measured x1's noise times l1, and the filter differentiates it: the
   noise in the estimate grows with wf.
 * ``fb.sldo(model, derivative=levant_differentiator(L))``: Levant's
-  robust exact differentiator of the same signal (nonlinear gains, |e|^2/3,
-  |e|^1/2, sign, in boundary layers for the 1 ms step).
+  robust exact differentiator of the same signal (nonlinear gains, ``|e|^2/3``,
+  ``|e|^1/2``, sign, in boundary layers for the 1 ms step).
 * ``fb.sldo(model, front=hodo(model, wo))``: a higher-order disturbance
   observer estimates d, d' and d'' from (x1, x2, u) through the plant
   model; xi1, xi2 follow algebraically from its states, nothing is

@@ -1,5 +1,7 @@
-"""Interactive design of FLC-SLDO: drag k1, k2, l1, eta, alpha and watch the
-paper's scenario re-simulate.
+"""Interactive design of FLC-SLDO
+==============================
+
+Drag k1, k2, l1, eta, alpha and watch the paper's scenario re-simulate.
 
 The scenario of Section 4 (x(0) = [1, 1]; d = 0, a step 0.5 at 20 s, the
 multi-sine from 40 s; 60 s at 1 ms) with FLC-SLDO (53) and, for reference,

@@ -1,4 +1,8 @@
-"""Why the SLDO's T2NFS learner, with the paper's rules, is an integrator.
+"""Why the SLDO's T2NFS learner is an integrator
+=============================================
+
+With the paper's rules, the learner integrates the sign of the sliding
+surface.
 
 The idea, in three steps (the derivation is in `flc_blocks.learners`):
 
@@ -16,8 +20,8 @@ The idea, in three steps (the derivation is in `flc_blocks.learners`):
    (43), s = tau_c + xi2/l1 = l1 e_d + (1 + eta l1) e_d' = d' + tau_n.  The
    learner integrates -sgn(d' + tau_n): it drives tau_n towards -d'.
 3. The rate bound.  tau_n changes by at most alpha per second, so it can
-   follow -d' only where |d''| < alpha: Theorem 2's alpha > d''* (0.375
-   bounds the multi-sine's |d''|).  At the paper's alpha = 0.03 it cannot,
+   follow -d' only where ``|d''| < alpha``: Theorem 2's alpha > d''* (0.375
+   bounds the multi-sine's ``|d''|``).  At the paper's alpha = 0.03 it cannot,
    and the conventional law tau_c carries the estimate; at alpha = 1 the
    learner takes over.
 

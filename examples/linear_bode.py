@@ -1,4 +1,5 @@
-"""How much of a disturbance reaches x1: the d -> x1 Bode magnitudes.
+"""How much of a disturbance reaches x1: the d -> x1 Bode magnitudes
+=================================================================
 
 `fb.disturbance_tf` linearizes each closed loop at the origin and returns its
 d -> x1 transfer function.  The paper's remarks read off it:
@@ -17,8 +18,8 @@ d -> x1 transfer function.  The paper's remarks read off it:
   0.5 / 1.5 rad/s, 16 and 31 times below FLC-BNDO.  Its slowest pole, -0.098,
   nearly cancels against a zero of dhat/d (-0.0977): it does not limit the
   bandwidth.  This holds for small signals only: the smoothed sign (56) is
-  linear for |s| << 0.05, which d = 1e-6 (sin 0.5t + sin 1.5t) keeps
-  (|s| < 3.4e-6); at d = 0.01 (...) |s| reaches 0.033 and the amplitude at
+  linear for ``|s| << 0.05``, which d = 1e-6 (sin 0.5t + sin 1.5t) keeps
+  (``|s| < 3.4e-6``); at d = 0.01 (...) ``|s|`` reaches 0.033 and the amplitude at
   0.5 rad/s is 24 % above the linear one; the paper's 0.15 is far outside.
 
 The markers are simulated: the steady amplitude of x1 under

@@ -1,4 +1,5 @@
-"""Closed-loop poles and equations of the paper's loops, from the blocks.
+"""Closed-loop poles and equations of the paper's loops, from the blocks
+=====================================================================
 
 Section 2 of the paper derives each closed loop by hand: (3) for FLC, (5)
 for FLC-I (with a typo, docs/deviations.md, 'The FLC-I closed loop'), (10)

@@ -1,4 +1,5 @@
-"""For which gains is FLC-I stable?  Routh-Hurwitz on the linearized loop.
+"""For which gains is FLC-I stable? Routh-Hurwitz on the linearized loop
+=====================================================================
 
 FLC-I's closed loop, (5) with its typo corrected (docs/deviations.md, 'The
 FLC-I closed loop'), has the

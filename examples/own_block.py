@@ -1,4 +1,5 @@
-"""Your own block: an actuator lag the FLC-BNDO design does not know about.
+"""Your own block: an actuator lag the FLC-BNDO design does not know about
+=======================================================================
 
 The paper's controllers assume the plant receives u at once.  Here a
 first-order actuator, ua' = (u - ua) / tau, sits between FLC-BNDO (12) and

@@ -1,4 +1,5 @@
-"""The paper's scenario (Section 4) with the conventional controllers.
+"""The paper's scenario (Section 4) with the conventional controllers
+==================================================================
 
 FLC (2), FLC-I (4) and FLC-BNDO (12) on the plant (55) from x(0) = [1, 1]:
 no disturbance for 0-20 s, a step d = 0.5 for 20-40 s, the multi-sine

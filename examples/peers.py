@@ -1,5 +1,8 @@
-"""The paper's designs beside its cited peer, sliding-mode control whose
-sliding surface contains the disturbance estimate (Yang, Li & Yu 2013).
+"""The paper's designs beside its cited peer, SMC-DO
+=================================================
+
+Sliding-mode control whose sliding surface contains the disturbance
+estimate (Yang, Li & Yu 2013).
 
 The idea: for the plant (1) the mismatched disturbance d enters x1' = x2 + d,
 where u cannot cancel it.  SMC-DO (`fb.smc_do`) slides on
@@ -10,7 +13,7 @@ plant, the BNDO and the controller, and run beside FLC, FLC-I, FLC-BNDO and
 FLC-SLDO on the paper's scenario (0 / step 0.5 / multi-sine), without noise
 and with measurement noise of 20 and 40 dB (one seed each; the Monte Carlo
 is `flc-blocks reproduce`, its peers.md).  The table: per segment, peak
-|x1|, late max |x1| (45-60 s), peak |u| and the control effort, the integral of
+``|x1|``, late max ``|x1|`` (45-60 s), peak ``|u|`` and the control effort, the integral of
 u^2; under noise the plant's true x1, the regulation error.
 
 Run:  python examples/peers.py [--show]

@@ -1,4 +1,5 @@
-"""The four controllers on the paper's scenario, and inside the SLDO.
+"""The four controllers on the paper's scenario, and inside the SLDO
+=================================================================
 
 Figures (a), (d), (e), (f) of the paper: x1 for FLC (2), FLC-I (4),
 FLC-BNDO (12) and FLC-SLDO (53); the true disturbance and the BNDO's and

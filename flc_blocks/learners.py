@@ -257,7 +257,7 @@ def adaptive_integrator(alpha0=0.03, gamma=0.3, *, alpha_bounds=(0.01, 3.0),
                         type2=True, learn_q=True, q0=0.5, sgn_delta=0.05,
                         inputs=None, outputs=None, states=None,
                         name="learner", params=None, dt=0):
-    """`sign_integrator` whose learning rate adapts: alpha' = gamma |s|.
+    """`sign_integrator` whose learning rate adapts, as :math:`\\gamma |s|`.
 
     .. math:: \\dot\\tau_n = -k\\,\\alpha\\,\\mathrm{sgn}(s), \\qquad
               \\dot\\alpha = \\mathrm{Proj}_{[\\alpha_{min}, \\alpha_{max}]}
@@ -267,20 +267,21 @@ def adaptive_integrator(alpha0=0.03, gamma=0.3, *, alpha_bounds=(0.01, 3.0),
     d^*` (docs/deviations.md, 'Learning rate and Theorem 2'); while the
     learner cannot follow d' the surface stays away from 0 and alpha grows,
     at a rate that falls as s does.  alpha never decreases (it has no
-    forgetting term), so it ends at the smallest rate that kept |s| small,
-    or at its bound :math:`\\alpha_{max}` (default 3, the largest rate of
-    the learner study; in the full T2NFS the paper's spread rule runs to a
-    non-finite spread at alpha = 10 on the paper's scenario, and not at 5),
-    which keeps the rate finite under noise, where |s| never vanishes.  The
-    projection at :math:`\\alpha_{max}` is a guard: ``guard`` is 1 and
-    ``guard_time`` grows while alpha sits at its bound.
+    forgetting term), so it ends at the smallest rate that kept
+    :math:`|s|` small, or at its bound :math:`\\alpha_{max}` (default 3, the
+    largest rate of the learner study; in the full T2NFS the paper's spread
+    rule runs to a non-finite spread at alpha = 10 on the paper's scenario,
+    and not at 5), which keeps the rate finite under noise, where
+    :math:`|s|` never vanishes.  The projection at :math:`\\alpha_{max}` is
+    a guard: ``guard`` is 1 and ``guard_time`` grows while alpha sits at its
+    bound.
 
     Parameters
     ----------
     alpha0 : float
         alpha(0), inside ``alpha_bounds``.
     gamma : float
-        Adaptation gain, > 0 (1/s per unit of |s|).
+        Adaptation gain, > 0 (1/s per unit of :math:`|s|`).
     alpha_bounds : (float, float)
         (alpha_min, alpha_max), 0 < min < max.
     type2, learn_q : bool

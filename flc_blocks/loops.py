@@ -35,6 +35,7 @@ from .validation import check_dt, check_finite
 
 __all__ = ["KINDS", "PEER_KINDS", "closed_loop", "initial_state"]
 
+#: The paper's four designs, as `closed_loop` names them.
 KINDS = ("flc", "flc-i", "flc-bndo", "flc-sldo")
 #: The paper's peer (its reference Yang2013), kept apart from the paper's own
 #: four, which the reproduction's figures and tables iterate over.
