@@ -44,7 +44,6 @@ exclude_patterns = ["_build", "**.ipynb_checkpoints",
                     "auto_examples/*.ipynb", "auto_examples/*.py",
                     "auto_examples/*.zip", "auto_examples/*.json",
                     "auto_examples/*.md5"]
-templates_path = ["_templates"]
 
 # Markdown: the guide's links to "deviations.md#measurement-noise" resolve
 # to the headings' GitHub-style anchors.

@@ -98,7 +98,8 @@ for a in ax:
     a.grid(True, which="both", alpha=0.3)
     a.legend(fontsize=8)
 fig.tight_layout()
-out = Path(__file__).with_suffix(".png")
+# beside this script (sphinx-gallery runs it without __file__)
+out = Path(globals().get("__file__", sys.argv[0])).with_suffix(".png")
 fig.savefig(out, dpi=100)
 print(f"saved {out}")
 if "--show" in sys.argv:

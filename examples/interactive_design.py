@@ -100,6 +100,7 @@ if "--show" in sys.argv:
     plt.show()
 else:
     sliders["k1"].set_val(4.0)           # one slider-driven re-simulation
-    out = Path(__file__).with_suffix(".png")
+    # beside this script (sphinx-gallery runs it without __file__)
+    out = Path(globals().get("__file__", sys.argv[0])).with_suffix(".png")
     fig.savefig(out, dpi=110)
     print(f"saved {out}")

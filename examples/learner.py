@@ -106,7 +106,8 @@ for a in ax:
     a.legend(loc="upper right", fontsize=7)
 ax[3].set_xlabel("time [s]")
 fig.tight_layout()
-out = Path(__file__).with_suffix(".png")
+# beside this script (sphinx-gallery runs it without __file__)
+out = Path(globals().get("__file__", sys.argv[0])).with_suffix(".png")
 fig.savefig(out, dpi=100)
 print(f"saved {out}")
 

@@ -97,7 +97,8 @@ for ax in (ax0, ax1):
     ax.grid(True)
 ax0.legend()
 fig.tight_layout()
-out = Path(__file__).with_suffix(".png")
+# beside this script (sphinx-gallery runs it without __file__)
+out = Path(globals().get("__file__", sys.argv[0])).with_suffix(".png")
 fig.savefig(out, dpi=120)
 print(f"saved {out}")
 if "--show" in sys.argv:

@@ -55,7 +55,8 @@ for ax, (xn, xs, yn, ys, fixed, boundary) in zip(axes, planes):
     print(f"{xn}-{yn} plane at {name} = {value:g}: {100 * share:.0f} % of "
           f"the grid stable")
 fig.tight_layout()
-out = Path(__file__).with_suffix(".png")
+# beside this script (sphinx-gallery runs it without __file__)
+out = Path(globals().get("__file__", sys.argv[0])).with_suffix(".png")
 fig.savefig(out, dpi=120)
 print(f"saved {out}")
 if "--show" in sys.argv:

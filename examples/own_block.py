@@ -128,6 +128,8 @@ ax2.set(xlabel="tau [s]", ylabel="max Re(pole)",
 ax2.legend(fontsize=8)
 
 fig.tight_layout()
-fig.savefig(Path(__file__).with_suffix(".png"), dpi=120)
+# beside this script (sphinx-gallery runs it without __file__)
+out = Path(globals().get("__file__", sys.argv[0])).with_suffix(".png")
+fig.savefig(out, dpi=120)
 if "--show" in sys.argv:
     plt.show()

@@ -43,7 +43,8 @@ for ax, signal in zip(axes, ("x1", "x2", "u")):
 axes[0].legend()
 axes[-1].set_xlabel("time [s]")
 fig.suptitle("Paper scenario: FLC, FLC-I, FLC-BNDO")
-out = Path(__file__).with_suffix(".png")
+# beside this script (sphinx-gallery runs it without __file__)
+out = Path(globals().get("__file__", sys.argv[0])).with_suffix(".png")
 fig.savefig(out, dpi=120)
 print(f"saved {out}")
 if "--show" in sys.argv:

@@ -105,7 +105,8 @@ for a in ax:
 ax[0].legend(loc="upper right", fontsize=8)
 fig.suptitle("The paper's designs and SMC-DO (Yang, Li & Yu 2013)")
 fig.tight_layout()
-out = Path(__file__).with_suffix(".png")
+# beside this script (sphinx-gallery runs it without __file__)
+out = Path(globals().get("__file__", sys.argv[0])).with_suffix(".png")
 fig.savefig(out, dpi=100)
 print(f"saved {out}")
 if "--show" in sys.argv:

@@ -57,7 +57,8 @@ for a in ax:
         a.legend(loc="upper right", fontsize=8)
 fig.suptitle("Paper scenario: the four controllers and the SLDO")
 fig.tight_layout()
-out = Path(__file__).with_suffix(".png")
+# beside this script (sphinx-gallery runs it without __file__)
+out = Path(globals().get("__file__", sys.argv[0])).with_suffix(".png")
 fig.savefig(out, dpi=100)
 print(f"saved {out}")
 print(f"guards of the learner acted {sl.outputs['guard_time'][-1]:.1f} s "
