@@ -103,4 +103,4 @@ else:
     # beside this script (sphinx-gallery runs it without __file__)
     out = Path(globals().get("__file__", sys.argv[0])).with_suffix(".png")
     fig.savefig(out, dpi=110)
-    print(f"saved {out}")
+    print(f"saved {out.name} beside the script")

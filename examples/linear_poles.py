@@ -100,6 +100,6 @@ fig.tight_layout()
 # beside this script (sphinx-gallery runs it without __file__)
 out = Path(globals().get("__file__", sys.argv[0])).with_suffix(".png")
 fig.savefig(out, dpi=120)
-print(f"saved {out}")
+print(f"saved {out.name} beside the script")
 if "--show" in sys.argv:
     plt.show()

@@ -60,7 +60,7 @@ fig.tight_layout()
 # beside this script (sphinx-gallery runs it without __file__)
 out = Path(globals().get("__file__", sys.argv[0])).with_suffix(".png")
 fig.savefig(out, dpi=100)
-print(f"saved {out}")
+print(f"saved {out.name} beside the script")
 print(f"guards of the learner acted {sl.outputs['guard_time'][-1]:.1f} s "
       f"of {T[-1]:.0f} s")
 if "--show" in sys.argv:
