@@ -54,6 +54,15 @@ myst_enable_extensions = ["dollarmath"]
 # be imported, else set them in italics.
 default_role = "autolink"
 autosummary_generate = True
+templates_path = ["_templates"]
+# module pages (API page, "Modules"): the members of the module's __all__
+# other than the top level's, which have their own pages ("top": their
+# defining module's full names)
+autosummary_ignore_module_all = False
+autosummary_context = {"top": sorted(
+    f"{getattr(flc_blocks, name).__module__}.{name}"
+    for name in flc_blocks.__all__
+    if callable(getattr(flc_blocks, name)))}
 autodoc_default_options = {"members": False}
 numpydoc_show_class_members = False
 numpydoc_class_members_toctree = False

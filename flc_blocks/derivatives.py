@@ -49,7 +49,7 @@ block (which reads xi1, xi2); w follows it with the time constant
 not do: :math:`\\tau` contains :math:`-\\eta l_1` times the lagged signal,
 which turns a lag T into an error of :math:`\\eta l_1 T/(1 + \\eta l_1)`
 times :math:`\\dot\\tau`, 0.05 s of lead for T = 0.05 s (tried: the late
-max |x1| doubled).  The lag on :math:`\\tau_n` enters :math:`\\tau` only as
+max ``|x1|`` doubled).  The lag on :math:`\\tau_n` enters :math:`\\tau` only as
 :math:`T_n \\dot\\tau_n / (1 + \\eta l_1)`, and
 :math:`|\\dot\\tau_n| \\le 2\\alpha` (the appendix), under 1e-5 with
 the paper's numbers.  With exact estimates the SLDO's error then obeys
@@ -61,7 +61,7 @@ is formed), not through an :math:`\\eta`-weighted derivative.
 Sampled data.  In the sampled-data loop at 1 ms (`flc_blocks.closed_loop`
 ``sampled=True``: the observer sees the plant's states only at the samples)
 the BNDO's estimate is a staircase, and a differentiator of it, linear or
-Levant's, sees its steps: over a 30 s scenario the late max |x1| (25-30 s)
+Levant's, sees its steps: over a 30 s scenario the late max ``|x1|`` (25-30 s)
 is 0.34 with the filter (wf = 50) and 0.89 with Levant's (L = 30), against
 0.0035 with the observer (wo = 20), which differentiates nothing
 (tests/test_derivatives.py, ``test_sampled_loop_at_1ms``).

@@ -21,9 +21,10 @@ metric                 definition
 =====================  =========================================================
 
 ``response="auto"`` (the default) picks between the two readings above from
-the data; ``response="step"`` forces the move from y_0 (A = |y_0 - y_f|) and
-``response="return"`` the returning reading (A = the peak deviation), for a
-segment whose start is known to be a step or a disturbance being rejected.
+the data; ``response="step"`` forces the move from y_0
+(:math:`A = |y_0 - y_f|`) and ``response="return"`` the returning reading
+(A = the peak deviation), for a segment whose start is known to be a step or
+a disturbance being rejected.
 """
 
 import numpy as np

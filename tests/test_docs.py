@@ -8,10 +8,13 @@ example of the gallery, so it is slow (about two minutes on this project's
 """
 
 import ast
+import html as htmllib
+import importlib
 import os
 import re
 import subprocess
 import sys
+import types
 from pathlib import Path
 
 import pytest
@@ -27,9 +30,10 @@ GUIDE = ["blocks", "own_block", "analysis", "simulation", "reproduction",
 
 
 def api_names():
-    """The entries of the API page's autosummary tables, in order, and the
-    module each is documented under (its last ``currentmodule``)."""
-    names, module = [], None
+    """The entries of the API page's autosummary tables, in order, each
+    with the module it is documented under (the last ``currentmodule``)
+    and the title of its section."""
+    names, module, section = [], None, None
     lines = API.read_text().splitlines()
     i = 0
     while i < len(lines):
@@ -37,13 +41,15 @@ def api_names():
         found = re.match(r"\.\. currentmodule:: (\S+)", line)
         if found:
             module = found.group(1)
+        if i + 1 < len(lines) and re.fullmatch(r"-{3,}", lines[i + 1]):
+            section = line
         if line.startswith(".. autosummary::"):
             i += 1
             while i < len(lines) and (not lines[i].strip()
                                       or lines[i].startswith(" ")):
                 entry = lines[i].strip()
                 if entry and not entry.startswith(":"):
-                    names.append((module, entry))
+                    names.append((module, section, entry))
                 i += 1
             continue
         i += 1
@@ -52,10 +58,17 @@ def api_names():
 
 def test_api_page_lists_every_public_name_once():
     """docs/api.rst's tables hold exactly flc_blocks.__all__, each name
-    once, documented as flc_blocks.<name>."""
+    once, documented as flc_blocks.<name>; its "Modules" table holds
+    submodules of the package only."""
     entries = api_names()
-    assert {module for module, _ in entries} == {"flc_blocks"}
-    names = [name for _, name in entries]
+    assert {module for module, _, _ in entries} == {"flc_blocks"}
+    names = [name for _, section, name in entries if section != "Modules"]
+    modules = [f"flc_blocks.{name}" for _, section, name in entries
+               if section == "Modules"]
+    assert modules and all(isinstance(importlib.import_module(m),
+                                      types.ModuleType) for m in modules)
+    # a module page would overwrite a public name's (same file name)
+    assert not {m.split(".", 1)[1] for m in modules} & set(fb.__all__)
     duplicates = sorted({n for n in names if names.count(n) > 1})
     assert not duplicates, f"listed more than once: {duplicates}"
     missing = sorted(set(fb.__all__) - set(names))
@@ -72,7 +85,9 @@ def test_api_parser_sees_the_tables():
                         re.M)
     count = sum(1 for b in blocks for line in b.splitlines()
                 if line.strip() and not line.strip().startswith(":"))
-    assert count == len(api_names()) == len(fb.__all__)
+    names = [name for _, section, name in api_names()
+             if section != "Modules"]
+    assert count == len(api_names()) and len(names) == len(fb.__all__)
 
 
 @pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.name)
@@ -90,7 +105,8 @@ def test_example_has_a_gallery_title(path):
 def _text(html):
     """The visible text of an HTML page, roughly."""
     html = re.sub(r"<(script|style)\b.*?</\1>", " ", html, flags=re.S)
-    return re.sub(r"\s+", " ", re.sub(r"<[^>]+>", " ", html))
+    text = re.sub(r"\s+", " ", re.sub(r"<[^>]+>", " ", html))
+    return htmllib.unescape(text)
 
 
 @pytest.mark.slow
@@ -116,6 +132,10 @@ def test_docs_build_with_warnings_as_errors(tmp_path):
     for name in fb.__all__:
         page = out / "generated" / f"flc_blocks.{name}.html"
         assert page.exists(), page
+    for _, section, name in api_names():
+        if section == "Modules":        # a module's page documents its own
+            page = out / "generated" / f"flc_blocks.{name}.html"
+            assert f'id="flc_blocks.{name}.' in page.read_text(), name
     for path in EXAMPLES:
         page = out / "auto_examples" / f"{path.stem}.html"
         html = page.read_text()
