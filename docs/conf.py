@@ -40,10 +40,7 @@ extensions = [
 
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
 root_doc = "index"
-exclude_patterns = ["_build", "**.ipynb_checkpoints",
-                    "auto_examples/*.ipynb", "auto_examples/*.py",
-                    "auto_examples/*.zip", "auto_examples/*.json",
-                    "auto_examples/*.md5"]
+exclude_patterns = ["_build", "**.ipynb_checkpoints"]
 
 # Markdown: the guide's links to "deviations.md#measurement-noise" resolve
 # to the headings' GitHub-style anchors.
