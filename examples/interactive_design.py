@@ -1,5 +1,7 @@
-"""Interactive design of FLC-SLDO: drag k1, k2, l1, eta, alpha and watch the
-paper's scenario re-simulate.
+"""Interactive design of FLC-SLDO
+==============================
+
+Drag k1, k2, l1, eta, alpha and watch the paper's scenario re-simulate.
 
 The scenario of Section 4 (x(0) = [1, 1]; d = 0, a step 0.5 at 20 s, the
 multi-sine from 40 s; 60 s at 1 ms) with FLC-SLDO (53) and, for reference,
@@ -98,6 +100,7 @@ if "--show" in sys.argv:
     plt.show()
 else:
     sliders["k1"].set_val(4.0)           # one slider-driven re-simulation
-    out = Path(__file__).with_suffix(".png")
+    # beside this script (sphinx-gallery runs it without __file__)
+    out = Path(globals().get("__file__", sys.argv[0])).with_suffix(".png")
     fig.savefig(out, dpi=110)
-    print(f"saved {out}")
+    print(f"saved {out.name} beside the script")

@@ -1,4 +1,5 @@
-"""Closed-loop poles and equations of the paper's loops, from the blocks.
+"""Closed-loop poles and equations of the paper's loops, from the blocks
+=====================================================================
 
 Section 2 of the paper derives each closed loop by hand: (3) for FLC, (5)
 for FLC-I (with a typo, docs/deviations.md, 'The FLC-I closed loop'), (10)
@@ -96,8 +97,9 @@ for ax in (ax0, ax1):
     ax.grid(True)
 ax0.legend()
 fig.tight_layout()
-out = Path(__file__).with_suffix(".png")
+# beside this script (sphinx-gallery runs it without __file__)
+out = Path(globals().get("__file__", sys.argv[0])).with_suffix(".png")
 fig.savefig(out, dpi=120)
-print(f"saved {out}")
+print(f"saved {out.name} beside the script")
 if "--show" in sys.argv:
     plt.show()

@@ -1,4 +1,5 @@
-"""For which gains is FLC-I stable?  Routh-Hurwitz on the linearized loop.
+"""For which gains is FLC-I stable? Routh-Hurwitz on the linearized loop
+=====================================================================
 
 FLC-I's closed loop, (5) with its typo corrected (docs/deviations.md, 'The
 FLC-I closed loop'), has the
@@ -54,8 +55,9 @@ for ax, (xn, xs, yn, ys, fixed, boundary) in zip(axes, planes):
     print(f"{xn}-{yn} plane at {name} = {value:g}: {100 * share:.0f} % of "
           f"the grid stable")
 fig.tight_layout()
-out = Path(__file__).with_suffix(".png")
+# beside this script (sphinx-gallery runs it without __file__)
+out = Path(globals().get("__file__", sys.argv[0])).with_suffix(".png")
 fig.savefig(out, dpi=120)
-print(f"saved {out}")
+print(f"saved {out.name} beside the script")
 if "--show" in sys.argv:
     plt.show()

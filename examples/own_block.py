@@ -1,4 +1,5 @@
-"""Your own block: an actuator lag the FLC-BNDO design does not know about.
+"""Your own block: an actuator lag the FLC-BNDO design does not know about
+=======================================================================
 
 The paper's controllers assume the plant receives u at once.  Here a
 first-order actuator, ua' = (u - ua) / tau, sits between FLC-BNDO (12) and
@@ -127,6 +128,8 @@ ax2.set(xlabel="tau [s]", ylabel="max Re(pole)",
 ax2.legend(fontsize=8)
 
 fig.tight_layout()
-fig.savefig(Path(__file__).with_suffix(".png"), dpi=120)
+# beside this script (sphinx-gallery runs it without __file__)
+out = Path(globals().get("__file__", sys.argv[0])).with_suffix(".png")
+fig.savefig(out, dpi=120)
 if "--show" in sys.argv:
     plt.show()

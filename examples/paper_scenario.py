@@ -1,4 +1,5 @@
-"""The paper's scenario (Section 4) with the conventional controllers.
+"""The paper's scenario (Section 4) with the conventional controllers
+==================================================================
 
 FLC (2), FLC-I (4) and FLC-BNDO (12) on the plant (55) from x(0) = [1, 1]:
 no disturbance for 0-20 s, a step d = 0.5 for 20-40 s, the multi-sine
@@ -42,8 +43,9 @@ for ax, signal in zip(axes, ("x1", "x2", "u")):
 axes[0].legend()
 axes[-1].set_xlabel("time [s]")
 fig.suptitle("Paper scenario: FLC, FLC-I, FLC-BNDO")
-out = Path(__file__).with_suffix(".png")
+# beside this script (sphinx-gallery runs it without __file__)
+out = Path(globals().get("__file__", sys.argv[0])).with_suffix(".png")
 fig.savefig(out, dpi=120)
-print(f"saved {out}")
+print(f"saved {out.name} beside the script")
 if "--show" in sys.argv:
     plt.show()

@@ -1,4 +1,5 @@
-"""The four controllers on the paper's scenario, and inside the SLDO.
+"""The four controllers on the paper's scenario, and inside the SLDO
+=================================================================
 
 Figures (a), (d), (e), (f) of the paper: x1 for FLC (2), FLC-I (4),
 FLC-BNDO (12) and FLC-SLDO (53); the true disturbance and the BNDO's and
@@ -56,9 +57,10 @@ for a in ax:
         a.legend(loc="upper right", fontsize=8)
 fig.suptitle("Paper scenario: the four controllers and the SLDO")
 fig.tight_layout()
-out = Path(__file__).with_suffix(".png")
+# beside this script (sphinx-gallery runs it without __file__)
+out = Path(globals().get("__file__", sys.argv[0])).with_suffix(".png")
 fig.savefig(out, dpi=100)
-print(f"saved {out}")
+print(f"saved {out.name} beside the script")
 print(f"guards of the learner acted {sl.outputs['guard_time'][-1]:.1f} s "
       f"of {T[-1]:.0f} s")
 if "--show" in sys.argv:
