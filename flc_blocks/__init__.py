@@ -18,6 +18,7 @@ the installed version.
 """
 
 import importlib
+import importlib.util
 import sys
 import types
 
@@ -104,6 +105,9 @@ def __getattr__(name):
                         name)
         globals()[name] = value
         return value
+    if not name.startswith("_") and \
+            importlib.util.find_spec(f"{__name__}.{name}") is not None:
+        return importlib.import_module(f".{name}", __name__)   # a submodule
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 

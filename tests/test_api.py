@@ -76,3 +76,16 @@ def test_every_kwargs_is_tested(fn):
     if takes:
         assert fn in FACTORIES or fn.__name__ in _OWN_TESTS, \
             f"add {fn.__name__} to FACTORIES"
+
+
+def test_submodules_are_attributes_of_a_fresh_import():
+    """``fb.analysis.held_states`` works right after ``import flc_blocks``
+    (the package imports lazily; a submodule is imported when named)."""
+    import subprocess
+    import sys
+    code = ("import flc_blocks as fb; print(fb.analysis.held_states.__name__,"
+            " fb.metrics.__name__)")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True,
+                          text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["held_states", "flc_blocks.metrics"]
