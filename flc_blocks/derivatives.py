@@ -411,7 +411,10 @@ def hodo(model, wo=50.0, *, l1=5.0, eta=10.0, gains=None,
     params : dict, optional
         python-control's parameter keyword: ``a0``, ..., ``b2``, ``l1``,
         ``eta``, ``tau_lag`` by name, overriding the arguments (checked by
-        the same rule, `check_hodo`, at run time too).
+        the same rule, `check_hodo`, at run time too).  The initial state
+        z_i(0) = -(a_i x1 + b_i x2) depends on the gains: to run other gains
+        from dhat_i(0) = 0, build the block with them (``wo=``, ``gains=``)
+        and take `flc_blocks.initial_state` of that.
     dt : float, True or None
         python-control's time base (`flc_blocks.plant`); `flc_blocks.sldo`
         takes the continuous block and discretizes the whole observer.

@@ -95,6 +95,8 @@ def test_grid_row_is_the_headline(quick):
     grid, _ = _numbers(quick / "sldo_grid.csv")
     assert len(grid) == len(G.GRID_REALIZATION) * len(G.GRID_ALPHA) * \
         len(G.GRID_DERIVATIVE)
+    # none diverges (a row whose initial state missed its tuning did)
+    assert [r["command"] for r in grid if r["diverged"] != "0"] == []
     own = [r for r in grid
            if r["command"] == "flc-blocks reproduce --input-hold linear"]
     assert len(own) == 1

@@ -8,7 +8,6 @@ alpha = 0.4 is above Theorem 2's bound d''* = 0.375 (docs/deviations.md,
 from dataclasses import replace
 
 from .. import metrics as m
-from ..derivatives import hodo_polynomial
 from .progress import null_progress
 from .report import markdown_table
 from .simulation import run, scenario
@@ -136,13 +135,13 @@ def sldo_grid(study, progress=None):
         progress.advance(1)
         loops = {}
         for alpha in GRID_ALPHA:
-            for entry in GRID_DERIVATIVE:
-                kind = entry["derivative"]
-                if kind not in loops:
-                    loops[kind] = s.loop("flc-sldo", derivative=kind)
+            for i, entry in enumerate(GRID_DERIVATIVE):
+                if i not in loops:      # one program a realization: cached
+                    loops[i] = s.loop("flc-sldo", **_built(entry))
                 p = {"alpha": alpha} | _runtime(entry)
+                kind = entry["derivative"]
                 try:
-                    r = run(s, loops[kind], T, d, p, progress)
+                    r = run(s, loops[i], T, d, p, progress)
                     nums = sldo_numbers(r, ref, s, d)
                 except FloatingPointError:
                     nums = {}
@@ -157,13 +156,17 @@ def sldo_grid(study, progress=None):
     return rows
 
 
+def _built(entry):
+    """What of a `GRID_DERIVATIVE` entry the loop is built with: the
+    observer's ``wo``, which also sets its initial state
+    (z_i(0) = -a_i x1(0), so that dhat_i(0) = 0)."""
+    return {k: v for k, v in entry.items() if k in ("derivative", "wo")}
+
+
 def _runtime(entry):
-    """A `GRID_DERIVATIVE` entry's tuning as the loop's run-time
-    parameters (the observer's gains for ``wo``)."""
-    if entry["derivative"] == "hodo":
-        return dict(zip(("a0", "a1", "a2"),
-                        hodo_polynomial(entry["wo"])[1:].tolist()))
-    return {"wf": entry["wf"], "zeta": entry["zeta"]}
+    """What of a `GRID_DERIVATIVE` entry is a run-time parameter of the
+    built loop: the filter's ``wf`` and ``zeta``."""
+    return {k: v for k, v in entry.items() if k in ("wf", "zeta")}
 
 
 def _tuning(entry):
