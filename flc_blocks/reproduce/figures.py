@@ -3,8 +3,9 @@
 Every line is drawn from every sample of the run, so a figure reaches the
 same extremes as the tables (`flc_blocks.reproduce.signal_extremes`; a test
 compares them).  The control signals (c) and the estimation signals (e)
-spike at the switches (|u| reaches about 150 a few ms after the step for
-FLC-SLDO, against about 2 in between): their main view is clipped to the
+spike at the switches (|u| reaches about 21 a few ms after the step for
+FLC-SLDO with the default observer, about 150 with the filter, against
+about 2 in between): their main view is clipped to the
 signals' ordinary range, the true peak is written on it, and a second panel
 shows the same lines at full scale; (e) adds tau_n on its own scale.  Phase
 portraits show one segment each, [a, b) as the metrics (the last segment
