@@ -12,7 +12,7 @@ from .progress import null_progress
 from .report import markdown_table
 from .simulation import run, scenario
 from .segments import segment_mask
-from .study import PAPER_PARAMETERS
+from .study import OTHER_TUNING, PAPER_PARAMETERS
 
 __all__ = ["sldo_grid", "sldo_numbers", "markdown", "runs", "GRID_ALPHA",
            "GRID_DERIVATIVE", "GRID_REALIZATION", "GRID_COLUMNS", "NAME",
@@ -147,7 +147,8 @@ def sldo_grid(study, progress=None):
                     nums = {}
                 given = {k: v for k, v in (study.params | entry |
                                            {"alpha": alpha}).items()
-                         if v != PAPER_PARAMETERS[k]}
+                         if v != PAPER_PARAMETERS[k]
+                         and k not in OTHER_TUNING[kind]}
                 rows.append({"realization": s.realization(), "alpha": alpha,
                              "derivative": kind, "tuning": _tuning(entry),
                              "diverged": int(not nums)} | nums |

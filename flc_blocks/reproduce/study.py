@@ -11,8 +11,8 @@ import math
 import numbers
 from dataclasses import dataclass, field, replace
 
-__all__ = ["Study", "PAPER_PARAMETERS", "PAPER_TABLE1", "STEP", "LABEL",
-           "INPUT_HOLDS", "THEORY_ALPHA", "D2_BOUND", "LEARNER_ALPHAS",
+__all__ = ["Study", "PAPER_PARAMETERS", "OTHER_TUNING", "PAPER_TABLE1", "STEP",
+           "LABEL", "INPUT_HOLDS", "THEORY_ALPHA", "D2_BOUND", "LEARNER_ALPHAS",
            "format_value"]
 
 #: The paper's loops, as `flc_blocks.KINDS` (this module imports no
@@ -33,6 +33,10 @@ PAPER_PARAMETERS = {"k1": 3.0, "k2": 5.0, "ki": 3.0, "x0": (1.0, 1.0),
                     "zeta": 0.7, "n_mf": (3, 3), "type2": True,
                     "learn_q": True, "innovation": "sldo",
                     "sgn_delta": 0.05}
+
+#: Each derivative realization's view of the others' tuning parameters:
+#: not to be set with it (``l2`` is also FLC-BNDO's, so it may be).
+OTHER_TUNING = {"hodo": ("wf", "zeta"), "filter": ("wo",)}
 
 #: The loops that take each parameter.
 _OBSERVED = ("flc-bndo", "flc-sldo") + PEER_KINDS
@@ -246,8 +250,7 @@ class Study:
         for name, value in self.params.items():
             PARAMETER_RULES[name](name, value)
         realization = self.value("derivative")
-        other = {"hodo": ("wf", "zeta"), "filter": ("wo",)}[realization]
-        for name in other:
+        for name in OTHER_TUNING[realization]:
             if name in self.params:
                 raise ValueError(f"params: {name} tunes another derivative "
                                  f"realization than {realization!r}; set "
