@@ -69,7 +69,7 @@ import numpy as np
 
 from .loops import closed_loop
 from .realization import Kernel, block, rename
-from .t2nfs import LEARNER_OUTPUTS
+from .t2nfs import LEARNER_OUTPUTS, normalize_memberships
 from .validation import (check_count, check_in_range, check_pair,
                          check_positive, check_vector)
 
@@ -348,26 +348,22 @@ def _consequent_make(layout, jit):
     q and guard_time, whether q learns and q0."""
     I, J, nset, C1, C2, S1, S2, o_q, o_g, learn_q, q0 = layout
 
+    # the normalized firing of set k is W[k (I + J) + i] W[k (I + J) + I + j]
+    normalize, up = jit(normalize_memberships), (nset - 1) * (I + J)
+
     @jit
     def firing(xi1, xi2):
-        """Normalized firing strengths W[k, i, j], (19)-(25)."""
-        W = np.empty((nset, I, J))
+        """The normalized memberships at the inputs, sets k = 0 (lower) and
+        nset - 1 (upper), (19)-(25) (`flc_blocks.t2nfs.normalize_memberships`,
+        shared with the T2NFS)."""
+        m = np.empty(nset * (I + J))
         for k in range(nset):
-            low = np.inf
             for i in range(I):
-                n1 = ((xi1 - C1[k, i]) / S1[k, i]) ** 2
-                for j in range(J):
-                    W[k, i, j] = n1 + ((xi2 - C2[k, j]) / S2[k, j]) ** 2
-                    low = min(low, W[k, i, j])
-            total = 0.0
-            for i in range(I):
-                for j in range(J):
-                    W[k, i, j] = np.exp(low - W[k, i, j])
-                    total += W[k, i, j]
-            for i in range(I):
-                for j in range(J):
-                    W[k, i, j] /= total
-        return W
+                m[k * (I + J) + i] = ((xi1 - C1[k, i]) / S1[k, i]) ** 2
+            for j in range(J):
+                m[k * (I + J) + I + j] = ((xi2 - C2[k, j]) / S2[k, j]) ** 2
+        normalize(m, nset, I, J)
+        return m
 
     @jit
     def weight_q(x):
@@ -385,11 +381,13 @@ def _consequent_make(layout, jit):
             norm = 0.0
             for i in range(I):
                 for j in range(J):
-                    m = q * W[0, i, j] + (1.0 - q) * W[nset - 1, i, j]
+                    m = q * W[i] * W[I + j] + \
+                        (1.0 - q) * W[up + i] * W[up + I + j]
                     norm += m * m
             for i in range(I):
                 for j in range(J):
-                    m = q * W[0, i, j] + (1.0 - q) * W[nset - 1, i, j]
+                    m = q * W[i] * W[I + j] + \
+                        (1.0 - q) * W[up + i] * W[up + I + j]
                     dx[i * J + j] = -m / norm * g             # (33)
         if nset == 2:
             dq = 0.0
@@ -397,7 +395,8 @@ def _consequent_make(layout, jit):
                 D = 0.0
                 for i in range(I):
                     for j in range(J):
-                        D += x[i * J + j] * (W[0, i, j] - W[1, i, j])
+                        D += x[i * J + j] * (
+                            W[i] * W[I + j] - W[up + i] * W[up + I + j])
                 dq = -g * D / (D * D + p[2])      # normalized (34)
                 if (q >= 1.0 and dq > 0) or (q <= 0.0 and dq < 0):
                     dq = 0.0
@@ -414,8 +413,9 @@ def _consequent_make(layout, jit):
         tau = 0.0
         for i in range(I):
             for j in range(J):
-                tau += x[i * J + j] * (q * W[0, i, j]
-                                       + (1.0 - q) * W[nset - 1, i, j])
+                tau += x[i * J + j] * (
+                    q * W[i] * W[I + j]
+                    + (1.0 - q) * W[up + i] * W[up + I + j])
         y[0] = tau                                       # (24)
         y[1] = q if nset == 2 else q0
         y[2] = learn(x, u, p, W, dx, fill)

@@ -52,7 +52,9 @@ long any has acted):
    output) clipped to [0, 1] should an integration step overshoot.
 5. The normalization (25) is computed with the smallest exponent removed,
    :math:`\\tilde w_{ij} = e^{-(E_{ij} - E_{min})} / \\sum e^{-(E - E_{min})}`,
-   the same value without underflow when every membership is tiny.
+   the same value without underflow when every membership is tiny (as the
+   product of the two inputs' normalized memberships,
+   `normalize_memberships`).
 
 Initial values (docs/deviations.md, 'Learner initial values'; the paper
 gives only q(0) = 0.5): centres
@@ -72,7 +74,7 @@ from .validation import (check_count, check_in_range, check_pair,
                          check_positive, check_vector)
 
 __all__ = ["t2nfs", "sgn", "default_centres", "check_learning",
-           "LEARNER_OUTPUTS"]
+           "normalize_memberships", "LEARNER_OUTPUTS"]
 
 LEARNER_OUTPUTS = ["tau_n", "q", "guard", "guard_time"]
 
@@ -236,41 +238,85 @@ def check_learning(p):
             raise ValueError(f"{k}: must be positive, got {p[k]}")
 
 
+def normalize_memberships(m, nset, I, J):
+    """The normalized firing strengths (23), (25) in product form, in place.
+
+    With :math:`\\underline w_{ij} = \\underline\\mu_{1i}
+    \\underline\\mu_{2j}` (23) (likewise upper),
+    :math:`\\sum_{ij} w_{ij} = \\sum_i \\mu_{1i} \\sum_j \\mu_{2j}`, so
+    the normalized firing strength (25) is the product of the two inputs'
+    normalized memberships, :math:`\\tilde w_{ij} = \\tilde\\mu_{1i}
+    \\tilde\\mu_{2j}`, :math:`\\tilde\\mu_{1i} = \\mu_{1i} / \\sum_i
+    \\mu_{1i}`: I + J exponentials per set instead of I J.  Each is
+    computed with its input's smallest exponent removed, :math:`\\tilde
+    \\mu_{1i} = e^{-(N_{1i}^2 - \\min_i N_{1i}^2)} / \\sum`, which removes
+    :math:`E_{min} = \\min N_1^2 + \\min N_2^2` from the firing strengths
+    (guard 5 of the module notes).  The interval type-2 learners share it
+    (`t2nfs`, `flc_blocks.learners.consequent_learner`); their kernels
+    compile it (numba) or run it as it is.
+
+    Parameters
+    ----------
+    m : ndarray, shape (nset * (I + J),)
+        For each set k (0 lower, ``nset - 1`` upper), the squared distances
+        :math:`N^2 = ((\\xi - c) / \\sigma)^2` (19)-(22) of input 1's I
+        membership functions, then of input 2's J; replaced by the
+        normalized memberships.
+    nset, I, J : int
+        Sets (2 for type 2, 1 for type 1) and membership functions per
+        input.
+
+    Examples
+    --------
+    >>> m = np.array([0.0, 1.0, 0.5, 0.5])
+    >>> normalize_memberships(m, 1, 2, 2)
+    >>> np.round(m, 4).tolist()
+    [0.7311, 0.2689, 0.5, 0.5]
+    >>> w = np.exp(-(np.add.outer([0.0, 1.0], [0.5, 0.5])))
+    >>> bool(np.allclose(np.outer(m[:2], m[2:]), w / w.sum()))
+    True
+    """
+    for k in range(nset):
+        for o, n in ((k * (I + J), I), (k * (I + J) + I, J)):
+            low = m[o]
+            for i in range(1, n):
+                low = min(low, m[o + i])
+            total = 0.0
+            for i in range(n):
+                m[o + i] = np.exp(low - m[o + i])
+                total += m[o + i]
+            for i in range(n):
+                m[o + i] /= total
+
+
 def _t2nfs_make(layout, jit):
     """The learner's kernel; ``layout`` holds its sizes, state offsets and
     guard constants (`t2nfs`)."""
     (I, J, nset, o_r1, o_r2, o_s1, o_s2, o_f, o_q, o_g, s_min, s_max, N_min,
      D_min, learn_q, q0) = layout
 
-    # Written with loops over scalars and one array per call (the
-    # firing strengths), so that the compiled kernel allocates little
-    # (the fast simulator calls it four times a step); `both` computes
-    # the firing strengths and the learning pass (guard count and
-    # derivative) once for the output and the update.
+    # Written with loops over scalars and one small array per call (the
+    # normalized memberships, `normalize_memberships`), so that the compiled kernel
+    # allocates little (the fast simulator calls it four times a step);
+    # `both` computes the memberships and the learning pass (guard count
+    # and derivative) once for the output and the update.
+    # the normalized firing of set k is W[k (I + J) + i] W[k (I + J) + I + j]
+    normalize, up = jit(normalize_memberships), (nset - 1) * (I + J)
 
     @jit
     def firing(x):
-        """Normalized firing strengths W[k, i, j] of set k (0 lower,
-        1 upper), (19)-(25)."""
-        W = np.empty((nset, I, J))
+        """The normalized memberships of both inputs, sets k = 0 (lower)
+        and 1 (upper), (19)-(25) (`normalize_memberships`)."""
+        m = np.empty(nset * (I + J))
         for k in range(nset):
-            low = np.inf
             for i in range(I):
-                s1 = min(max(x[o_s1 + k * I + i], s_min), s_max)
-                n1 = (x[o_r1 + k * I + i] / s1) ** 2
-                for j in range(J):
-                    s2 = min(max(x[o_s2 + k * J + j], s_min), s_max)
-                    W[k, i, j] = n1 + (x[o_r2 + k * J + j] / s2) ** 2
-                    low = min(low, W[k, i, j])
-            total = 0.0
-            for i in range(I):
-                for j in range(J):
-                    W[k, i, j] = np.exp(low - W[k, i, j])
-                    total += W[k, i, j]
-            for i in range(I):
-                for j in range(J):
-                    W[k, i, j] /= total
-        return W
+                s = min(max(x[o_s1 + k * I + i], s_min), s_max)
+                m[k * (I + J) + i] = (x[o_r1 + k * I + i] / s) ** 2
+            for j in range(J):
+                s = min(max(x[o_s2 + k * J + j], s_min), s_max)
+                m[k * (I + J) + I + j] = (x[o_r2 + k * J + j] / s) ** 2
+        normalize(m, nset, I, J)
+        return m
 
     @jit
     def weight_q(x):
@@ -280,7 +326,8 @@ def _t2nfs_make(layout, jit):
     @jit
     def mix(W, q, i, j):
         """M_ij = q W_lower + (1 - q) W_upper, the weight of (24), (33)."""
-        return q * W[0, i, j] + (1.0 - q) * W[nset - 1, i, j]
+        return q * W[i] * W[I + j] + \
+            (1.0 - q) * W[up + i] * W[up + I + j]
 
     @jit
     def learn(x, u, p, W, dx, fill):
@@ -318,7 +365,8 @@ def _t2nfs_make(layout, jit):
             D = 0.0
             for i in range(I):
                 for j in range(J):
-                    D += x[o_f + i * J + j] * (W[0, i, j] - W[1, i, j])
+                    D += x[o_f + i * J + j] * (
+                            W[i] * W[I + j] - W[up + i] * W[up + I + j])
             if abs(D) < D_min:
                 dq = 0.0
                 count += 1
