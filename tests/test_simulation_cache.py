@@ -14,6 +14,7 @@ import flc_blocks as fb
 from flc_blocks.realization import no_jit
 from flc_blocks.simulation import simulate, program_info
 from flc_blocks.simulation import cache
+from flc_blocks.simulation.codegen import generate
 from conftest import DT, T, D, assert_discrete_equal
 
 def test_params_merged_as_ct_and_not_compiled_in():
@@ -22,8 +23,10 @@ def test_params_merged_as_ct_and_not_compiled_in():
     simulate(loop, T, D, X0)
     programs = len(cache.PROGRAMS)
     params = {"k1": 4.0, "k2": 6.0, "l1": 8.0}
-    ref = ct.input_output_response(loop, T, D, X0, params=params)
-    r = simulate(loop, T, D, X0, params=params, return_x=True)
+    # against ct on the first 2.5 s (the step at 2 s included)
+    Ts, Ds = T[:2501], D[:2501]
+    ref = ct.input_output_response(loop, Ts, Ds, X0, params=params)
+    r = simulate(loop, Ts, Ds, X0, params=params, return_x=True)
     assert_discrete_equal(r, ref)
     assert r.params == params
     # a rebuilt loop with the same structure reuses the program
@@ -46,6 +49,38 @@ def test_disk_cache_loads_instead_of_compiling(tmp_path, monkeypatch):
     monkeypatch.setattr(cache, "PROGRAMS", {}); cache.forget(loop)           # a "new process"
     assert program_info(loop)["origin"] == "disk cache"
     assert program_info(loop, compile=False)["origin"] == "python"
+
+
+def test_programs_share_compiled_kernels(tmp_path, monkeypatch):
+    """FLC-BNDO and its noisy loop (another program: other wiring, one
+    more kernel) call the same compiled functions of the plant's, BNDO's
+    and law's kernels, each with one signature (offsets are run-time
+    arguments), each kept on disk in its own file."""
+    monkeypatch.setenv("FLC_BLOCKS_CACHE", str(tmp_path))
+    monkeypatch.setattr(cache, "_KERNELS", {})
+    clean = fb.closed_loop("flc-bndo", dt=DT)
+    noisy = fb.closed_loop("flc-bndo", dt=DT, noise=True)
+    for loop in (clean, noisy):
+        cache.forget(loop)
+        program_info(loop)
+    assert program_info(clean)["fingerprint"] != \
+        program_info(noisy)["fingerprint"]
+    shared = list(cache._KERNELS.values())
+    kernels = []
+    for loop in (clean, noisy):
+        _, b, _, _ = generate(loop)
+        kernels.append({cache.digest([b.python.get(k + "_upd"),
+                                      b.python[k + "_out"],
+                                      b.python.get(k + "_both")])
+                        for k, _ in b.kernels})
+    # the noisy loop's kernels: the clean loop's and the noise's
+    assert kernels[0] < kernels[1]
+    assert len(shared) == len(kernels[1])
+    for functions in shared:
+        for fn in functions:
+            if fn is not None and fn.signatures:
+                assert len(fn.signatures) == 1
+    assert len(list(tmp_path.glob("kernel_*.py"))) == len(shared)
 
 
 

@@ -11,15 +11,19 @@ in).
 
 With numba, programs are compiled with ``numba.njit`` and cached on disk
 (``cache=True``) in ``$FLC_BLOCKS_CACHE`` (default ``~/.cache/flc_blocks``),
-so a new process loads instead of compiling; kernels with equal code are
-compiled once per process and shared by all the programs that call them.
-A program with foreign leaves (plain Python blocks) has no fingerprint:
-it is compiled in memory, once per system.
+so a new process loads instead of compiling.  Each kernel is compiled once,
+on its own, and cached on disk on its own (`SHARED`: its functions called
+on whole arrays at offsets given at run time, the kernel's code inlined
+into them): programs that differ in wiring, in their other blocks or in
+noise inputs reuse it, and only their generated glue is compiled (inlined
+into ``run``).  A program with foreign leaves (plain Python blocks) has no
+fingerprint: it is compiled in memory, once per system.
 """
 
 import functools
 import hashlib
 import importlib.util
+import inspect
 import os
 import sys as _sys
 import threading
@@ -140,7 +144,7 @@ def fingerprint_of(source, b, compiled):
         return None
     try:
         text = digest([source, sorted(b.python.items()), affine_into,
-                       first_nonfinite, _jitted.__code__, compiled,
+                       first_nonfinite, _jitted.__code__, SHARED, compiled,
                        numba.__version__ if numba else None])
     except NoFingerprint:
         return None
@@ -154,35 +158,140 @@ def cache_dir():
 
 
 _HELPERS = {}
-_KERNELS = {}       # digest of a kernel's Python functions -> jitted ones
+_KERNELS = {}       # digest of a kernel's functions -> its shared functions
+
+#: a kernel's functions as the fused program calls them: on whole arrays,
+#: at offsets (one compiled function per kernel, whatever program, wiring
+#: or place in the state vector calls it)
+SHARED = '''"""A kernel's functions on whole arrays at offsets (flc_blocks)."""
 
 
-def _jitted(kernel, update, output, both, inline=True):
-    """``kernel.functions(jit)`` compiled to be inlined into the fused pass
-    (or, with ``inline=False``, called), shared by programs with equal
-    kernels.
+@_jit
+def out(t, x, w, p, y, xa, xb, ua, ub, pa, pb, ya, yb):
+    _out(t, x[xa:xb], w[ua:ub], p[pa:pb], y[ya:yb])
 
-    ``inline="always"`` makes numba inline the kernels (and their helpers)
-    into the generated pass, where the slices' offsets are constants; the
-    generated functions themselves are not inlined (that makes the first
-    compile several times longer for a tenth less run time).  Older numba
-    (seen with 0.60, 0.61 and 0.63) fails to lower some inlined kernels (a
-    ``raise`` with run-time arguments: ``KeyError`` in
-    ``lower_dynamic_raise``); `Program` then
-    compiles the same program with the kernels called, not inlined.
+
+@_jit
+def upd(t, x, w, p, dx, xa, xb, ua, ub, pa, pb, da, db):
+    _upd(t, x[xa:xb], w[ua:ub], p[pa:pb], dx[da:db])
+
+
+@_jit
+def both(t, x, w, p, y, dx, xa, xb, ua, ub, pa, pb, ya, yb):
+    _both(t, x[xa:xb], w[ua:ub], p[pa:pb], y[ya:yb], dx[xa:xb])
+'''
+
+
+def _import(name, source, ns):
+    """Execute ``source`` as module ``name`` from a file in the cache
+    folder (numba's disk cache finds its functions by the module's file
+    and name); None when the folder is not writable."""
+    folder = cache_dir()
+    path = folder / f"{name}.py"
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        if not path.exists():
+            tmp = path.with_suffix(f".{os.getpid()}.tmp")
+            tmp.write_text(source)
+            os.replace(tmp, path)
+    except OSError:
+        return None
+    modname = f"flc_blocks_{name}"
+    spec = importlib.util.spec_from_file_location(modname, path)
+    module = importlib.util.module_from_spec(spec)
+    module.__dict__.update(ns)
+    _sys.modules[modname] = module      # numba's cache finds it by name
+    spec.loader.exec_module(module)
+    return module
+
+
+def _helpers():
+    """The generated code's helpers, compiled once (one signature each:
+    calls with constant offsets would otherwise compile a version per
+    program) and cached on disk."""
+    with _LOCK:
+        if _HELPERS:
+            return
+        source = "import numpy as np\n\n\n@_jit\n" + "\n\n@_jit\n".join(
+            inspect.getsource(fn) for fn in (affine_into, first_nonfinite))
+        key = hashlib.sha256((source + numba.__version__).encode())
+        jit = numba.njit(nogil=True, cache=True)
+        module = _import(f"helpers_{key.hexdigest()}", source, {"_jit": jit})
+        if module is None:
+            module = types.SimpleNamespace()
+            exec(compile(source, "<flc_blocks helpers>", "exec"),
+                 {"_jit": numba.njit(nogil=True)}, vars(module))
+        a, i = numba.float64[::1], numba.int64
+        for name, sig in (("affine_into", (a, i, i, i, a, i, i, i, a, i, a,
+                                           i)), ("first_nonfinite", (a,))):
+            fn = getattr(module, name)
+            fn.compile(sig)
+            fn.disable_compile()
+            _HELPERS["_" + name] = fn
+
+
+def _jitted(kernel, update, output, both, used, inline=True):
+    """The shared functions of a kernel (`SHARED`), compiled once per
+    process and cached on disk on their own, so that programs differing in
+    wiring, in the other blocks or in noise inputs reuse them.
+
+    Inside each shared function numba inlines the kernel's own functions
+    (and their helpers), where the slices' offsets and the constants are
+    known to it (``inline="always"``).  Older numba (seen with 0.60, 0.61
+    and 0.63) fails to lower some inlined kernels (a ``raise`` with
+    run-time arguments: ``KeyError`` in ``lower_dynamic_raise``); `Program`
+    then compiles the same program with ``inline=False``, the kernel's
+    functions called.
     """
-    def functions():
-        return kernel.functions(numba.njit(inline="always") if inline
+    def shared(cache):
+        made = kernel.functions(numba.njit(inline="always") if inline
                                 else numba.njit)
+        ns = {"_upd": made[0], "_out": made[1], "_both": made[2]}
+        module = None
+        if cache is not None:
+            module = _import(f"kernel_{cache}", SHARED, dict(
+                ns, _jit=numba.njit(cache=True, nogil=True)))
+        if module is None:
+            module = types.SimpleNamespace()
+            exec(compile(SHARED, "<flc_blocks kernel>", "exec"),
+                 dict(ns, _jit=numba.njit(nogil=True)), vars(module))
+        return (module.upd if made[0] is not None else None, module.out,
+                module.both if made[2] is not None else None)
+
+    def ready(fn, kind):
+        # one signature, offsets as int64 (a call with constant offsets
+        # would otherwise compile a version per offset)
+        with _LOCK:
+            if not fn.signatures:
+                fn.compile(_shared_signature(kind))
+                fn.disable_compile()
+        return fn
 
     try:
-        key = digest([update, output, both, inline])
+        key = hashlib.sha256(digest([update, output, both, inline, SHARED,
+                                     numba.__version__]).encode()
+                             ).hexdigest()
     except NoFingerprint:
-        return functions()
-    with _LOCK:
-        if key not in _KERNELS:
-            _KERNELS[key] = functions()
-        return _KERNELS[key]
+        found = shared(None)
+    else:
+        with _LOCK:
+            if key not in _KERNELS:
+                _KERNELS[key] = shared(key)
+            found = _KERNELS[key]
+    return tuple(None if fn is None or kind not in used else ready(fn, kind)
+                 for fn, kind in zip(found, ("upd", "out", "both")))
+
+
+def _shared_signature(kind):
+    f, a, i = numba.float64, numba.float64[::1], numba.int64
+    return (f,) + (a,) * (5 if kind == "both" else 4) + (i,) * 8
+
+
+def _python_shared(update, output, both):
+    """`SHARED` as plain Python around the kernel's Python functions."""
+    ns = {"_upd": update, "_out": output, "_both": both, "_jit": no_jit}
+    exec(compile(SHARED, "<flc_blocks kernel>", "exec"), ns)
+    return ns["upd"], ns["out"], ns["both"]
 
 
 def _callback(fn, key, t, x, u, out):
@@ -190,20 +299,25 @@ def _callback(fn, key, t, x, u, out):
     fn(t, x, u, out, _FOREIGN.ctx[key])
 
 
-def _namespace(b, compiled, inline=True):
+def _namespace(b, source, compiled, inline=True):
     """What the generated source refers to, compiled or plain Python."""
     ns = {"np": np, "_callback": _callback}
     ns.update(b.foreign)
     if compiled:
-        if not _HELPERS:
-            _HELPERS.update(_affine_into=numba.njit(affine_into),
-                            _first_nonfinite=numba.njit(first_nonfinite))
-        ns.update(_HELPERS, _jit=numba.njit, _objmode=numba.objmode)
+        _helpers()
+        # the generated glue inlined into run (one function typed and
+        # optimized once); not around object-mode callbacks, nor in the
+        # fallback for older numba (see _jitted)
+        glue = numba.njit(inline="always") if inline and not b.foreign \
+            else numba.njit
+        ns.update(_HELPERS, _jit=glue, _objmode=numba.objmode)
         for prefix, kernel in b.kernels:
+            used = {kind for kind in ("upd", "out", "both")
+                    if f"{prefix}_{kind}(" in source}
             update, output, both = _jitted(
                 kernel, b.python.get(prefix + "_upd"),
                 b.python[prefix + "_out"], b.python.get(prefix + "_both"),
-                inline)
+                used, inline)
             ns[prefix + "_out"] = output
             if update is not None:
                 ns[prefix + "_upd"] = update
@@ -213,6 +327,15 @@ def _namespace(b, compiled, inline=True):
         ns.update(_affine_into=affine_into, _first_nonfinite=first_nonfinite,
                   _jit=no_jit, _entry=no_jit, _objmode=nullcontext)
         ns.update(b.python)
+        for prefix, kernel in b.kernels:
+            update, output, both = _python_shared(
+                b.python.get(prefix + "_upd"), b.python[prefix + "_out"],
+                b.python.get(prefix + "_both"))
+            ns[prefix + "_out"] = output
+            if prefix + "_upd" in b.python:
+                ns[prefix + "_upd"] = update
+            if prefix + "_both" in b.python:
+                ns[prefix + "_both"] = both
     return ns
 
 
@@ -240,14 +363,14 @@ class Program:
         with self._lock:
             if self._run is None:
                 start = time.perf_counter()
-                ns = _namespace(self._builder, self.compiled)
+                ns = _namespace(self._builder, self.source, self.compiled)
                 if self.compiled:
                     try:
                         self._run = self._compile(ns)
                     except (KeyError, numba.core.errors.NumbaError):
                         # see _jitted: the kernels called, not inlined
                         self._run = self._compile(_namespace(
-                            self._builder, True, inline=False))
+                            self._builder, self.source, True, inline=False))
                         self.inlined = False
                 else:
                     exec(compile(self.source, "<flc_blocks fused>", "exec"),

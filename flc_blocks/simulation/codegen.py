@@ -38,6 +38,10 @@ How a step advances (the ``mode``):
   zero-order hold; docs/deviations.md, 'Inputs between samples');
 * ``static``: no states, outputs only.
 
+A kernel leaf is called through its kernel's shared functions
+(`flc_blocks.simulation.cache.SHARED`): whole arrays and the offsets of its
+slices, ``k_out(t, x, w, p, y, xa, xb, ua, ub, pa, pb, ya, yb)``, so one
+compiled function serves every program and place that uses the kernel.
 A discretization nested in a diagram is one leaf whose functions run their
 own RK4 step in the scratch space they are given.  A foreign leaf (a plain
 `control.NonlinearIOSystem`) is called back through ``_objmode`` (numba's
@@ -122,11 +126,20 @@ def emit_flat(F, b, step=True):
                     f"{NL + io[j]}, {into}, {xo[j]})\n")
         fn, dst, at, n = (leaf.out, "w", lo[j], leaf.ny) if what == "out" \
             else (leaf.upd, into, xo[j], leaf.nx)
+        if leaf.kernel:
+            # a kernel's shared function: whole arrays and offsets
+            return (f"    {fn}(t, x, w, p, {dst}, {xo[j]}, {xo[j + 1]}, "
+                    f"{NL + io[j]}, {NL + io[j + 1]}, {po[j]}, {po[j + 1]}, "
+                    f"{at}, {at + n})\n")
         return (f"    {fn}(t, {x}, {u}, p[{po[j]}:{po[j + 1]}], "
                 f"{dst}[{at}:{at + n}]{scratch(j)})\n")
 
     def call_both(j):
         leaf = F.leaves[j]
+        if leaf.kernel:
+            return (f"    {leaf.both}(t, x, w, p, w, dx, {xo[j]}, "
+                    f"{xo[j + 1]}, {NL + io[j]}, {NL + io[j + 1]}, {po[j]}, "
+                    f"{po[j + 1]}, {lo[j]}, {lo[j + 1]})\n")
         return (f"    {leaf.both}(t, x[{xo[j]}:{xo[j + 1]}], "
                 f"w[{NL + io[j]}:{NL + io[j + 1]}], p[{po[j]}:{po[j + 1]}], "
                 f"w[{lo[j]}:{lo[j + 1]}], dx[{xo[j]}:{xo[j + 1]}])\n")

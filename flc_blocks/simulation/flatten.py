@@ -71,6 +71,7 @@ class Leaf:
     both: str | None = None
     scratch: int = 0
     foreign: bool = False
+    kernel: bool = False    # out/upd/both are a kernel's shared functions
 
 
 @dataclass
@@ -216,7 +217,8 @@ def _kernel(sys, b):
     leaf = Leaf(sys.name, sys.nstates, sys.ninputs, sys.noutputs,
                 len(names), k + "_out",
                 k + "_upd" if update is not None else None, deps, soft,
-                both=k + "_both" if k + "_both" in b.python else None)
+                both=k + "_both" if k + "_both" in b.python else None,
+                kernel=True)
     return single(leaf, pack)
 
 
