@@ -23,6 +23,10 @@ D = fb.step(T, 2.0, 0.5, until=4.0) + fb.multisine(T, start=4.0)
 # the SLDO's ct reference is slow: 1.5 s with the step at 1 s
 T_SL = fb.paper_time(1.5, DT)
 D_SL = fb.step(T_SL, 1.0, 0.5)
+# the discrete SLDO against ct (equal to 1e-12 step by step, so a shorter
+# run with the step's first 0.25 s tells as much): 0.5 s, the step at 0.25 s
+T_SLD = fb.paper_time(0.5, DT)
+D_SLD = fb.step(T_SLD, 0.25, 0.5)
 
 
 @pytest.fixture(scope="session")

@@ -16,7 +16,13 @@ matplotlib.use("Agg")
 EXAMPLES = sorted((Path(__file__).parent.parent / "examples").glob("*.py"))
 
 
-@pytest.mark.parametrize("path", EXAMPLES, ids=lambda p: p.name)
+#: examples that take over 20 s (they run with the slow tests)
+SLOW = {"linear_stability_region.py"}
+
+
+@pytest.mark.parametrize("path", [
+    pytest.param(p, marks=pytest.mark.slow) if p.name in SLOW else p
+    for p in EXAMPLES], ids=lambda p: p.name)
 def test_example_runs(path, monkeypatch, tmp_path):
     monkeypatch.setattr(sys, "argv", [str(path)])
     png = path.with_suffix(".png")

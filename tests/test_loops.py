@@ -33,6 +33,7 @@ def test_flc_steady_state_error_under_constant_d():
     assert resp.outputs["x1"][-1] == pytest.approx(3.0 * 0.5 / 8.0, rel=1e-6)
 
 
+@pytest.mark.slow
 def test_flc_i_removes_step_error_but_settles_slower():
     """Remark 2: FLC-I settles at 0 under the step; nominally it settles
     slower than FLC (2 % settling time from x(0) = [1, 1], d = 0)."""
@@ -49,6 +50,7 @@ def test_flc_i_removes_step_error_but_settles_slower():
     assert ts_i > 1.5 * ts_flc, (ts_i, ts_flc)
 
 
+@pytest.mark.slow
 def test_flc_bndo_nominal_equals_flc():
     """Remark 3: with d = 0 the BNDO estimate stays 0 and FLC-BNDO is FLC."""
     T = fb.paper_time(20.0, 0.01)
@@ -67,6 +69,7 @@ def test_bndo_error_decays_at_l1():
     np.testing.assert_allclose(e, 0.5 * np.exp(-L1 * T), atol=1e-6)
 
 
+@pytest.mark.slow
 def test_flc_bndo_paper_scenario():
     """Remarks 3, 4: x1 -> 0 under the step, not under the multi-sine."""
     T = fb.paper_time(60.0, 0.01)
@@ -101,6 +104,7 @@ def test_linearized_poles(k1, k2, ki, l1):
         np.testing.assert_allclose(got, want, rtol=1e-6, atol=1e-6)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("kind", ["flc", "flc-i", "flc-bndo"])
 def test_discrete_agrees_with_continuous(kind):
     """The 1 ms discrete loops against the continuous one over the paper's

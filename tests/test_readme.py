@@ -14,12 +14,17 @@ DOCS = [ROOT / "README.md"] + sorted((ROOT / "docs").glob("*.md"))
 BLOCK = re.compile(r"^```python\n(.*?)^```", re.S | re.M)
 
 
+#: pages whose examples take over 20 s (they run with the slow tests)
+SLOW = {"blocks.md"}
+
+
 def _blocks(path):
     return BLOCK.findall(path.read_text())
 
 
-@pytest.mark.parametrize("path", [p for p in DOCS if _blocks(p)],
-                         ids=lambda p: p.name)
+@pytest.mark.parametrize("path", [
+    pytest.param(p, marks=pytest.mark.slow) if p.name in SLOW else p
+    for p in DOCS if _blocks(p)], ids=lambda p: p.name)
 def test_examples_run(path, capsys):
     """Each file's ```python blocks, in order, in one namespace (a later
     block may use an earlier one's names, as a reader would)."""

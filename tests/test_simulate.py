@@ -11,7 +11,8 @@ import control as ct
 
 import flc_blocks as fb
 from flc_blocks.simulation import simulate
-from conftest import (simulate as ct_simulate, DT, T, D, T_SL, D_SL, noise,
+from conftest import (simulate as ct_simulate, DT, T, D, T_SL, D_SL, T_SLD,
+                      D_SLD, noise,
                       inputs, assert_discrete_equal, assert_continuous_close,
                       gain)
 
@@ -50,9 +51,9 @@ def test_discrete_flc_sldo_matches_ct(noisy):
     """The SLDO is an interconnect discretized as one block, nested in the
     loop: one RK4 step of the whole observer per sample."""
     loop = fb.closed_loop("flc-sldo", noise=noisy, dt=DT)
-    U, X0 = inputs(loop, T_SL, D_SL, seed=3), fb.initial_state(loop)
-    ref = ct_simulate(loop, T_SL, U)
-    assert_discrete_equal(simulate(loop, T_SL, U, X0, return_x=True), ref)
+    U, X0 = inputs(loop, T_SLD, D_SLD, seed=3), fb.initial_state(loop)
+    ref = ct_simulate(loop, T_SLD, U)
+    assert_discrete_equal(simulate(loop, T_SLD, U, X0, return_x=True), ref)
 
 
 @pytest.mark.slow
@@ -68,9 +69,9 @@ def test_continuous_flc_sldo_matches_ct():
 
 def test_type1_learner_discrete_matches_ct():
     loop = fb.closed_loop("flc-sldo", type2=False, dt=DT)
-    ref = ct_simulate(loop, T_SL, D_SL)
+    ref = ct_simulate(loop, T_SLD, D_SLD)
     assert_discrete_equal(
-        simulate(loop, T_SL, D_SL, fb.initial_state(loop),
+        simulate(loop, T_SLD, D_SLD, fb.initial_state(loop),
                  return_states=True), ref)
 
 
