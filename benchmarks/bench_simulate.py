@@ -22,7 +22,10 @@ Rows, each checked for agreement before it is timed:
   (``simulate_batch(..., reduce=...)``), inputs made per run: peak memory
   and throughput against single-run time x runs / cores;
 - cold start: the first ``fb.simulate`` of FLC-SLDO in a fresh process with
-  an empty ``FLC_BLOCKS_CACHE`` (compile), then again (disk-cache load);
+  an empty ``FLC_BLOCKS_CACHE`` (compile), then that of the noisy FLC-SLDO
+  (a second program sharing the compiled kernels), then both again in a
+  second process (disk-cache load); with ``--reproduce``, ``flc-blocks
+  reproduce --quick`` and the default reproduction cold and warm;
 - peers: ``scipy.integrate.solve_ivp`` (RK45, rtol 1e-6) on a numpy
   right-hand side of the continuous FLC-SLDO loop (``numpy_rhs``), and
   ``ct.input_output_response`` timed on a short horizon and scaled by the
@@ -33,6 +36,7 @@ Rows, each checked for agreement before it is timed:
 import argparse
 import json
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -356,16 +360,44 @@ SUMMARY = {"mse_dhat": ("mse", "dhat", "d"), "peak_x1": ("peak", "x1"),
 # ------------------------------------- child processes (fresh interpreter)
 
 def child_cold():
-    """The first fb.simulate of 60 s FLC-SLDO: wall and CPU seconds."""
+    """The first fb.simulate of 60 s FLC-SLDO (wall and CPU seconds, from
+    the call, control's import included), then that of the noisy FLC-SLDO
+    (another program, the same kernels but the noise's)."""
     T = fb.paper_time(60.0, DT)
     d = fb.paper_disturbance(T)
-    wall, cpu = time.perf_counter(), time.process_time()
-    loop = fb.closed_loop("flc-sldo", dt=DT)
-    fb.simulate(loop, T, d, fb.initial_state(loop))
-    info = fb.program_info(loop)
-    return {"wall": time.perf_counter() - wall,
-            "cpu": time.process_time() - cpu, "origin": info["origin"],
-            "program": info["seconds"]}
+    out = {}
+    for key, noise in (("first", False), ("second", True)):
+        wall, cpu = time.perf_counter(), time.process_time()
+        loop = fb.closed_loop("flc-sldo", dt=DT, noise=noise)
+        U = np.vstack([d, np.zeros((2, T.size))]) if noise else d
+        fb.simulate(loop, T, U, fb.initial_state(loop))
+        info = fb.program_info(loop)
+        out[key] = {"wall": time.perf_counter() - wall,
+                    "cpu": time.process_time() - cpu,
+                    "origin": info["origin"], "program": info["seconds"]}
+    return out
+
+
+def reproduce_cold_warm(quick):
+    """``flc-blocks reproduce [--quick]`` in a fresh process with an empty
+    FLC_BLOCKS_CACHE, then again with the cache it filled: wall and CPU
+    (children's) seconds of each."""
+    out = {}
+    with tempfile.TemporaryDirectory() as cache, \
+            tempfile.TemporaryDirectory() as folder:
+        env = dict(os.environ, FLC_BLOCKS_CACHE=cache, MPLBACKEND="Agg")
+        for key in ("cold", "warm"):
+            before = os.times()
+            wall = time.perf_counter()
+            subprocess.run([sys.executable, "-m", "flc_blocks", "reproduce",
+                            "--out", str(Path(folder) / key), "--no-progress"]
+                           + (["--quick"] if quick else []), env=env,
+                           cwd=ROOT, check=True, capture_output=True)
+            after = os.times()
+            out[key] = (time.perf_counter() - wall,
+                        after.children_user - before.children_user
+                        + after.children_system - before.children_system)
+    return out
 
 
 def child_memory(seconds, states):
@@ -399,17 +431,38 @@ def child_monte_carlo(runs):
     X0 = fb.initial_state(loop)
     make = MonteCarloInput(d, power)
     one, one_median, _ = timed(lambda: fb.simulate(loop, T, make(0), X0), 3)
-    start = time.perf_counter()
+    rss = _rss()
+    start, cpu = time.perf_counter(), time.process_time()
     table = fb.simulate_batch(loop, T, make, X0, nruns=runs, reduce=SUMMARY)
-    took = time.perf_counter() - start
+    took, cpu = time.perf_counter() - start, time.process_time() - cpu
+    # the peak resident size over the whole process, above the size before
+    # the batch (the compile's peak, earlier, is included when larger)
+    rss_peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2 ** 10
+    rss_peak -= rss
     # memory in a second pass, traced (tracing slows the Python side)
     tracemalloc.start()
     fb.simulate_batch(loop, T, make, X0, nruns=min(runs, 20), reduce=SUMMARY)
     peak = tracemalloc.get_traced_memory()[1] / 2 ** 20
     tracemalloc.stop()
-    return {"peak": peak, "seconds": took, "single": one_median,
+    return {"peak": peak, "seconds": took, "cpu": cpu, "single": one_median,
+            "rss_before": rss, "rss_peak_above": rss_peak,
             "cores": os.cpu_count(), "ok": int(table["success"].sum()),
             "mse": float(np.mean(table["mse_dhat"][table["success"]]))}
+
+
+def _rss():
+    """The resident size of this process now, MiB."""
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2 ** 20
+
+
+class _Rows(list):
+    """The table's rows, each also printed to stderr as it is measured."""
+
+    def append(self, row):
+        print(" | ".join(str(v if not isinstance(v, float) else f"{v:.3f}")
+                         for v in row), file=sys.stderr, flush=True)
+        super().append(row)
 
 
 def in_child(args, env=None):
@@ -430,6 +483,9 @@ def main():
                         help="Monte Carlo runs (default 10000, 200 quick)")
     parser.add_argument("--ct-seconds", type=float, default=1.0,
                         help="horizon of the ct.input_output_response run")
+    parser.add_argument("--reproduce", action="store_true",
+                        help="also time flc-blocks reproduce --quick and the "
+                        "default reproduce, cold and warm (several minutes)")
     parser.add_argument("--child", nargs="+", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.child:
@@ -450,7 +506,7 @@ def main():
     P = loop.params
     hargs = (T, d, X0, P["k1"], P["k2"], P["l1"], P["eta"], P["wf"],
              P["zeta"], P["alpha"], P["sgn_delta"])
-    rows, notes = [], []
+    rows, notes = _Rows(), []
 
     # --- agreement first
     r = fb.simulate(loop, T, d, X0)
@@ -501,7 +557,12 @@ def main():
                  "seconds", mc["seconds"], None,
                  f"{mc['seconds'] / ideal:.2f} x single x runs / "
                  f"{mc['cores']} cores (target <= 1.3)"))
-    rows.append(("Monte Carlo: peak MiB traced over 20 runs", mc["peak"], None, "target < 500"))
+    rows.append(("Monte Carlo: peak MiB traced over 20 runs", mc["peak"],
+                 None, "Python allocations"))
+    rows.append((f"Monte Carlo {runs} runs: peak resident MiB above the "
+                 "interpreter's before the batch", mc["rss_peak_above"], None,
+                 f"interpreter {mc['rss_before']:.0f} MiB; target < 500; "
+                 f"CPU {mc['cpu']:.1f} s"))
     notes.append(f"Monte Carlo: {mc['ok']} of {runs} runs finite; mean "
                  f"MSE of dhat {mc['mse']:.4g}")
 
@@ -510,13 +571,26 @@ def main():
         env = dict(os.environ, FLC_BLOCKS_CACHE=cache)
         cold = in_child(["cold"], env)
         warm = in_child(["cold"], env)
-    rows.append(("first fb.simulate FLC-SLDO, empty cache: wall s",
-                 cold["wall"], None,
-                 f"{cold['origin']}; program {cold['program']:.2f} s, CPU "
-                 f"{cold['cpu']:.2f} s (target < 3 s wall)"))
-    rows.append(("first fb.simulate FLC-SLDO, disk cache: wall s",
-                 warm["wall"], None,
-                 f"{warm['origin']}; program {warm['program']:.2f} s"))
+    for key, what in (("first", "first fb.simulate FLC-SLDO"),
+                      ("second", "then noisy FLC-SLDO (kernels shared)")):
+        for run, cache in ((cold, "empty cache"), (warm, "disk cache")):
+            c = run[key]
+            rows.append((f"{what}, {cache}: wall s", c["wall"], None,
+                         f"{c['origin']}; program {c['program']:.2f} s, CPU "
+                         f"{c['cpu']:.2f} s" + (" (target < 3 s wall)" if
+                                                key == "first" and run is cold
+                                                else "")))
+    if args.reproduce:
+        for quick in (True, False):
+            rep = reproduce_cold_warm(quick)
+            name = "reproduce --quick" if quick else "reproduce"
+            (cw, cc), (ww, wc) = rep["cold"], rep["warm"]
+            rows.append((f"flc-blocks {name}, empty cache: wall s", cw, None,
+                         f"CPU {cc:.1f} s" + (" (target < 20 s)" if quick
+                                              else "")))
+            rows.append((f"flc-blocks {name}, disk cache: wall s", ww, None,
+                         f"CPU {wc:.1f} s; cold / warm {cw / ww:.2f}" + (
+                             "" if quick else " (target < 1.5)")))
 
     # --- peers
     horizon = 10.0 if args.quick else 60.0
