@@ -58,6 +58,7 @@ def test_programs_share_compiled_kernels(tmp_path, monkeypatch):
     arguments), each kept on disk in its own file."""
     monkeypatch.setenv("FLC_BLOCKS_CACHE", str(tmp_path))
     monkeypatch.setattr(cache, "_KERNELS", {})
+    monkeypatch.setattr(cache, "PROGRAMS", {})
     clean = fb.closed_loop("flc-bndo", dt=DT)
     noisy = fb.closed_loop("flc-bndo", dt=DT, noise=True)
     for loop in (clean, noisy):
