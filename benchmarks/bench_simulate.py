@@ -4,13 +4,19 @@ process (and in child processes where a fresh interpreter is the point).
 Run:  python benchmarks/bench_simulate.py            # the full table
       python benchmarks/bench_simulate.py --quick    # scaled down (~2 min)
 
+FLC-SLDO here is the BNDO with the linear filter (``derivative="filter"``,
+`SLDO`): the realization whose equations the floor, the hand-fused
+reference and the numpy right-hand side write out (the default observer
+has the same learner, the larger part of the work).
+
 Rows, each checked for agreement before it is timed:
 
 - floor: an allocation-free scalar loop of the FLC-SLDO equations, written
   here (``floor_run``), RK4 of the whole loop per 1 ms sample, d held;
 - the hand-fused reference (``hand_run``: the same equations, with the
   small per-step arrays a straightforward numba port allocates);
-- ``fb.simulate`` on ``closed_loop("flc-sldo", dt=0.001)``, 60 s: min and
+- ``fb.simulate`` on ``closed_loop("flc-sldo", derivative="filter",
+  dt=0.001)``, 60 s: min and
   median of 5 runs (a median far above the min means page-fault spikes);
 - 60 s FLC-BNDO (the small loop; the JAX ``lax.scan`` RK4 port of the issue
   took 0.009 s on this machine class);
@@ -55,6 +61,8 @@ sys.path.insert(0, str(ROOT))
 import flc_blocks as fb                                    # noqa: E402
 
 DT = 1e-3
+#: The FLC-SLDO realization the floor's equations are written for.
+SLDO = {"derivative": "filter"}
 I = J = 3                       # membership functions (the paper: 3, 3)
 
 
@@ -368,7 +376,7 @@ def child_cold():
     out = {}
     for key, noise in (("first", False), ("second", True)):
         wall, cpu = time.perf_counter(), time.process_time()
-        loop = fb.closed_loop("flc-sldo", dt=DT, noise=noise)
+        loop = fb.closed_loop("flc-sldo", **SLDO, dt=DT, noise=noise)
         U = np.vstack([d, np.zeros((2, T.size))]) if noise else d
         fb.simulate(loop, T, U, fb.initial_state(loop))
         info = fb.program_info(loop)
@@ -404,7 +412,7 @@ def child_memory(seconds, states):
     """Peak memory above the warmed interpreter's for one long run."""
     T = fb.paper_time(seconds, DT)
     d = fb.paper_disturbance(T % 60.0)
-    loop = fb.closed_loop("flc-sldo", dt=DT)
+    loop = fb.closed_loop("flc-sldo", **SLDO, dt=DT)
     X0 = fb.initial_state(loop)
     fb.simulate(loop, T[:1000], d[:1000], X0, return_states=states)
     # the compile's own peak hides the run's in ru_maxrss: trace instead
@@ -423,11 +431,11 @@ def child_monte_carlo(runs):
     """A Monte Carlo reduced to a table: memory and throughput."""
     T = fb.paper_time(60.0, DT)
     d = fb.paper_disturbance(T)
-    clean = fb.simulate(fb.closed_loop("flc-sldo", dt=DT), T, d,
-                        fb.initial_state(fb.closed_loop("flc-sldo", dt=DT)))
+    clean = fb.simulate(fb.closed_loop("flc-sldo", **SLDO, dt=DT), T, d,
+                        fb.initial_state(fb.closed_loop("flc-sldo", **SLDO, dt=DT)))
     power = np.array([np.mean(clean.outputs["x1"] ** 2),
                       np.mean(clean.outputs["x2"] ** 2)])
-    loop = fb.closed_loop("flc-sldo", noise=True, dt=DT)
+    loop = fb.closed_loop("flc-sldo", **SLDO, noise=True, dt=DT)
     X0 = fb.initial_state(loop)
     make = MonteCarloInput(d, power)
     one, one_median, _ = timed(lambda: fb.simulate(loop, T, make(0), X0), 3)
@@ -501,7 +509,7 @@ def main():
 
     T = fb.paper_time(60.0, DT)
     d = fb.paper_disturbance(T)
-    loop = fb.closed_loop("flc-sldo", dt=DT)
+    loop = fb.closed_loop("flc-sldo", **SLDO, dt=DT)
     X0 = fb.initial_state(loop)
     P = loop.params
     hargs = (T, d, X0, P["k1"], P["k2"], P["l1"], P["eta"], P["wf"],
@@ -596,7 +604,7 @@ def main():
     horizon = 10.0 if args.quick else 60.0
     Tp = fb.paper_time(horizon, DT)
     dp = fb.paper_disturbance(Tp)
-    cont = fb.closed_loop("flc-sldo")
+    cont = fb.closed_loop("flc-sldo", **SLDO)
     rhs = numpy_rhs(Tp, dp, cont.params)
     rng = np.random.default_rng(1)
     dx = np.empty(X0.size)
