@@ -25,7 +25,7 @@ def sldo_loop(kind, value, *, dt=0, sampled=False, h=0.01, tau_lag=0.01):
     realization ``kind`` tuned to ``value``, by `fb.closed_loop`'s
     ``derivative=`` and ``front=``: the filter (wf), Levant's (L), the HODO
     in front (wo)."""
-    given = {"filter": lambda: {"wf": value},
+    given = {"filter": lambda: {"derivative": "filter", "wf": value},
              "levant": lambda: {"derivative": levant_differentiator(value,
                                                                     h=h)},
              "hodo": lambda: {"front": hodo(fb.paper_model(), value,

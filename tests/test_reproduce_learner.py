@@ -22,10 +22,12 @@ ISSUE = {0.03: (0.158, 0.016, 0.0076), 0.1: (0.150, 0.051, 0.0075),
 @pytest.fixture(scope="module")
 def t2nfs_sweep():
     # the issue measured with the inputs interpolated linearly between
-    # samples (python-control's convention); the reproduction holds them by
-    # default, which moves RMS tau_c at alpha = 3 from 0.009 to 0.0074
+    # samples (python-control's convention) and the BNDO with the linear
+    # filter, the SLDO's default then; the reproduction holds the inputs
+    # by default (RMS tau_c at alpha = 3: 0.009 -> 0.0074) and its default
+    # observer tracks better (max |x1| at 0.1: 0.0075 -> 0.0065)
     study = fb.Study(seeds=2, study_seeds=2, snr=(40.0,),
-                     input_hold="linear")
+                     input_hold="linear", params={"derivative": "filter"})
     return study, learner_study(study, variants=("t2nfs",), type_variants=())
 
 
