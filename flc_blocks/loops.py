@@ -56,7 +56,6 @@ _DEFAULTS = {
 #: replaces; a derivative realization takes only its own tuning
 #: (`flc_blocks.sldo`): the others' are then not taken.
 _LEARNER_REPLACES = ("alpha", "n_mf", "type2", "learn_q", "sgn_delta")
-_TUNING_NAMES = ("l2", "wo", "wf", "zeta")
 
 
 def _sldo_defaults(kind="flc-sldo"):
@@ -103,7 +102,7 @@ def _given_blocks(kind, given, gains, params):
             raise TypeError(f"closed_loop: {sorted(given)} only for the SLDO "
                             f"kinds ('flc-sldo', 'smc-sldo'), not {kind!r}")
         return given, set()
-    from .sldo import SLDO_DEFAULTS, _TUNING, _realization
+    from .sldo import SLDO_DEFAULTS, _TUNING, _TUNING_NAMES, _realization
     given.setdefault("derivative", SLDO_DEFAULTS["derivative"])
     realization = _realization(given["derivative"], given.get("front"))
     unused = set(_TUNING_NAMES) - set(_TUNING[realization])
@@ -138,7 +137,7 @@ def _observer_and_controller(kind, model, p, dt, given=None):
         ctrl = flc_bndo(model, p["k1"], p["k2"], name="ctrl", dt=dt) \
             if kind == "flc-bndo" else _smc(model, p, False, dt)
         return bndo(model, p["l1"], p["l2"], name="obs", dt=dt), ctrl, []
-    from .sldo import SLDO_OUTPUTS, sldo
+    from .sldo import SLDO_OUTPUTS, _TUNING_NAMES, sldo
     from .t2nfs import t2nfs
     given = given or {}
     learner = given.get("learner")

@@ -223,6 +223,7 @@ _LEARNER_PARAMS = ("alpha", "sgn_delta")
 #: derivative block after the BNDO; "front": a block given as ``front``).
 _TUNING = {"hodo": ("wo",), "filter": ("l2", "wf", "zeta"),
            "block": ("l2",), "front": ()}
+_TUNING_NAMES = ("l2", "wo", "wf", "zeta")
 
 
 def _realization(derivative, front):

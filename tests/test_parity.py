@@ -192,10 +192,10 @@ def test_sgn_delta_reaches_the_learner():
     l1)) s + g l1), Pf = s^2 + 2 zeta wf s + wf^2 (tests/test_analysis.py);
     with the default observer, to the roots of T_n s^2 + s + g."""
     lam = fb.poles(fb.closed_loop("flc-sldo", sgn_delta=0.1))
-    assert_same_roots(lam[np.abs(lam + 50.0) > 0.5][np.abs(
-        lam[np.abs(lam + 50.0) > 0.5]) > 1e-8],
-        np.r_[np.roots([1, K2, K1]), np.roots([0.01, 1.0, 0.3]),
-              -L1 / (1 + 10.0 * L1)], 1e-6)
+    rest = lam[(np.abs(lam + 50.0) > 0.5) & (np.abs(lam) > 1e-8)]
+    assert_same_roots(rest, np.r_[np.roots([1, K2, K1]),    # not the -50s
+                                  np.roots([0.01, 1.0, 0.3]),
+                                  -L1 / (1 + 10.0 * L1)], 1e-6)
     loop = fb.closed_loop("flc-sldo", derivative="filter", sgn_delta=0.1)
     assert loop.params["sgn_delta"] == 0.1
     eta, wf, zeta, g = 10.0, 50.0, 0.7, 0.03 / 0.1

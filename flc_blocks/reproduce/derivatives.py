@@ -404,6 +404,7 @@ def markdown(rows, study):
         The text.
     """
     kind, value, why = choose_default(rows, SNR[0])
+    toolbox = _toolbox_default()
     return "\n".join([
         f"# {TITLE}", "",
         f"Type-2 and type-1 FLC-SLDO on the paper's scenario ({study.t_end:g}"
@@ -420,8 +421,8 @@ def markdown(rows, study):
         f"Default by the rule (`choose_default`: lowest {SNR[0]:g} dB MSE "
         "among those that count with the step peak within 1.2x, else the "
         f"filter): **{kind} {value:g}** ({why}).  The toolbox's default "
-        f"(`fb.sldo`, `fb.closed_loop`): {_toolbox_default()}"
-        + (", the same." if _toolbox_default() == f"{kind} {value:g}" else
+        f"(`fb.sldo`, `fb.closed_loop`): {toolbox}"
+        + (", the same." if toolbox == f"{kind} {value:g}" else
            ", not the rule's pick."), ""])
 
 

@@ -377,13 +377,13 @@ class Study:
         ['d']
         """
         from ..loops import closed_loop
-        from ..sldo import _TUNING
+        from ..sldo import _TUNING, _TUNING_NAMES
         p = {k: v for k, v in (self.params | override).items()
              if kind in _TAKES[k]}
         if kind.endswith("sldo"):      # only the realization's own tuning
             own = _TUNING[p.get("derivative", PAPER_PARAMETERS["derivative"])]
             p = {k: v for k, v in p.items()
-                 if k not in ("l2", "wo", "wf", "zeta") or k in own}
+                 if k not in _TUNING_NAMES or k in own}
         return closed_loop(kind, noise=noise, dt=self.dt,
                            sampled=self.sampled, **p)
 
