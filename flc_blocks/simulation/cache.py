@@ -205,6 +205,20 @@ def _import(name, source, ns):
     return module
 
 
+def _compiled_module(name, source, ns):
+    """``source`` with ``ns`` and ``_jit`` a numba decorator: imported as
+    module ``name`` from the cache folder with numba's disk cache
+    (`_import`), or, without a name or a writable folder, executed in
+    memory without it."""
+    module = None if name is None else _import(
+        name, source, dict(ns, _jit=numba.njit(cache=True, nogil=True)))
+    if module is None:
+        module = types.SimpleNamespace()
+        exec(compile(source, "<flc_blocks generated>", "exec"),
+             dict(ns, _jit=numba.njit(nogil=True)), vars(module))
+    return module
+
+
 def _helpers():
     """The generated code's helpers, compiled once (one signature each:
     calls with constant offsets would otherwise compile a version per
@@ -215,12 +229,7 @@ def _helpers():
         source = "import numpy as np\n\n\n@_jit\n" + "\n\n@_jit\n".join(
             inspect.getsource(fn) for fn in (affine_into, first_nonfinite))
         key = hashlib.sha256((source + numba.__version__).encode())
-        jit = numba.njit(nogil=True, cache=True)
-        module = _import(f"helpers_{key.hexdigest()}", source, {"_jit": jit})
-        if module is None:
-            module = types.SimpleNamespace()
-            exec(compile(source, "<flc_blocks helpers>", "exec"),
-                 {"_jit": numba.njit(nogil=True)}, vars(module))
+        module = _compiled_module(f"helpers_{key.hexdigest()}", source, {})
         a, i = numba.float64[::1], numba.int64
         for name, sig in (("affine_into", (a, i, i, i, a, i, i, i, a, i, a,
                                            i)), ("first_nonfinite", (a,))):
@@ -247,14 +256,8 @@ def _jitted(kernel, update, output, both, used, inline=True):
         made = kernel.functions(numba.njit(inline="always") if inline
                                 else numba.njit)
         ns = {"_upd": made[0], "_out": made[1], "_both": made[2]}
-        module = None
-        if cache is not None:
-            module = _import(f"kernel_{cache}", SHARED, dict(
-                ns, _jit=numba.njit(cache=True, nogil=True)))
-        if module is None:
-            module = types.SimpleNamespace()
-            exec(compile(SHARED, "<flc_blocks kernel>", "exec"),
-                 dict(ns, _jit=numba.njit(nogil=True)), vars(module))
+        module = _compiled_module(
+            None if cache is None else f"kernel_{cache}", SHARED, ns)
         return (module.upd if made[0] is not None else None, module.out,
                 module.both if made[2] is not None else None)
 
