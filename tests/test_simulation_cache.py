@@ -40,14 +40,17 @@ def test_params_merged_as_ct_and_not_compiled_in():
 
 
 def test_disk_cache_loads_instead_of_compiling(tmp_path, monkeypatch):
+    """The fused program; the table tier's kernels and interpreter are
+    shared by every program (test_simulation_tables)."""
     monkeypatch.setenv("FLC_BLOCKS_CACHE", str(tmp_path))
     loop = fb.closed_loop("flc", dt=DT)
     monkeypatch.setattr(cache, "PROGRAMS", {}); cache.forget(loop)
-    first = program_info(loop)
+    first = program_info(loop, compile="fused")
     assert first["origin"] == "compiled"
     assert list(tmp_path.glob("fused_*.py"))
     monkeypatch.setattr(cache, "PROGRAMS", {}); cache.forget(loop)           # a "new process"
     assert program_info(loop)["origin"] == "disk cache"
+    assert program_info(loop)["tier"] == "fused"
     assert program_info(loop, compile=False)["origin"] == "python"
 
 

@@ -30,7 +30,7 @@ import threading
 import time
 import types
 import warnings
-from contextlib import nullcontext
+from contextlib import contextmanager, nullcontext
 from dataclasses import dataclass, is_dataclass, fields
 from pathlib import Path
 
@@ -39,9 +39,12 @@ import control as ct
 
 from ..realization import no_jit
 from .codegen import generate, affine_into, first_nonfinite
+from .flatten import schedule
+from . import tables as _tables
 
 try:
     import numba
+    import numba.typed
 except ImportError:                         # the fallback: plain Python
     numba = None
 
@@ -347,41 +350,152 @@ def _run_signature():
     return (f1, f2, f1, f1, numba.int64, numba.int64, i1, f2, f2, i1)
 
 
-class Program:
-    """The fused program of one structure: generated, then made runnable
-    (executed as Python, compiled, or loaded from the disk cache) on first
-    use."""
+_INTERPRETER = []
 
-    def __init__(self, source, builder, fingerprint, compiled):
+
+def _interpreter():
+    """`flc_blocks.simulation.tables`' interpreter, compiled once (one
+    signature) and cached on disk: the run of every table program."""
+    _helpers()
+    with _LOCK:
+        if _INTERPRETER:
+            return _INTERPRETER[0]
+        source = "import numpy as np\n\n\n@_jit\n" + "\n\n@_jit\n".join(
+            inspect.getsource(fn) for fn in _tables.INTERPRETER)
+        ns = {name: getattr(_tables, name) for name in
+              ("IN", "OUT", "BOTH", "AOUT", "UPD", "AUPD", "SLOTS")}
+        ns.update(affine_into=_HELPERS["_affine_into"],
+                  first_nonfinite=_HELPERS["_first_nonfinite"])
+        key = hashlib.sha256((source + numba.__version__).encode())
+        module = _compiled_module(f"tables_{key.hexdigest()}", source, ns)
+        with _first_class():
+            module.interpret.compile(_interpreter_signature())
+            for kind in ("out", "both"):
+                module.fill.compile((_function_tuple_type(kind),
+                                     _function_list_type(kind)))
+        for name, kind in (("unused", "out"), ("unused_both", "both")):
+            getattr(module, name).compile(_shared_signature(kind))
+        for name in ("interpret", "fill", "unused", "unused_both"):
+            getattr(module, name).disable_compile()
+        _INTERPRETER.append(module)
+        return module
+
+
+def _function_list(kind, functions):
+    """A kernel kind's shared functions as a typed list of `tables.SLOTS`,
+    padded with an unused one (numba's first-class function type: one type
+    for any kernels)."""
+    module = _interpreter()
+    pad = module.unused_both if kind == "both" else module.unused
+    out = numba.typed.List.empty_list(_function_type(kind))
+    with _first_class():
+        module.fill(tuple(functions) + (pad,) * (_tables.SLOTS
+                                                 - len(functions)), out)
+    return out
+
+
+@contextmanager
+def _first_class():
+    """Numba's warning that first-class function types are experimental,
+    silenced: the tests check the table programs against the fused ones."""
+    with warnings.catch_warnings():
+        warnings.simplefilter(
+            "ignore", numba.core.errors.NumbaExperimentalFeatureWarning)
+        yield
+
+
+def _function_type(kind):
+    return numba.types.FunctionType(numba.types.none(
+        *_shared_signature(kind)))
+
+
+def _function_tuple_type(kind):
+    return numba.types.UniTuple(_function_type(kind), _tables.SLOTS)
+
+
+def _function_list_type(kind):
+    return numba.types.ListType(_function_type(kind))
+
+
+def _interpreter_signature():
+    f, i, i2 = numba.float64, numba.int64, numba.int64[:, ::1]
+    lists = tuple(_function_list_type(kind) for kind in ("out", "upd", "both"))
+    return _run_signature() + (i, f, numba.types.UniTuple(i2, 3),
+                               numba.int64[::1], numba.float64[::1], i, i,
+                               i) + lists
+
+
+#: seconds a program runs from tables, in one process, before its fused
+#: program is compiled (about what compiling it costs)
+PROMOTE_AFTER = 2.0
+
+
+class Program:
+    """The program of one structure: generated, then made runnable on first
+    use: executed as Python, or compiled (or loaded from the disk cache).
+
+    Compiled, a program whose fused `run` is not on disk yet runs from its
+    tables (`flc_blocks.simulation.tables`; ``tier`` "tables"), compiling
+    only kernels not met before; after `PROMOTE_AFTER` seconds of runs its
+    fused program is compiled, put on disk and run from then on (``tier``
+    "fused").  Both give the same numbers.
+    """
+
+    def __init__(self, source, builder, fingerprint, compiled, table=None):
         self.source, self.fingerprint = source, fingerprint
         self.compiled = compiled
+        # (Tables, mode number, dt) where the table interpreter can run it
+        self.table = table
         self._builder = builder
-        self._run = None
-        self.origin, self.seconds = None, None
+        self._runs = {}             # tier -> run
+        self.origin, self.seconds, self.tier = None, None, None
         self.inlined = compiled
+        self._hot = 0.0             # seconds run from tables
         self._lock = threading.Lock()
 
-    def ensure_ready(self):
-        """Execute the source and, with numba, compile (or load) `run`."""
+    def ensure_ready(self, tier=None):
+        """Make the program runnable and return its ``run``: as Python, or
+        compiled (or loaded) from tables or fused, by ``tier`` ("tables"
+        or "fused"), or with None by the rule of the class docstring."""
         with self._lock:
-            if self._run is None:
+            want = self.resolve(tier)
+            if want not in self._runs:
                 start = time.perf_counter()
-                ns = _namespace(self._builder, self.source, self.compiled)
-                if self.compiled:
-                    try:
-                        self._run = self._compile(ns)
-                    except (KeyError, numba.core.errors.NumbaError):
-                        # see _jitted: the kernels called, not inlined
-                        self._run = self._compile(_namespace(
-                            self._builder, self.source, True, inline=False))
-                        self.inlined = False
-                else:
+                if want == "python":
+                    ns = _namespace(self._builder, self.source, False)
                     exec(compile(self.source, "<flc_blocks fused>", "exec"),
                          ns)
-                    self._run, self.origin = ns["run"], "python"
+                    self._runs[want], self.origin = ns["run"], "python"
+                else:
+                    self._runs[want] = self._compiled(want == "tables")
                 self.seconds = time.perf_counter() - start
-                self._builder = None
-        return self._run
+            if tier is None:
+                self.tier = want
+            return self._runs[want]
+
+    def resolve(self, tier=None):
+        """The tier a run asking for ``tier`` gets."""
+        if not self.compiled:
+            return "python"
+        want = tier or self.tier or ("fused" if self._fused_on_disk()
+                                     else "tables")
+        return "fused" if self.table is None else want
+
+    def _compiled(self, tables):
+        make = self._interpreted if tables else self._compile
+        try:
+            return make(_namespace(self._builder, self.source, True))
+        except (KeyError, numba.core.errors.NumbaError):
+            # see _jitted: the kernels called, not inlined
+            self.inlined = False
+            return make(_namespace(self._builder, self.source, True,
+                                   inline=False))
+
+    def _marker(self):
+        return cache_dir() / f"fused_{self.fingerprint}.ready"
+
+    def _fused_on_disk(self):
+        return bool(self.fingerprint) and self._marker().exists()
 
     def _compile(self, ns):
         run = self._from_disk(ns) if self.fingerprint else None
@@ -393,6 +507,32 @@ class Program:
         stats = getattr(run, "stats", None)
         self.origin = "disk cache" if stats and stats.cache_hits \
             else "compiled"
+        if stats and (stats.cache_hits or stats.cache_misses):
+            try:                        # numba has it on disk
+                self._marker().touch()
+            except OSError:
+                pass
+        return run
+
+    def _interpreted(self, ns):
+        """The table interpreter bound to this program's tables and its
+        kernels' shared functions."""
+        tab, mode, dt = self.table
+        functions = {kind: [ns[getattr(leaf, kind)] for k, leaf in
+                            tab.kernels if k == kind]
+                     for kind in ("out", "upd", "both")}
+        lists = tuple(_function_list(kind, functions[kind])
+                      for kind in ("out", "upd", "both"))
+        interpret = _interpreter().interpret
+        ops, ny = (tab.signals, tab.outputs, tab.updates), len(tab.outputs)
+        loaded = [getattr(fn, "stats", None) for fn in
+                  (interpret, *sum(functions.values(), []))]
+        self.origin = "disk cache" if all(
+            stats and stats.cache_hits for stats in loaded) else "compiled"
+
+        def run(T, U, x0, p, substeps, hold, sel, Y, X, info):
+            interpret(T, U, x0, p, substeps, hold, sel, Y, X, info, mode, dt,
+                      ops, tab.idx, tab.val, tab.nl, tab.nwork, ny, *lists)
         return run
 
     def _from_disk(self, ns):
@@ -415,8 +555,9 @@ class Program:
         spec.loader.exec_module(module)
         return module.run
 
-    def run(self, sys, T, U, x0, p, ctx, substeps, hold, sel, keep_states):
-        """Run once.
+    def run(self, sys, T, U, x0, p, ctx, substeps, hold, sel, keep_states,
+            tier=None):
+        """Run once (``tier`` as for `ensure_ready`).
 
         Returns
         -------
@@ -429,13 +570,14 @@ class Program:
         steps : int
             Time points computed.
         """
-        run = self.ensure_ready()
+        run = self.ensure_ready(tier)
         n = T.size
         Y = np.empty((sel.size, n))
         X = np.empty((sys.nstates, n if keep_states else 0))
         info = np.array([0, 0, -1], dtype=np.int64)
         _FOREIGN.ctx = ctx
         error = None
+        start = time.perf_counter()
         try:
             run(T, U, x0, p, substeps, hold, sel, Y, X, info)
         except (FloatingPointError, ZeroDivisionError) as err:
@@ -448,6 +590,11 @@ class Program:
             error = FloatingPointError(
                 f"simulate: {kind} '{labels[info[2]]}' of '{sys.name}' is "
                 f"not finite at t = {T[info[0]]:.6g} s")
+        if tier is None and self.tier == "tables":
+            self._hot += time.perf_counter() - start
+            if self._hot > PROMOTE_AFTER:
+                self.ensure_ready("fused")
+                self.tier = "fused"
         return Y, X if keep_states else None, error, int(info[0])
 
 
@@ -458,6 +605,7 @@ class Bound:
     sys: object
     packer: object
     foreign: tuple = ()     # names of the foreign leaves
+    tier: str | None = None     # "tables" or "fused": asked for by the user
 
     @property
     def compiled(self):
@@ -474,25 +622,28 @@ class Bound:
 
     def run(self, T, U, x0, packed, substeps, hold, sel, keep_states):
         return self.program.run(self.sys, T, U, x0, packed[0], packed[1],
-                                substeps, hold, sel, keep_states)
+                                substeps, hold, sel, keep_states, self.tier)
 
     def ensure_ready(self):
-        return self.program.ensure_ready()
+        return self.program.ensure_ready(self.tier)
 
     def __getattr__(self, name):
         return getattr(self.program, name)
 
 
 def _compiled_flag(compile):
+    """(compiled, tier) of a ``compile`` argument (`simulate`)."""
+    if compile in ("tables", "fused"):
+        return _compiled_flag(True)[0], compile
     if compile is None:
-        return numba is not None
+        return numba is not None, None
     if compile is True or compile is False:
         if compile and numba is None:
             raise ImportError("compile=True needs numba: pip install "
                               "'flc_blocks[fast]'")
-        return compile
-    raise TypeError(f"compile: expected True, False or None, got "
-                    f"{compile!r}")
+        return compile, None
+    raise TypeError(f"compile: expected True, False, None, 'tables' or "
+                    f"'fused', got {compile!r}")
 
 
 class _Memo(dict):
@@ -512,20 +663,25 @@ def program(sys, compile):
     if not isinstance(sys, ct.NonlinearIOSystem):
         raise TypeError(f"sys: expected a control.NonlinearIOSystem, got "
                         f"{type(sys).__name__}")
-    compiled = _compiled_flag(compile)
+    compiled, tier = _compiled_flag(compile)
     memo = getattr(sys, _MEMO_ATTR, None)
-    if isinstance(memo, _Memo) and compiled in memo \
-            and memo[compiled].sys is sys:           # not a shallow copy's
-        return memo[compiled]
-    source, builder, flat, _ = generate(sys)
+    if isinstance(memo, _Memo) and (compiled, tier) in memo \
+            and memo[compiled, tier].sys is sys:     # not a shallow copy's
+        return memo[compiled, tier]
+    source, builder, flat, mode = generate(sys)
     fp = fingerprint_of(source, builder, compiled)
     key = (fp, compiled) if fp else (id(sys), compiled)
     with _LOCK:
         owner, prog = PROGRAMS.get(key, (None, None))
         if prog is None or (fp is None and owner is not sys):
-            prog = Program(source, builder, fp, compiled)
+            table = None
+            if compiled and _tables.interpretable(flat):
+                table = (_tables.tables(flat, schedule(flat)[0]),
+                         _tables.MODES[mode],
+                         float(sys.dt) if mode == "rk4" else 0.0)
+            prog = Program(source, builder, fp, compiled, table)
             PROGRAMS[key] = (None if fp else sys, prog)
-    bound = Bound(prog, sys, flat.pack, tuple(builder.foreign_names))
+    bound = Bound(prog, sys, flat.pack, tuple(builder.foreign_names), tier)
     if bound.foreign:
         warnings.warn(
             f"simulate: {bound.foreign} in '{sys.name}' have no kernel; "
@@ -539,7 +695,7 @@ def program(sys, compile):
             setattr(sys, _MEMO_ATTR, memo)
         except AttributeError:
             return bound
-    memo[compiled] = bound
+    memo[compiled, tier] = bound
     return bound
 
 
@@ -565,8 +721,9 @@ def program_info(sys, compile=None):
     dict
         ``compiled`` (bool), ``origin`` (``"compiled"``, ``"disk cache"``
         or ``"python"``), ``seconds`` (time to build, compile or load),
-        ``fingerprint`` (None for a program compiled in memory only) and
-        ``source`` (the generated Python).
+        ``fingerprint`` (None for a program compiled in memory only),
+        ``tier`` (``"tables"``, ``"fused"`` or ``"python"``: how it runs,
+        `Program`) and ``source`` (the generated Python).
 
     Examples
     --------
@@ -580,4 +737,4 @@ def program_info(sys, compile=None):
     prog.ensure_ready()
     return {"compiled": prog.compiled, "origin": prog.origin,
             "seconds": prog.seconds, "fingerprint": prog.fingerprint,
-            "source": prog.source}
+            "tier": prog.program.resolve(prog.tier), "source": prog.source}

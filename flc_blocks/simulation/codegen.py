@@ -50,7 +50,7 @@ object mode when compiled, a no-op in plain Python).
 
 import numpy as np
 
-from .flatten import Builder, flatten, order, reach, single, Leaf
+from .flatten import Builder, flatten, schedule, reach, single, Leaf
 
 __all__ = ["generate", "affine_into", "first_nonfinite"]
 
@@ -86,23 +86,20 @@ def _terms(row, names):
 
 
 def emit_flat(F, b, step=True):
-    """Generate the functions of a flattened diagram (module docstring);
-    return their prefix and the leaves' evaluation order."""
-    leaf_order = order(F)
+    """Generate the functions of a flattened diagram (module docstring)
+    from its `flc_blocks.simulation.flatten.schedule`; return their
+    prefix and the leaves' evaluation order."""
+    plan, leaf_order = schedule(F)
     NL, NI = F.nl, F.ni
     xo, po, lo, io, so = (F.offsets(a) for a in
                           ("nx", "npar", "ny", "nu", "scratch"))
     f = b.name("f")
 
-    def expr(row, done):
-        keep = row.copy()
-        for j, leaf in enumerate(F.leaves):
-            if j not in done:
-                keep[lo[j]:lo[j + 1]] = 0.0
+    def expr(row):
         text = " + ".join(e for e in (
-            _terms(keep[:NL], lambda c: f"w[{c}]"),
-            _terms(keep[NL:], lambda e: f"u[{e}]")) if e)
-        return text or "0.0", bool(np.any(keep != row))
+            _terms(row[:NL], lambda c: f"w[{c}]"),
+            _terms(row[NL:], lambda e: f"u[{e}]")) if e)
+        return text or "0.0"
 
     def scratch(j):
         leaf = F.leaves[j]
@@ -144,33 +141,15 @@ def emit_flat(F, b, step=True):
                 f"w[{NL + io[j]}:{NL + io[j + 1]}], p[{po[j]}:{po[j + 1]}], "
                 f"w[{lo[j]}:{lo[j + 1]}], dx[{xo[j]}:{xo[j + 1]}])\n")
 
-    sig, done, partial, fused = [], set(), [], set()
-    for j in leaf_order:
-        complete = True
-        for r in range(F.leaves[j].nu):
-            g = io[j] + r
-            text, dropped = expr(F.Gin[g], done)
-            sig.append(f"    w[{NL + g}] = {text}\n")
-            if dropped:
-                partial.append(g)
-                complete = False
-        leaf = F.leaves[j]
-        if leaf.both is not None and leaf.nx and leaf.ny and complete:
-            sig.append(call_both(j))
-            fused.add(j)
-        elif leaf.ny:
-            sig.append(call(j, "out", "w"))
-        done.add(j)
-    everything = set(range(len(F.leaves)))
-    sig += [f"    w[{NL + g}] = {expr(F.Gin[g], everything)[0]}\n"
-            for g in partial]
+    sig = [f"    w[{NL + op[1]}] = {expr(op[2])}\n" if op[0] == "in"
+           else call_both(op[1]) if op[0] == "both"
+           else call(op[1], "out", "w") for op in plan.signals]
     code = [f"@_jit\ndef {f}_sig(t, x, u, p, w, dx):\n"] + (sig or
                                                           ["    pass\n"])
     code.append(f"\n\n@_jit\ndef {f}_y(w, u, y):\n")
-    code += [f"    y[{k}] = {expr(row, everything)[0]}\n"
-             for k, row in enumerate(F.Gout)] or ["    pass\n"]
-    dx = [call(j, "upd", "dx") for j, leaf in enumerate(F.leaves)
-          if leaf.nx and j not in fused]
+    code += [f"    y[{k}] = {expr(row)}\n"
+             for k, row in enumerate(plan.outputs)] or ["    pass\n"]
+    dx = [call(j, "upd", "dx") for j in plan.updates]
     code.append(f"\n\n@_jit\ndef {f}_dx(t, x, p, w, dx):\n")
     code += dx or ["    pass\n"]
     if step:

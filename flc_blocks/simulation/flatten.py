@@ -44,7 +44,8 @@ import control as ct
 
 from ..realization import no_jit
 
-__all__ = ["Leaf", "Flat", "Builder", "flatten", "order", "reach"]
+__all__ = ["Leaf", "Flat", "Builder", "Schedule", "flatten", "order",
+           "schedule", "reach"]
 
 
 @dataclass
@@ -388,6 +389,57 @@ def order(F):
         result.append(best[0])
         done.add(best[0])
     return result
+
+
+@dataclass
+class Schedule:
+    """One evaluation of a flat diagram, as the operations that make it.
+
+    ``signals``: in order, ``("in", g, row)`` (leaf input g is ``row @
+    [L; v]``, the row restricted to the outputs already computed),
+    ``("out", j)`` (leaf j's output) and ``("both", j)`` (leaf j's output
+    and update in one call: its inputs were all known); ``outputs``: the
+    diagram's output rows (``Gout``); ``updates``: the leaves whose update
+    is computed after the pass (those with states, not done by "both").
+    The code generator writes it as source, the table interpreter runs it
+    as data.
+    """
+    signals: list
+    outputs: list
+    updates: list
+
+
+def schedule(F):
+    """The `Schedule` of F: leaves in `order`, each input computed from
+    the outputs known when it is needed; an input that needs an output
+    computed later (possible only through a soft dependence) is computed
+    again, whole, at the end of the pass."""
+    leaf_order = order(F)
+    lo, io = F.offsets("ny"), F.offsets("nu")
+    signals, done, partial, fused = [], set(), [], set()
+    for j in leaf_order:
+        complete = True
+        for r in range(F.leaves[j].nu):
+            g = io[j] + r
+            row = F.Gin[g].copy()
+            for i in range(len(F.leaves)):
+                if i not in done:
+                    row[lo[i]:lo[i + 1]] = 0.0
+            signals.append(("in", g, row))
+            if np.any(row != F.Gin[g]):
+                partial.append(g)
+                complete = False
+        leaf = F.leaves[j]
+        if leaf.both is not None and leaf.nx and leaf.ny and complete:
+            signals.append(("both", j))
+            fused.add(j)
+        elif leaf.ny:
+            signals.append(("out", j))
+        done.add(j)
+    signals += [("in", g, F.Gin[g]) for g in partial]
+    return Schedule(signals, list(F.Gout),
+                    [j for j, leaf in enumerate(F.leaves)
+                     if leaf.nx and j not in fused]), leaf_order
 
 
 def reach(F, leaf_order, kind):

@@ -1,0 +1,294 @@
+"""The fused program of a flat diagram as tables, run by one interpreter.
+
+A diagram whose leaves are all kernels or state-space blocks (no nested
+discretization, no foreign leaf) needs no generated code: its `Schedule`
+(`flc_blocks.simulation.flatten.schedule`) is written as integer tables
+and run by the functions of this module, which numba compiles once, for
+every such diagram, and caches on disk.  A new diagram then compiles only
+kernels it has not met before (`flc_blocks.simulation.cache`).
+
+The tables (`Tables`), one row per operation, columns ``OP``:
+
+* ``signals``: the pass over the leaves, in order: an input (``IN``: the
+  work vector's entry ``ya`` is the sum of ``val[e] * s[idx[e]]`` for e in
+  ``[a, b)``, with s = [leaf outputs, diagram inputs]), a kernel's output
+  (``OUT``), its output and update together (``BOTH``) or a state-space
+  block's output (``AOUT``, :math:`C x + D u`);
+* ``outputs``: the diagram's outputs (``IN`` rows into y);
+* ``updates``: the other leaves' updates (``UPD``, ``AUPD``:
+  :math:`A x + B u`);
+
+and the kernels' shared functions (`flc_blocks.simulation.cache.SHARED`)
+in three tuples of `SLOTS` (the rest `unused`), called through numba's
+first-class function type.  The
+operations, their order and their arithmetic are those of the generated
+source (`flc_blocks.simulation.codegen`), so the two give the same numbers
+(the tests compare them).  The run loop is `flc_blocks.simulation.codegen`'s
+``run``, the mode (``MODES``) a number.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .codegen import affine_into, first_nonfinite
+
+__all__ = ["Tables", "tables", "interpretable", "MODES", "INTERPRETER"]
+
+#: the columns of an operation row
+OP = ("code", "a", "b", "xa", "xb", "ua", "ub", "pa", "pb", "ya", "yb")
+#: operation codes
+IN, OUT, BOTH, AOUT, UPD, AUPD = range(6)
+#: the run modes (`flc_blocks.simulation.codegen`)
+MODES = {"static": 0, "map": 1, "rk4": 2, "ode": 3}
+#: kernel leaves a table program can call (the length of its function
+#: tuples: one type for every program)
+SLOTS = 16
+
+
+@dataclass
+class Tables:
+    """A flat diagram's `Schedule` as arrays (module docstring)."""
+    signals: np.ndarray     # int64, (n, len(OP))
+    outputs: np.ndarray
+    updates: np.ndarray
+    idx: np.ndarray         # int64: entries of [L; v] in the sums
+    val: np.ndarray         # float64: their coefficients
+    nl: int                 # size of L
+    nwork: int
+    kernels: list           # (kind, leaf) of each function list entry
+
+
+def interpretable(F):
+    """Whether the table interpreter runs F: every leaf a kernel or a
+    state-space block, at most `SLOTS` kernels."""
+    return sum(leaf.kernel for leaf in F.leaves) <= SLOTS and all(
+        leaf.kernel or leaf.affine is not None for leaf in F.leaves)
+
+
+def tables(F, plan):
+    """The `Tables` of flat diagram F and its schedule ``plan``."""
+    NL = F.nl
+    xo, po, lo, io = (F.offsets(a) for a in ("nx", "npar", "ny", "nu"))
+    idx, val, kernels = [], [], {"out": [], "upd": [], "both": []}
+
+    def row_sum(row, dst):
+        a = len(idx)
+        for j in np.flatnonzero(row):
+            idx.append(int(j))
+            val.append(float(row[j]))
+        return (IN, a, len(idx), 0, 0, 0, 0, 0, 0, dst, 0)
+
+    def leaf_op(j, kind):
+        leaf = F.leaves[j]
+        at = (lo[j], lo[j + 1]) if kind != "upd" else (xo[j], xo[j + 1])
+        offsets = (xo[j], xo[j + 1], NL + io[j], NL + io[j + 1], po[j],
+                   po[j + 1]) + at
+        if leaf.affine is not None:
+            oB, oC, oD = leaf.affine
+            a, b = (po[j] + oC, po[j] + oD) if kind == "out" \
+                else (po[j], po[j] + oB)
+            return (AOUT if kind == "out" else AUPD, a, b) + offsets
+        kernels[kind].append(leaf)
+        return ({"out": OUT, "upd": UPD, "both": BOTH}[kind],
+                len(kernels[kind]) - 1, 0) + offsets
+
+    signals = [row_sum(op[2], NL + op[1]) if op[0] == "in"
+               else leaf_op(op[1], op[0]) for op in plan.signals]
+    outputs = [row_sum(row, k) for k, row in enumerate(plan.outputs)]
+    updates = [leaf_op(j, "upd") for j in plan.updates]
+
+    def array(rows):
+        return np.array(rows, dtype=np.int64).reshape(-1, len(OP))
+
+    return Tables(array(signals), array(outputs), array(updates),
+                  np.array(idx, dtype=np.int64),
+                  np.array(val, dtype=np.float64), NL, F.nwork,
+                  [(kind, leaf) for kind in ("out", "upd", "both")
+                   for leaf in kernels[kind]])
+
+
+# ------------------------------------------------- the interpreter (numba)
+
+def row_value(w, u, idx, val, nl, a, b):
+    """sum of val[e] * [w[:nl]; u][idx[e]] for e in [a, b)."""
+    acc = 0.0
+    for e in range(a, b):
+        j = idx[e]
+        acc += val[e] * (w[j] if j < nl else u[j - nl])
+    return acc
+
+
+def signals_pass(t, x, u, p, w, dx, ops, idx, val, nl, outs, boths):
+    """Every leaf's inputs and outputs (``f_sig`` of the generated code)."""
+    for k in range(ops.shape[0]):
+        code = ops[k, 0]
+        if code == IN:
+            w[ops[k, 9]] = row_value(w, u, idx, val, nl, ops[k, 1],
+                                     ops[k, 2])
+        elif code == OUT:
+            f = outs[ops[k, 1]]
+            f(t, x, w, p, w, ops[k, 3], ops[k, 4], ops[k, 5], ops[k, 6],
+              ops[k, 7], ops[k, 8], ops[k, 9], ops[k, 10])
+        elif code == BOTH:
+            f = boths[ops[k, 1]]
+            f(t, x, w, p, w, dx, ops[k, 3], ops[k, 4], ops[k, 5], ops[k, 6],
+              ops[k, 7], ops[k, 8], ops[k, 9], ops[k, 10])
+        else:                                           # AOUT
+            affine_into(p, ops[k, 1], ops[k, 10] - ops[k, 9],
+                        ops[k, 4] - ops[k, 3], x, ops[k, 3], ops[k, 2],
+                        ops[k, 6] - ops[k, 5], w, ops[k, 5], w, ops[k, 9])
+
+
+def outputs_pass(w, u, y, ops, idx, val, nl):
+    """The diagram's outputs into y (``f_y``)."""
+    for k in range(ops.shape[0]):
+        y[ops[k, 9]] = row_value(w, u, idx, val, nl, ops[k, 1], ops[k, 2])
+
+
+def updates_pass(t, x, p, w, dx, ops, upds):
+    """The other leaves' updates into dx (``f_dx``)."""
+    for k in range(ops.shape[0]):
+        if ops[k, 0] == UPD:
+            f = upds[ops[k, 1]]
+            f(t, x, w, p, dx, ops[k, 3], ops[k, 4], ops[k, 5], ops[k, 6],
+              ops[k, 7], ops[k, 8], ops[k, 9], ops[k, 10])
+        else:                                           # AUPD
+            affine_into(p, ops[k, 1], ops[k, 4] - ops[k, 3],
+                        ops[k, 4] - ops[k, 3], x, ops[k, 3], ops[k, 2],
+                        ops[k, 6] - ops[k, 5], w, ops[k, 5], dx, ops[k, 3])
+
+
+def rk4(t, x, ua, ub, uc, p, h, w, k, xs, xn, tab, idx, val, nl, outs,
+        upds, boths):
+    """One classical RK4 step (``f_step``), given the first stage's pass."""
+    sig, upd = tab[0], tab[2]
+    n = x.size
+    k0 = k[0:n]
+    k1 = k[n:2 * n]
+    k2 = k[2 * n:3 * n]
+    k3 = k[3 * n:4 * n]
+    updates_pass(t, x, p, w, k0, upd, upds)
+    for j in range(n):
+        xs[j] = x[j] + h / 2 * k0[j]
+    signals_pass(t + h / 2, xs, ub, p, w, k1, sig, idx, val, nl, outs, boths)
+    updates_pass(t + h / 2, xs, p, w, k1, upd, upds)
+    for j in range(n):
+        xs[j] = x[j] + h / 2 * k1[j]
+    signals_pass(t + h / 2, xs, ub, p, w, k2, sig, idx, val, nl, outs, boths)
+    updates_pass(t + h / 2, xs, p, w, k2, upd, upds)
+    for j in range(n):
+        xs[j] = x[j] + h * k2[j]
+    signals_pass(t + h, xs, uc, p, w, k3, sig, idx, val, nl, outs, boths)
+    updates_pass(t + h, xs, p, w, k3, upd, upds)
+    for j in range(n):
+        xn[j] = x[j] + h / 6 * (k0[j] + 2 * k1[j] + 2 * k2[j] + k3[j])
+
+
+def fill(functions, out):
+    """Append the `SLOTS` functions of the tuple ``functions`` to the typed
+    list ``out`` (done once per program: a typed list passes to compiled
+    code by reference, where a tuple of functions is converted at every
+    call)."""
+    for k in range(SLOTS):
+        out.append(functions[k])
+
+
+def slots(f):
+    """The `SLOTS` (16) functions of the list f as a tuple (a tuple's calls
+    are faster than a list's)."""
+    return (f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8], f[9],
+            f[10], f[11], f[12], f[13], f[14], f[15])
+
+
+def interpret(T, U, x0, p, substeps, hold, sel, Y, X, info, mode, dt, tab,
+              idx, val, nl, nw, ny, out_list, upd_list, both_list):
+    """The run loop of `flc_blocks.simulation.codegen` (``run``) over the
+    tables ``tab = (signals, outputs, updates)``, the mode a number."""
+    sig, out, upd = tab
+    outs, upds, boths = slots(out_list), slots(upd_list), slots(both_list)
+    nx, nu = x0.size, U.shape[0]
+    x = x0.copy()
+    xn = np.empty(nx)
+    xs = np.empty(nx)
+    k = np.empty(4 * nx)
+    w = np.zeros(nw)
+    y = np.empty(ny)
+    ui = np.empty(nu)
+    un = np.empty(nu)
+    ua = np.empty(nu)
+    ub = np.empty(nu)
+    uc = np.empty(nu)
+    keep = X.shape[1] > 0
+    for i in range(T.size):
+        info[0] = i
+        for e in range(nu):
+            ui[e] = U[e, i]
+        bad = first_nonfinite(x)
+        if bad >= 0:
+            info[1] = 1
+            info[2] = bad
+            return
+        # the updates this pass computes: the map's new state, or the
+        # first RK4 stage
+        signals_pass(T[i], x, ui, p, w, xn if mode < 2 else k[0:nx], sig,
+                     idx, val, nl, outs, boths)
+        outputs_pass(w, ui, y, out, idx, val, nl)
+        bad = first_nonfinite(y)
+        if bad >= 0:
+            info[1] = 2
+            info[2] = bad
+            return
+        for e in range(sel.size):
+            Y[e, i] = y[sel[e]]
+        if keep:
+            for e in range(nx):
+                X[e, i] = x[e]
+        if mode == 1:
+            updates_pass(T[i], x, p, w, xn, upd, upds)
+            x, xn = xn, x
+        elif mode == 2:
+            rk4(T[i], x, ui, ui, ui, p, dt, w, k, xs, xn, tab, idx, val, nl,
+                outs, upds, boths)
+            x, xn = xn, x
+        elif mode == 3 and i + 1 < T.size:
+            span = T[i + 1] - T[i]
+            h = span / substeps
+            for e in range(nu):
+                un[e] = U[e, i + 1]
+            for j in range(substeps):
+                fa = j / substeps
+                fb = (j + 0.5) / substeps
+                fc = (j + 1.0) / substeps
+                for e in range(nu):
+                    if hold:
+                        ua[e] = ui[e]
+                        ub[e] = ui[e]
+                        uc[e] = ui[e]
+                    else:
+                        ua[e] = ui[e] * (1.0 - fa) + un[e] * fa
+                        ub[e] = ui[e] * (1.0 - fb) + un[e] * fb
+                        uc[e] = ui[e] * (1.0 - fc) + un[e] * fc
+                t = T[i] + fa * span
+                if j > 0:
+                    signals_pass(t, x, ua, p, w, k[0:nx], sig, idx, val, nl,
+                                 outs, boths)
+                rk4(t, x, ua, ub, uc, p, h, w, k, xs, xn, tab, idx, val, nl,
+                    outs, upds, boths)
+                x, xn = xn, x
+    info[0] = T.size
+
+
+def unused(t, x, w, p, y, xa, xb, ua, ub, pa, pb, ya, yb):
+    """An empty slot of the out and upd tuples (never called)."""
+    raise RuntimeError("an empty kernel slot was called")
+
+
+def unused_both(t, x, w, p, y, dx, xa, xb, ua, ub, pa, pb, ya, yb):
+    """An empty slot of the both tuple (never called)."""
+    raise RuntimeError("an empty kernel slot was called")
+
+
+#: the interpreter's functions, in the order they are compiled
+INTERPRETER = (row_value, signals_pass, outputs_pass, updates_pass, rk4,
+               fill, slots, interpret, unused, unused_both)
