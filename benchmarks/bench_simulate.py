@@ -16,8 +16,9 @@ Rows, each checked for agreement before it is timed:
 - the hand-fused reference (``hand_run``: the same equations, with the
   small per-step arrays a straightforward numba port allocates);
 - ``fb.simulate`` on ``closed_loop("flc-sldo", derivative="filter",
-  dt=0.001)``, 60 s: min and
-  median of 5 runs (a median far above the min means page-fault spikes);
+  dt=0.001)``, 60 s: min and median of 5 runs (a median far above the min
+  means page-fault spikes), its fused program and its tables (the two
+  tiers, `flc_blocks.simulation.cache.Program`; equal outputs checked);
 - 60 s FLC-BNDO (the small loop; the JAX ``lax.scan`` RK4 port of the issue
   took 0.009 s on this machine class);
 - memory: peak traced by ``tracemalloc`` (child process, after the
@@ -382,7 +383,8 @@ def child_cold():
         info = fb.program_info(loop)
         out[key] = {"wall": time.perf_counter() - wall,
                     "cpu": time.process_time() - cpu,
-                    "origin": info["origin"], "program": info["seconds"]}
+                    "origin": f"{info['origin']}, {info['tier']}",
+                    "program": info["seconds"]}
     return out
 
 
@@ -525,27 +527,42 @@ def main():
     notes.append(f"fb.simulate vs hand-fused {np.abs(mine - Yh.T).max():.1e}"
                  f", vs floor {np.abs(mine - Yf).max():.1e}")
 
+    # the two tiers of a compiled program give the same numbers
+    tiers = {tier: fb.simulate(loop, T, d, X0, compile=tier).outputs
+             for tier in ("fused", "tables")}
+    assert np.array_equal(tiers["fused"], tiers["tables"])
+
     t_floor, m_floor, _ = timed(lambda: floor_run(*hargs, Yf))
     t_hand, m_hand, _ = timed(lambda: hand_run(*hargs))
-    t_sim, m_sim, _ = timed(lambda: fb.simulate(loop, T, d, X0))
+    t_sim, m_sim, _ = timed(lambda: fb.simulate(loop, T, d, X0,
+                                                compile="fused"))
+    t_tab, m_tab, _ = timed(lambda: fb.simulate(loop, T, d, X0,
+                                                compile="tables"))
     rows.append(("60 s FLC-SLDO, allocation-free scalar loop (floor)",
                  t_floor, m_floor, "1.0"))
     rows.append(("60 s FLC-SLDO, hand-fused reference", t_hand, m_hand,
                  f"{t_hand / t_floor:.2f} x floor"))
-    rows.append(("60 s FLC-SLDO, fb.simulate", t_sim, m_sim,
+    rows.append(("60 s FLC-SLDO, fb.simulate (fused program)", t_sim, m_sim,
                  f"{t_sim / t_floor:.2f} x floor (target <= 1.5); median/"
                  f"min {m_sim / t_sim:.2f} (target <= 1.2)"))
+    rows.append(("60 s FLC-SLDO, fb.simulate (tables, a new program's "
+                 "first runs)", t_tab, m_tab,
+                 f"{t_tab / t_floor:.2f} x floor; {t_tab / t_sim:.2f} x "
+                 "fused"))
     t_st, m_st, _ = timed(lambda: fb.simulate(loop, T, d, X0,
-                                              return_states=True))
+                                              return_states=True,
+                                              compile="fused"))
     rows.append(("60 s FLC-SLDO, fb.simulate, states kept", t_st, m_st,
                  f"{t_st / t_sim:.2f} x without"))
 
     bndo = fb.closed_loop("flc-bndo", dt=DT)
     Xb = fb.initial_state(bndo)
-    fb.simulate(bndo, T, d, Xb)
-    t_b, m_b, _ = timed(lambda: fb.simulate(bndo, T, d, Xb))
-    rows.append(("60 s FLC-BNDO, fb.simulate", t_b, m_b,
-                 f"{t_b / 0.009:.1f} x the issue's JAX lax.scan 0.009 s"))
+    for tier in ("fused", "tables"):
+        fb.simulate(bndo, T, d, Xb, compile=tier)
+        t_b, m_b, _ = timed(lambda: fb.simulate(bndo, T, d, Xb,
+                                                compile=tier))
+        rows.append((f"60 s FLC-BNDO, fb.simulate ({tier})", t_b, m_b,
+                     f"{t_b / 0.009:.1f} x the issue's JAX lax.scan 0.009 s"))
 
     # --- memory of a long run, in fresh processes
     for states in (False, True):

@@ -147,7 +147,6 @@ def test_tables_cover_the_schedule():
     nonzero = sum(np.count_nonzero(op[2]) for op in plan.signals
                   if op[0] == "in") + np.count_nonzero(flat.Gout)
     assert tab.idx.size == tab.val.size == nonzero
-    assert tables.SLOTS == len(tables.slots(list(range(tables.SLOTS))))
 
 
 def test_bad_compile_argument_is_named():

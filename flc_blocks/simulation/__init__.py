@@ -13,9 +13,14 @@ layers (each uses only those below it):
 * `flc_blocks.simulation.codegen`: the fused program, generated as Python
   source from the flat description (one pass per evaluation of the whole
   diagram, the RK4 step, the run loop);
+* `flc_blocks.simulation.tables`: the same operations as tables, run by
+  one interpreter compiled once for every diagram of kernels and
+  state-space blocks;
 * `flc_blocks.simulation.cache`: fingerprints, the in-memory and disk
   caches, compiling with numba (or running the same source as plain
-  Python);
+  Python), and the two tiers of a compiled program: a new structure runs
+  from its tables (only kernels not met before are compiled) until it has
+  run for 2 s, then its fused program is compiled and kept on disk;
 * `flc_blocks.simulation.run`: `simulate` and the argument checks;
 * `flc_blocks.simulation.batch`: `simulate_batch`.
 

@@ -18,6 +18,15 @@ into them): programs that differ in wiring, in their other blocks or in
 noise inputs reuse it, and only their generated glue is compiled (inlined
 into ``run``).  A program with foreign leaves (plain Python blocks) has no
 fingerprint: it is compiled in memory, once per system.
+
+A compiled program has two tiers (`Program`): the table interpreter
+(`flc_blocks.simulation.tables`, compiled once for all programs), which
+needs no compile of its own, and the fused program, about twice as fast,
+which costs 2 to 4 s to compile.  A structure met for the first time runs
+from tables; after `PROMOTE_AFTER` seconds of runs in a process its fused
+program is compiled, put on disk (with a ``fused_<fingerprint>.ready``
+marker) and used from then on, in this process and the next.  Diagrams
+with nested discretizations or foreign leaves have only the fused tier.
 """
 
 import functools

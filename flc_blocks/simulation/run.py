@@ -72,9 +72,14 @@ def simulate(sys, timepts=None, inputs=0., initial_state=0., params=None,
         ``timepts``, as python-control does.
     substeps : int, optional
         RK4 steps per interval of ``T`` (continuous systems only).
-    compile : bool, optional
+    compile : bool or {"tables", "fused"}, optional
         Compile with numba (True), run the same program as plain Python
         (False), or compile when numba is installed (None, the default).
+        Compiled, a structure met for the first time runs from tables (no
+        compile beyond its new kernels) and is promoted to its fused
+        program after 2 s of runs (`flc_blocks.simulation`); "tables" or
+        "fused" asks for one tier (numba needed).  Both give the same
+        numbers.
     input_hold : {"linear", "zoh"}, optional
         A continuous system's input between samples: interpolated linearly
         (default, as python-control) or held at the sample (zero-order

@@ -19,8 +19,8 @@ The tables (`Tables`), one row per operation, columns ``OP``:
   :math:`A x + B u`);
 
 and the kernels' shared functions (`flc_blocks.simulation.cache.SHARED`)
-in three tuples of `SLOTS` (the rest `unused`), called through numba's
-first-class function type.  The
+in three typed lists of `SLOTS` (the rest `unused`), called through
+numba's first-class function type.  The
 operations, their order and their arithmetic are those of the generated
 source (`flc_blocks.simulation.codegen`), so the two give the same numbers
 (the tests compare them).  The run loop is `flc_blocks.simulation.codegen`'s
@@ -41,8 +41,8 @@ OP = ("code", "a", "b", "xa", "xb", "ua", "ub", "pa", "pb", "ya", "yb")
 IN, OUT, BOTH, AOUT, UPD, AUPD = range(6)
 #: the run modes (`flc_blocks.simulation.codegen`)
 MODES = {"static": 0, "map": 1, "rk4": 2, "ode": 3}
-#: kernel leaves a table program can call (the length of its function
-#: tuples: one type for every program)
+#: kernel leaves a table program can call (its function lists are filled
+#: from tuples of this length: one type for every program)
 SLOTS = 16
 
 
@@ -187,26 +187,18 @@ def rk4(t, x, ua, ub, uc, p, h, w, k, xs, xn, tab, idx, val, nl, outs,
 
 def fill(functions, out):
     """Append the `SLOTS` functions of the tuple ``functions`` to the typed
-    list ``out`` (done once per program: a typed list passes to compiled
-    code by reference, where a tuple of functions is converted at every
-    call)."""
+    list ``out``: once per program (a typed list passes to compiled code by
+    reference, where a tuple of functions is converted at every call, and
+    appending from Python compiles an append for each function)."""
     for k in range(SLOTS):
         out.append(functions[k])
 
 
-def slots(f):
-    """The `SLOTS` (16) functions of the list f as a tuple (a tuple's calls
-    are faster than a list's)."""
-    return (f[0], f[1], f[2], f[3], f[4], f[5], f[6], f[7], f[8], f[9],
-            f[10], f[11], f[12], f[13], f[14], f[15])
-
-
 def interpret(T, U, x0, p, substeps, hold, sel, Y, X, info, mode, dt, tab,
-              idx, val, nl, nw, ny, out_list, upd_list, both_list):
+              idx, val, nl, nw, ny, outs, upds, boths):
     """The run loop of `flc_blocks.simulation.codegen` (``run``) over the
     tables ``tab = (signals, outputs, updates)``, the mode a number."""
     sig, out, upd = tab
-    outs, upds, boths = slots(out_list), slots(upd_list), slots(both_list)
     nx, nu = x0.size, U.shape[0]
     x = x0.copy()
     xn = np.empty(nx)
@@ -291,4 +283,4 @@ def unused_both(t, x, w, p, y, dx, xa, xb, ua, ub, pa, pb, ya, yb):
 
 #: the interpreter's functions, in the order they are compiled
 INTERPRETER = (row_value, signals_pass, outputs_pass, updates_pass, rk4,
-               fill, slots, interpret, unused, unused_both)
+               fill, interpret, unused, unused_both)
