@@ -440,10 +440,13 @@ def child_monte_carlo(runs):
     loop = fb.closed_loop("flc-sldo", **SLDO, noise=True, dt=DT)
     X0 = fb.initial_state(loop)
     make = MonteCarloInput(d, power)
-    one, one_median, _ = timed(lambda: fb.simulate(loop, T, make(0), X0), 3)
+    # the fused program for both (a batch of runs promotes it after 2 s)
+    one, one_median, _ = timed(lambda: fb.simulate(loop, T, make(0), X0,
+                                                   compile="fused"), 3)
     rss = _rss()
     start, cpu = time.perf_counter(), time.process_time()
-    table = fb.simulate_batch(loop, T, make, X0, nruns=runs, reduce=SUMMARY)
+    table = fb.simulate_batch(loop, T, make, X0, nruns=runs, reduce=SUMMARY,
+                              compile="fused")
     took, cpu = time.perf_counter() - start, time.process_time() - cpu
     # the peak resident size over the whole process, above the size before
     # the batch (the compile's peak, earlier, is included when larger)
