@@ -18,15 +18,24 @@ from conftest import (simulate as ct_simulate, DT, T, D, T_SL, D_SL, T_SLD,
 
 CONVENTIONAL = [(k, n) for k in ("flc", "flc-i", "flc-bndo")
                 for n in (False, True)]
+# ct's discrete runs are slow (Python per step); a discrete loop equals ct
+# to rounding at every step, so the quick selection checks the nominal part
+# and the step at 2 s (2.5 s), the slow one the whole 6 s scenario.  The
+# tests of the call itself (names, aliases, initial states) run on 0.5 s.
+T_Q, D_Q = T[:2501], D[:2501]
+T_CALL, D_CALL = T[:501], D[:501]
 
 
+@pytest.mark.parametrize("horizon", [
+    "2.5 s", pytest.param("6 s", marks=pytest.mark.slow)])
 @pytest.mark.parametrize("kind, noisy", CONVENTIONAL)
-def test_discrete_loops_match_ct(kind, noisy):
+def test_discrete_loops_match_ct(kind, noisy, horizon):
+    Th, Dh = (T_Q, D_Q) if horizon == "2.5 s" else (T, D)
     loop = fb.closed_loop(kind, noise=noisy, dt=DT)
-    U, X0 = inputs(loop, T, D, seed=1), fb.initial_state(loop)
-    ref = ct_simulate(loop, T, U, x0=(1.0, 1.0))
-    assert_discrete_equal(simulate(loop, T, U, X0, return_x=True), ref)
-    assert_discrete_equal(simulate(loop, T, U, X0, compile=False), ref)
+    U, X0 = inputs(loop, Th, Dh, seed=1), fb.initial_state(loop)
+    ref = ct_simulate(loop, Th, U, x0=(1.0, 1.0))
+    assert_discrete_equal(simulate(loop, Th, U, X0, return_x=True), ref)
+    assert_discrete_equal(simulate(loop, Th, U, X0, compile=False), ref)
 
 
 @pytest.mark.slow
@@ -142,31 +151,31 @@ def test_nested_interconnect_discretized_as_one_block():
         inplist=["plant.d"], inputs="d", outlist=["plant.x1", "oc.dhat"],
         outputs=["x1", "dhat"], name="nested")
     X0 = fb.initial_state(loop)
-    ref = ct.input_output_response(loop, T, D, X0)
-    assert_discrete_equal(simulate(loop, T, D, X0, return_x=True), ref)
+    ref = ct.input_output_response(loop, T_Q, D_Q, X0)
+    assert_discrete_equal(simulate(loop, T_Q, D_Q, X0, return_x=True), ref)
 
 
 def test_response_has_ct_names_and_shapes():
     loop = fb.closed_loop("flc-bndo", noise=True, dt=DT)
-    U, X0 = inputs(loop, T, D), fb.initial_state(loop)
-    ref = ct.input_output_response(loop, T, U, X0)
-    r = simulate(loop, T, U, X0, return_states=True)
+    U, X0 = inputs(loop, T_CALL, D_CALL), fb.initial_state(loop)
+    ref = ct.input_output_response(loop, T_CALL, U, X0)
+    r = simulate(loop, T_CALL, U, X0, return_states=True)
     assert isinstance(r, ct.TimeResponseData)
     for attr in ("output_labels", "input_labels", "state_labels", "sysname"):
         assert getattr(r, attr) == getattr(ref, attr)
     assert r.outputs.shape == ref.outputs.shape
     assert r.states.shape == ref.states.shape
     # states are kept only when asked
-    lean = simulate(loop, T, U, X0)
+    lean = simulate(loop, T_CALL, U, X0)
     assert lean.x is None
     with pytest.raises(AttributeError, match="return_states=True"):
         lean.states
     t, y = lean
     np.testing.assert_array_equal(y, r.outputs)
     np.testing.assert_array_equal(r.inputs, ref.inputs)
-    t, y, x = simulate(loop, T, U, X0, return_states=True)
+    t, y, x = simulate(loop, T_CALL, U, X0, return_states=True)
     assert x.shape == ref.states.shape
-    assert r.outputs["dhat"].shape == T.shape
+    assert r.outputs["dhat"].shape == T_CALL.shape
     # a single-output system squeezes like ct
     model = fb.paper_model()
     one = ct.interconnect(
@@ -243,20 +252,20 @@ def test_called_as_input_output_response():
     loop = fb.closed_loop("flc-bndo", dt=DT)
     X0 = fb.initial_state(loop)
     p = {"k1": 4.0}
-    ref = ct.input_output_response(loop, T, D, X0, p, return_x=True)
+    ref = ct.input_output_response(loop, T_CALL, D_CALL, X0, p, return_x=True)
     calls = [
-        simulate(loop, T, D, X0, p, return_x=True),
-        simulate(loop, timepts=T, inputs=D, initial_state=X0, params=p,
-                 return_states=True),
-        simulate(loop, T=T, U=D, X0=X0, params=p, return_x=True),
-        simulate(loop, T, D, X0, p, False, False, True),
+        simulate(loop, T_CALL, D_CALL, X0, p, return_x=True),
+        simulate(loop, timepts=T_CALL, inputs=D_CALL, initial_state=X0,
+                 params=p, return_states=True),
+        simulate(loop, T=T_CALL, U=D_CALL, X0=X0, params=p, return_x=True),
+        simulate(loop, T_CALL, D_CALL, X0, p, False, False, True),
     ]
     for r in calls:
         assert_discrete_equal(r, ref)
         t, y, x = r
         np.testing.assert_allclose(x, ref.states, rtol=0, atol=1e-12)
     # transpose and squeeze as ct
-    r = simulate(loop, T, D, X0, p, transpose=True)
+    r = simulate(loop, T_CALL, D_CALL, X0, p, transpose=True)
     assert r.outputs.shape == ref.outputs.T.shape
 
 
@@ -265,19 +274,21 @@ def test_list_initial_state_and_short_state_warning():
     whose last value is not zero warns as ct warns."""
     loop = fb.closed_loop("flc-i", dt=DT)           # states x1, x2, z
     with pytest.warns(UserWarning, match="X0 too short"):
-        ref = ct.input_output_response(loop, T, D, [[1, 1]], return_x=True)
+        ref = ct.input_output_response(loop, T_CALL, D_CALL, [[1, 1]],
+                                       return_x=True)
     with pytest.warns(UserWarning, match="X0 too short"):
-        r = simulate(loop, T, D, [[1, 1]], return_x=True)
+        r = simulate(loop, T_CALL, D_CALL, [[1, 1]], return_x=True)
     assert_discrete_equal(r, ref)
-    ref = ct.input_output_response(loop, T, D, [[1, 1], -5], return_x=True)
-    r = simulate(loop, T, D, [[1, 1], -5], return_x=True)
+    ref = ct.input_output_response(loop, T_CALL, D_CALL, [[1, 1], -5],
+                                   return_x=True)
+    r = simulate(loop, T_CALL, D_CALL, [[1, 1], -5], return_x=True)
     assert r.states[:, 0].tolist() == [1.0, 1.0, -5.0]
     assert_discrete_equal(r, ref)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        r = simulate(loop, T, D, [1.0, 0.0])        # last value 0: silent
+        r = simulate(loop, T_CALL, D_CALL, [1.0, 0.0])   # last value 0: silent
     np.testing.assert_allclose(r.outputs, ct.input_output_response(
-        loop, T, D, [1.0, 0.0]).outputs, rtol=0, atol=1e-12)
+        loop, T_CALL, D_CALL, [1.0, 0.0]).outputs, rtol=0, atol=1e-12)
 
 
 def test_evaluation_times():
