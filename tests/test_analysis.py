@@ -18,7 +18,6 @@ import control as ct
 
 import flc_blocks as fb
 from flc_blocks.analysis import held_states
-from conftest import simulate
 
 PAPER = {"k1": 3.0, "k2": 5.0, "ki": 3.0, "l1": 5.0}
 # complex poles; fast and slow; FLC-I unstable (k1 k2 = 1.5 < ki = 3).

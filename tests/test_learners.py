@@ -454,7 +454,6 @@ def test_compiled_kernel_equals_the_python_one(make):
     derivative and output, at random states and inputs (q and alpha also
     beyond their bounds), to 1e-12."""
     numba = pytest.importorskip("numba")
-    from flc_blocks.realization import no_jit
     nf = make()
     kern = nf.kernel
     upd, out, both = kern.functions(numba.njit)

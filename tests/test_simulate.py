@@ -12,9 +12,8 @@ import control as ct
 import flc_blocks as fb
 from flc_blocks.simulation import simulate
 from conftest import (simulate as ct_simulate, DT, T, D, T_SL, D_SL, T_SLD,
-                      D_SLD, noise,
-                      inputs, assert_discrete_equal, assert_continuous_close,
-                      gain)
+                      D_SLD, inputs, assert_discrete_equal,
+                      assert_continuous_close)
 
 CONVENTIONAL = [(k, n) for k in ("flc", "flc-i", "flc-bndo")
                 for n in (False, True)]

@@ -11,7 +11,6 @@ import pytest
 import control as ct
 
 import flc_blocks as fb
-from flc_blocks.realization import no_jit
 from flc_blocks.simulation import simulate, program_info
 from flc_blocks.simulation import cache
 from flc_blocks.simulation.codegen import generate
