@@ -34,9 +34,10 @@ Rows, each checked for agreement before it is timed:
   second process (disk-cache load); with ``--reproduce``, ``flc-blocks
   reproduce --quick`` and the default reproduction cold and warm;
 - peers: ``scipy.integrate.solve_ivp`` (RK45, rtol 1e-6) on a numpy
-  right-hand side of the continuous FLC-SLDO loop (``numpy_rhs``), and
+  right-hand side of the continuous FLC-SLDO loop (``numpy_rhs``),
   ``ct.input_output_response`` timed on a short horizon and scaled by the
-  number of steps.
+  number of steps, and, when JAX is installed, a ``lax.scan`` RK4 port of
+  the 60 s FLC-BNDO loop (``jax_flc_bndo``).
 """
 
 
@@ -281,6 +282,40 @@ def floor_run(T, d, x0, k1, k2, l1, eta, wf, zeta, alpha, delta, Y):
         rhs_into(xs, d[i], k1, k2, l1, eta, wf, zeta, alpha, delta, e, W)
         for j in range(n):
             x[j] += h / 6 * (a[j] + 2 * b[j] + 2 * c[j] + e[j])
+
+
+# ------------------------------------------ a JAX port (optional peer)
+
+def jax_flc_bndo(P):
+    """60 s FLC-BNDO as a JAX ``lax.scan`` of RK4 steps at 1 ms, d held
+    over each step (the discretized loop): plant (55), BNDO (7) with
+    l2 = 0, law (12); returns ``run(x0, d) -> x1`` at the samples.
+    Raises ImportError without JAX."""
+    import jax
+    import jax.numpy as jnp
+    jax.config.update("jax_enable_x64", True)
+    k1, k2, l1, h = P["k1"], P["k2"], P["l1"], DT
+
+    def f(x, di):
+        x1, x2, p = x[0], x[1], x[2]
+        a = -x1 - x2 + 0.3 * jnp.cos(x1) + jnp.exp(x1)
+        dhat = p + l1 * x1
+        u = -(a + k1 * x1 + k2 * (x2 + dhat))
+        return jnp.stack([x2 + di, a + u, -l1 * (dhat + x2)])
+
+    def step(x, di):
+        s1 = f(x, di)
+        s2 = f(x + h / 2 * s1, di)
+        s3 = f(x + h / 2 * s2, di)
+        s4 = f(x + h * s3, di)
+        return x + h / 6 * (s1 + 2 * s2 + 2 * s3 + s4), x[0]
+
+    scan = jax.jit(lambda x0, d: jax.lax.scan(step, x0, d)[1])
+
+    def run(x0, d):
+        return np.asarray(scan(jnp.asarray(x0), jnp.asarray(d))
+                          .block_until_ready())
+    return run
 
 
 # ------------------------------------- a numpy right-hand side (peers)
@@ -566,6 +601,8 @@ def main():
                                                 compile=tier))
         rows.append((f"60 s FLC-BNDO, fb.simulate ({tier})", t_b, m_b,
                      f"{t_b / 0.009:.1f} x the issue's JAX lax.scan 0.009 s"))
+        if tier == "fused":
+            t_b_fused = t_b
 
     # --- memory of a long run, in fresh processes
     for states in (False, True):
@@ -656,6 +693,21 @@ def main():
     rows.append((f"60 s FLC-SLDO, ct.input_output_response (timed on "
                  f"{args.ct_seconds:g} s, scaled)", t_ct, None,
                  f"{t_ct / t_sim:.0f} x fb.simulate"))
+
+    # an optional peer: JAX lax.scan RK4 of the FLC-BNDO loop
+    try:
+        jax_run = jax_flc_bndo(bndo.params)
+    except ImportError:
+        notes.append("JAX not installed: no lax.scan peer")
+    else:
+        x1 = jax_run(Xb, d)
+        ours = fb.simulate(bndo, T, d, Xb, compile="fused").outputs["x1"]
+        notes.append(f"JAX lax.scan RK4 vs fb.simulate, 60 s FLC-BNDO: max "
+                     f"|x1 diff| {np.abs(x1 - ours).max():.1e}")
+        t_j, m_j, _ = timed(lambda: jax_run(Xb, d))
+        rows.append(("60 s FLC-BNDO, JAX lax.scan RK4 (jit, CPU)", t_j, m_j,
+                     f"fb.simulate (fused) {t_b_fused / t_j:.2f} x this "
+                     "(target <= 1)"))
 
     width = max(len(row[0]) for row in rows)
     print(f"numba {numba.__version__}, numpy {np.__version__}, control "
