@@ -132,6 +132,29 @@ def test_a_new_program_runs_from_tables_then_is_promoted(tmp_path,
     assert (info["tier"], info["origin"]) == ("fused", "disk cache")
 
 
+def test_run_time_counts_across_processes(tmp_path, monkeypatch):
+    """Seconds run from tables are summed over processes sharing the disk
+    cache: a structure run briefly in each of several processes is
+    promoted once the sum passes PROMOTE_AFTER."""
+    monkeypatch.setenv("FLC_BLOCKS_CACHE", str(tmp_path))
+    loop = fb.closed_loop("flc-bndo", dt=DT)
+    X0 = fb.initial_state(loop)
+    Ts, Ds = T[:1001], D[:1001]
+    seconds = []
+    for _ in range(2):
+        monkeypatch.setattr(cache, "PROGRAMS", {})
+        cache.forget(loop)                      # a "new process"
+        assert program_info(loop)["tier"] == "tables"
+        simulate(loop, Ts, Ds, X0)
+        seconds.append(float(next(tmp_path.glob("fused_*.hot"))
+                             .read_text()))
+    assert 0 < seconds[0] < seconds[1]          # the second run added on
+    monkeypatch.setattr(cache, "PROMOTE_AFTER", seconds[1] / 2)
+    monkeypatch.setattr(cache, "PROGRAMS", {})
+    cache.forget(loop)
+    assert program_info(loop)["tier"] == "fused"
+
+
 def test_tables_cover_the_schedule():
     """Every input row, leaf output and update of the schedule is one
     operation; the sums' coefficients are the wiring's non-zeros."""

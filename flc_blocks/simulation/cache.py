@@ -23,9 +23,10 @@ A compiled program has two tiers (`Program`): the table interpreter
 (`flc_blocks.simulation.tables`, compiled once for all programs), which
 needs no compile of its own, and the fused program, about twice as fast,
 which costs 2 to 4 s to compile.  A structure met for the first time runs
-from tables; after `PROMOTE_AFTER` seconds of runs in a process its fused
-program is compiled, put on disk (with a ``fused_<fingerprint>.ready``
-marker) and used from then on, in this process and the next.  Diagrams
+from tables; after `PROMOTE_AFTER` seconds of runs (counted across
+processes in ``fused_<fingerprint>.hot``) its fused program is compiled,
+put on disk (with a ``fused_<fingerprint>.ready`` marker) and used from
+then on, in this process and the next.  Diagrams
 with nested discretizations or foreign leaves have only the fused tier.
 """
 
@@ -445,9 +446,10 @@ class Program:
 
     Compiled, a program whose fused `run` is not on disk yet runs from its
     tables (`flc_blocks.simulation.tables`; ``tier`` "tables"), compiling
-    only kernels not met before; after `PROMOTE_AFTER` seconds of runs its
-    fused program is compiled, put on disk and run from then on (``tier``
-    "fused").  Both give the same numbers.
+    only kernels not met before; after `PROMOTE_AFTER` seconds of runs
+    (summed over processes sharing the disk cache) its fused program is
+    compiled, put on disk and run from then on (``tier`` "fused").  Both
+    give the same numbers.
     """
 
     def __init__(self, source, builder, fingerprint, compiled, table=None):
@@ -459,7 +461,7 @@ class Program:
         self._runs = {}             # tier -> run
         self.origin, self.seconds, self.tier = None, None, None
         self.inlined = compiled
-        self._hot = 0.0             # seconds run from tables
+        self._hot = None            # seconds run from tables, all processes
         self._lock = threading.Lock()
 
     def ensure_ready(self, tier=None):
@@ -487,8 +489,25 @@ class Program:
         if not self.compiled:
             return "python"
         want = tier or self.tier or ("fused" if self._fused_on_disk()
+                                     or self._seconds_run() > PROMOTE_AFTER
                                      else "tables")
         return "fused" if self.table is None else want
+
+    def _seconds_run(self):
+        """Seconds this structure has run from tables, in this process and
+        earlier ones (kept beside the disk cache, ``fused_<fp>.hot``), so
+        that a short study run again and again is promoted too."""
+        if self._hot is None:
+            self._hot = 0.0
+            if self.fingerprint:
+                try:
+                    self._hot = float(self._hot_file().read_text())
+                except (OSError, ValueError):
+                    pass
+        return self._hot
+
+    def _hot_file(self):
+        return cache_dir() / f"fused_{self.fingerprint}.hot"
 
     def _compiled(self, tables):
         make = self._interpreted if tables else self._compile
@@ -600,7 +619,14 @@ class Program:
                 f"simulate: {kind} '{labels[info[2]]}' of '{sys.name}' is "
                 f"not finite at t = {T[info[0]]:.6g} s")
         if tier is None and self.tier == "tables":
-            self._hot += time.perf_counter() - start
+            self._hot = self._seconds_run() + time.perf_counter() - start
+            if self.fingerprint:
+                try:
+                    tmp = self._hot_file().with_suffix(f".{os.getpid()}.tmp")
+                    tmp.write_text(repr(self._hot))
+                    os.replace(tmp, self._hot_file())
+                except OSError:
+                    pass
             if self._hot > PROMOTE_AFTER:
                 self.ensure_ready("fused")
                 self.tier = "fused"
