@@ -232,6 +232,16 @@ def _compiled_module(name, source, ns):
     return module
 
 
+def _functions_module(prefix, functions, ns):
+    """The source of ``functions``, each decorated ``@_jit``, compiled as
+    module ``<prefix>_<digest of the source and numba's version>``
+    (`_compiled_module`)."""
+    source = "import numpy as np\n\n\n@_jit\n" + "\n\n@_jit\n".join(
+        inspect.getsource(fn) for fn in functions)
+    key = hashlib.sha256((source + numba.__version__).encode())
+    return _compiled_module(f"{prefix}_{key.hexdigest()}", source, ns)
+
+
 def _helpers():
     """The generated code's helpers, compiled once (one signature each:
     calls with constant offsets would otherwise compile a version per
@@ -239,10 +249,8 @@ def _helpers():
     with _LOCK:
         if _HELPERS:
             return
-        source = "import numpy as np\n\n\n@_jit\n" + "\n\n@_jit\n".join(
-            inspect.getsource(fn) for fn in (affine_into, first_nonfinite))
-        key = hashlib.sha256((source + numba.__version__).encode())
-        module = _compiled_module(f"helpers_{key.hexdigest()}", source, {})
+        module = _functions_module("helpers", (affine_into, first_nonfinite),
+                                   {})
         a, i = numba.float64[::1], numba.int64
         for name, sig in (("affine_into", (a, i, i, i, a, i, i, i, a, i, a,
                                            i)), ("first_nonfinite", (a,))):
@@ -370,14 +378,11 @@ def _interpreter():
     with _LOCK:
         if _INTERPRETER:
             return _INTERPRETER[0]
-        source = "import numpy as np\n\n\n@_jit\n" + "\n\n@_jit\n".join(
-            inspect.getsource(fn) for fn in _tables.INTERPRETER)
         ns = {name: getattr(_tables, name) for name in
               ("IN", "OUT", "BOTH", "AOUT", "UPD", "AUPD", "SLOTS")}
         ns.update(affine_into=_HELPERS["_affine_into"],
                   first_nonfinite=_HELPERS["_first_nonfinite"])
-        key = hashlib.sha256((source + numba.__version__).encode())
-        module = _compiled_module(f"tables_{key.hexdigest()}", source, ns)
+        module = _functions_module("tables", _tables.INTERPRETER, ns)
         with _first_class():
             module.interpret.compile(_interpreter_signature())
             for kind in ("out", "both"):
@@ -435,8 +440,9 @@ def _interpreter_signature():
                                i) + lists
 
 
-#: seconds a program runs from tables, in one process, before its fused
-#: program is compiled (about what compiling it costs)
+#: seconds a program runs from tables (summed over the processes sharing
+#: the disk cache) before its fused program is compiled (about what
+#: compiling it costs)
 PROMOTE_AFTER = 2.0
 
 
@@ -488,10 +494,11 @@ class Program:
         """The tier a run asking for ``tier`` gets."""
         if not self.compiled:
             return "python"
-        want = tier or self.tier or ("fused" if self._fused_on_disk()
+        if self.table is None:
+            return "fused"
+        return tier or self.tier or ("fused" if self._fused_on_disk()
                                      or self._seconds_run() > PROMOTE_AFTER
                                      else "tables")
-        return "fused" if self.table is None else want
 
     def _seconds_run(self):
         """Seconds this structure has run from tables, in this process and
