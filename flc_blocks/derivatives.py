@@ -84,7 +84,7 @@ from functools import partial
 import numpy as np
 
 from .plant import _check_model
-from .realization import Kernel, block, rename
+from .realization import Kernel, block, rename, scratch
 from .validation import check_positive, check_vector
 
 __all__ = ["levant_differentiator", "hodo", "check_hodo", "LEVANT_LAMBDAS",
@@ -137,7 +137,7 @@ def _levant_make(jit):
 
     @jit
     def output(t, x, u, p, y):
-        dx = np.empty(3)
+        dx = scratch(3)
         rates(x, u, p, dx)
         y[0] = x[1]                    # xi1 = z1
         y[1] = dx[1]                   # xi2 = nu1 = z1'

@@ -68,7 +68,7 @@ from functools import partial
 import numpy as np
 
 from .loops import closed_loop
-from .realization import Kernel, block, rename
+from .realization import Kernel, block, rename, scratch
 from .t2nfs import LEARNER_OUTPUTS, normalize_memberships
 from .validation import (check_count, check_in_range, check_pair,
                          check_positive, check_vector)
@@ -351,20 +351,19 @@ def _consequent_make(layout, jit):
 
     # the normalized firing of set k is W[k (I + J) + i] W[k (I + J) + I + j]
     normalize, up = jit(normalize_memberships), (nset - 1) * (I + J)
+    size = nset * (I + J)       # a work array on the stack (`scratch`)
 
     @jit
-    def firing(xi1, xi2):
-        """The normalized memberships at the inputs, sets k = 0 (lower) and
-        nset - 1 (upper), (19)-(25) (`flc_blocks.t2nfs.normalize_memberships`,
-        shared with the T2NFS)."""
-        m = np.empty(nset * (I + J))
+    def firing(xi1, xi2, m):
+        """The normalized memberships at the inputs into m, sets k = 0
+        (lower) and nset - 1 (upper), (19)-(25)
+        (`flc_blocks.t2nfs.normalize_memberships`, shared with the T2NFS)."""
         for k in range(nset):
             for i in range(I):
                 m[k * (I + J) + i] = ((xi1 - C1[k, i]) / S1[k, i]) ** 2
             for j in range(J):
                 m[k * (I + J) + I + j] = ((xi2 - C2[k, j]) / S2[k, j]) ** 2
         normalize(m, nset, I, J)
-        return m
 
     @jit
     def weight_q(x):
@@ -424,15 +423,21 @@ def _consequent_make(layout, jit):
 
     @jit
     def update(t, x, u, p, dx):
-        learn(x, u, p, firing(u[0], u[1]), dx, True)
+        W = scratch(size)
+        firing(u[0], u[1], W)
+        learn(x, u, p, W, dx, True)
 
     @jit
     def output(t, x, u, p, y):
-        signals(x, u, p, firing(u[0], u[1]), y, x, False)
+        W = scratch(size)
+        firing(u[0], u[1], W)
+        signals(x, u, p, W, y, x, False)
 
     @jit
     def both(t, x, u, p, y, dx):
-        signals(x, u, p, firing(u[0], u[1]), y, dx, True)
+        W = scratch(size)
+        firing(u[0], u[1], W)
+        signals(x, u, p, W, y, dx, True)
 
     return update, output, both
 

@@ -67,7 +67,7 @@ import control as ct
 from .validation import check_dt, check_finite
 
 __all__ = ["Kernel", "block", "discretize", "initial_state", "no_jit",
-           "rk4_step", "rename", "picklable", "rules_suspended"]
+           "rk4_step", "rename", "picklable", "rules_suspended", "scratch"]
 
 
 def no_jit(fn):
@@ -86,6 +86,66 @@ def no_jit(fn):
     return fn
 
 
+def scratch(n):
+    """A work array of ``n`` floats for the duration of one kernel call.
+
+    In plain Python it is ``np.empty(n)``.  Compiled by numba, the array
+    lives on the calling function's stack: nothing is allocated on the heap
+    per call, so a kernel that needs a few intermediate values (the
+    learner's memberships) keeps the fast simulator's steps free of
+    allocations.  ``n`` must be a constant of the kernel (a number fixed
+    when ``make`` runs, captured by the kernel's functions), and the array
+    must not outlive the function that asked for it: ask for it in
+    ``update``, ``output`` or ``both`` and pass it down, never return it.
+
+    Parameters
+    ----------
+    n : int
+        Number of values.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        Uninitialised.
+
+    Examples
+    --------
+    >>> scratch(3).shape
+    (3,)
+    """
+    return np.empty(n)
+
+
+try:
+    from numba import carray, types
+    from numba.core import cgutils
+    from numba.extending import intrinsic, overload
+except ImportError:                                 # numba is optional
+    pass
+else:
+    @intrinsic
+    def _stack_floats(typingctx, n):
+        """A pointer to n float64 allocated once in the entry block of the
+        function being compiled (n a compile-time constant)."""
+        if not isinstance(n, types.IntegerLiteral):
+            return None
+
+        def codegen(context, builder, signature, args):
+            return cgutils.alloca_once(
+                builder, context.get_value_type(types.float64),
+                size=n.literal_value)
+        return types.CPointer(types.float64)(n), codegen
+
+    # inlined at numba's IR level, so the allocation lands in the caller
+    @overload(scratch, inline="always", prefer_literal=True)
+    def _scratch(n):
+        if not isinstance(n, types.IntegerLiteral):
+            raise TypeError("scratch(n): n must be a constant of the "
+                            f"kernel (a number captured by its functions), "
+                            f"got {n}")
+        return lambda n: carray(_stack_floats(n), n)
+
+
 @dataclass(frozen=True)
 class Kernel:
     """The equations of one block.
@@ -101,8 +161,10 @@ class Kernel:
         ``both(t, x, u, p, y, dx)`` does the two at once, with the same
         values, computing what they share once; give it only when they share
         work worth saving, and write the equations once, in helpers that all
-        three call.  For blocks that must pickle, ``make`` is a module-level
-        function or a `functools.partial` of one.
+        three call.  A work array within a call comes from `scratch`
+        (on the stack when compiled).  For blocks that must pickle,
+        ``make`` is a module-level function or a `functools.partial` of
+        one.
     params : dict
         Parameter names and values, in the order in which ``p`` holds them.
     x0 : callable, optional

@@ -69,7 +69,7 @@ from functools import partial
 
 import numpy as np
 
-from .realization import Kernel, block, rename
+from .realization import Kernel, block, rename, scratch
 from .validation import (check_count, check_in_range, check_pair,
                          check_positive, check_vector)
 
@@ -295,19 +295,20 @@ def _t2nfs_make(layout, jit):
     (I, J, nset, o_r1, o_r2, o_s1, o_s2, o_f, o_q, o_g, s_min, s_max, N_min,
      D_min, learn_q, q0) = layout
 
-    # Written with loops over scalars and one small array per call (the
-    # normalized memberships, `normalize_memberships`), so that the compiled kernel
-    # allocates little (the fast simulator calls it four times a step);
-    # `both` computes the memberships and the learning pass (guard count
-    # and derivative) once for the output and the update.
+    # Written with loops over scalars and one small work array per call
+    # (the normalized memberships, `normalize_memberships`), on the stack
+    # when compiled (`scratch`), so the compiled kernel allocates nothing
+    # (the fast simulator calls it four times a step); `both` computes the
+    # memberships and the learning pass (guard count and derivative) once
+    # for the output and the update.
     # the normalized firing of set k is W[k (I + J) + i] W[k (I + J) + I + j]
     normalize, up = jit(normalize_memberships), (nset - 1) * (I + J)
+    size = nset * (I + J)
 
     @jit
-    def firing(x):
-        """The normalized memberships of both inputs, sets k = 0 (lower)
-        and 1 (upper), (19)-(25) (`normalize_memberships`)."""
-        m = np.empty(nset * (I + J))
+    def firing(x, m):
+        """The normalized memberships of both inputs into m, sets k = 0
+        (lower) and 1 (upper), (19)-(25) (`normalize_memberships`)."""
         for k in range(nset):
             for i in range(I):
                 s = min(max(x[o_s1 + k * I + i], s_min), s_max)
@@ -316,7 +317,6 @@ def _t2nfs_make(layout, jit):
                 s = min(max(x[o_s2 + k * J + j], s_min), s_max)
                 m[k * (I + J) + I + j] = (x[o_r2 + k * J + j] / s) ** 2
         normalize(m, nset, I, J)
-        return m
 
     @jit
     def weight_q(x):
@@ -399,16 +399,22 @@ def _t2nfs_make(layout, jit):
 
     @jit
     def update(t, x, u, p, dx):
-        learn(x, u, p, firing(x), dx, True)
+        W = scratch(size)
+        firing(x, W)
+        learn(x, u, p, W, dx, True)
 
     @jit
     def output(t, x, u, p, y):
-        signals(x, u, p, firing(x), y, x, False)
+        W = scratch(size)
+        firing(x, W)
+        signals(x, u, p, W, y, x, False)
 
     @jit
     def both(t, x, u, p, y, dx):
         # the firing strengths and the learning pass once for both
-        signals(x, u, p, firing(x), y, dx, True)
+        W = scratch(size)
+        firing(x, W)
+        signals(x, u, p, W, y, dx, True)
 
     return update, output, both
 

@@ -185,6 +185,55 @@ def test_response_has_ct_names_and_shapes():
     assert simulate(one, T, D, [1, 1]).outputs.shape == T.shape
 
 
+@pytest.mark.parametrize("tier", ["fused", "tables"])
+@pytest.mark.parametrize("kind, options", [
+    ("flc-bndo", {}),
+    ("flc-sldo", {}),                                   # T2NFS, hodo
+    ("flc-sldo", {"derivative": "levant"}),        # a derivative block
+    ("flc-sldo", {"learner": "consequent"})])
+def test_steps_allocate_nothing(kind, options, tier):
+    """A compiled step allocates nothing: numba's own count of heap
+    allocations (NRT statistics) is the same for a run of 0.2 s as for one
+    of 0.4 s, so the run's allocations (its result arrays) do not grow
+    with the number of steps (the learners' memberships live on the stack,
+    `flc_blocks.realization.scratch`)."""
+    nrt = pytest.importorskip("numba.core.runtime._nrt_python")
+    options = dict(options)
+    if options.get("learner") == "consequent":
+        options["learner"] = fb.consequent_learner(0.03)
+    if options.get("derivative") == "levant":
+        options["derivative"] = fb.levant_differentiator()
+    loop = fb.closed_loop(kind, dt=DT, **options)
+    X0 = fb.initial_state(loop)
+
+    def allocations(n):
+        simulate(loop, T[:n], D[:n], X0, compile=tier)          # compiled
+        before = nrt.memsys_get_stats_alloc()
+        simulate(loop, T[:n], D[:n], X0, compile=tier)
+        return nrt.memsys_get_stats_alloc() - before
+
+    enabled = nrt.memsys_stats_enabled()
+    nrt.memsys_enable_stats()
+    try:
+        short, long = allocations(201), allocations(401)
+    finally:
+        if not enabled:
+            nrt.memsys_disable_stats()
+    assert long == short, (short, long)
+
+
+def test_scratch_needs_a_constant_size():
+    """`scratch` puts the array on the stack only for a size fixed at
+    compile time; a run-time size is refused with the rule."""
+    numba = pytest.importorskip("numba")
+    from flc_blocks.realization import scratch
+
+    sized = numba.njit(lambda n: scratch(n).size)
+    with pytest.raises(TypeError, match="n must be a constant"):
+        sized(4)
+    assert scratch(4).shape == (4,)                     # plain Python
+
+
 @pytest.mark.parametrize("compile", [True, False])
 def test_non_finite_state_raises_with_time_and_name(compile):
     unstable = ct.ss(800.0, 1.0, 1.0, 0.0, inputs="w", outputs="y",
