@@ -60,7 +60,9 @@ def _bndo_make(model, external, jit):
         l1, l2 = p[0], p[1]
         x1, x2, v = u[0], u[1], u[2]
         est = u[3] if external else x[0] + l1 * x1 + l2 * x2
-        dx[0] = -l1 * est - l1 * x2 - l2 * (a(x1, x2) + b(x1, x2) * v)
+        dx[0] = -l1 * est - l1 * x2
+        if l2 != 0.0:       # the paper's l2 = 0 needs no model evaluation
+            dx[0] -= l2 * (a(x1, x2) + b(x1, x2) * v)
 
     return update, output
 
