@@ -36,8 +36,13 @@ Rows, each checked for agreement before it is timed:
 - peers: ``scipy.integrate.solve_ivp`` (RK45, rtol 1e-6) on a numpy
   right-hand side of the continuous FLC-SLDO loop (``numpy_rhs``),
   ``ct.input_output_response`` timed on a short horizon and scaled by the
-  number of steps, and, when JAX is installed, a ``lax.scan`` RK4 port of
-  the 60 s FLC-BNDO loop (``jax_flc_bndo``).
+  number of steps, when JAX is installed, a ``lax.scan`` RK4 port of
+  the 60 s FLC-BNDO loop (``jax_flc_bndo``), and, when bdsim is installed,
+  the continuous 60 s FLC-BNDO loop as a bdsim block diagram of the loop's
+  own blocks (``bdsim_flc_bndo``), integrated by bdsim's solve_ivp (RK45,
+  rtol 1e-6, atol 1e-8) with x1 recorded at every 1 ms sample, against
+  ``fb.simulate`` of the same continuous loop (5 runs; 1 with
+  ``--quick``).  ``pip install ".[bench]"`` installs both.
 """
 
 
@@ -315,6 +320,110 @@ def jax_flc_bndo(P):
     def run(x0, d):
         return np.asarray(scan(jnp.asarray(x0), jnp.asarray(d))
                           .block_until_ready())
+    return run
+
+
+# ------------------------------------ a bdsim diagram (optional peer)
+
+#: The inputs each block's output reads, by name: the plant's outputs are
+#: its states (the kernel has no feedthrough), the BNDO's (7) is
+#: dhat = p + l1 x1 + l2 x2 (not u), the law (12) reads all three.
+BDSIM_READS = {"plant": (), "obs": ("x1", "x2"),
+               "ctrl": ("x1", "x2", "dhat")}
+#: The tolerances asked of bdsim's solver (rtol as the solve_ivp peer's),
+#: and the agreement asserted: max |x1 diff| <= BDSIM_FACTOR (atol + rtol
+#: max |x1|).  solve_ivp keeps each step's estimated local error below
+#: atol + rtol |x|; the global error sums the local errors, each damped by
+#: the loop (closed loop (13): poles -0.70, -4.30; the BNDO's -l1 = -5), so
+#: it stays a small multiple of the local tolerance: 0.5 to 1.1 times it
+#: measured for rtol 1e-5 to 1e-8 (atol rtol / 100).  Below that the
+#: interpolated d's kinks at the samples, which the error estimate does not
+#: see, set a floor (2.6e-9 at rtol 1e-10, 23 times the tolerance).  A
+#: wrong equation or input is far outside (a held d instead of the
+#: interpolated one: 2.5e-4).
+BDSIM_RTOL, BDSIM_ATOL, BDSIM_FACTOR = 1e-6, 1e-8, 10.0
+
+
+def _bdsim_dynamics(t, x, *u, sys, p):
+    """A block's state derivative for a bdsim FUNCTION: its own
+    ``updfcn``."""
+    return sys.updfcn(t, np.atleast_1d(x), np.array(u), p)
+
+
+def _bdsim_output(t, x, *u, sys, p, reads):
+    """A block's outputs for a bdsim FUNCTION: its own ``outfcn``, given
+    the inputs at ``reads``; the others are NaN, which the block's checked
+    call turns into a FloatingPointError if its output read one."""
+    v = np.full(sys.ninputs, np.nan)
+    v[list(reads)] = u
+    y = sys.outfcn(t, np.atleast_1d(x) if sys.nstates else np.zeros(0), v,
+                   p)
+    return list(y) if sys.noutputs > 1 else y[0]
+
+
+def bdsim_flc_bndo(loop, T, d, x0, rtol, atol, method="RK45"):
+    """The continuous FLC-BNDO loop as a bdsim block diagram, integrated by
+    bdsim (``scipy.integrate.solve_ivp``, ``method`` at ``rtol``, ``atol``,
+    bdsim's default max step T/100), x1 recorded at the times ``T``.
+
+    The loop's own blocks, plant (1), BNDO (7) and law (12)
+    (``loop.syslist``), become bdsim blocks wired as in the paper's
+    diagram: each block with states an INTEGRATOR of them fed by a FUNCTION
+    of the block's ``updfcn``, each block's outputs a FUNCTION of its
+    ``outfcn``; a TIME block gives t; d is an INTERPOLATE of the samples
+    ``d`` over ``T``, linear (as ``fb.simulate``'s default
+    ``input_hold="linear"``; a hold would put a jump in front of the
+    adaptive solver at every sample).  The equations are the blocks',
+    called in Python.  The BNDO's output FUNCTION is not given u (it does
+    not read it, `BDSIM_READS`): with it, output (7) and law (12) would
+    form an algebraic loop, which bdsim rejects.  The reference is x1 = 0,
+    as in the paper's regulation.  Returns ``run() -> (x1, stats)``, stats
+    bdsim's integration statistics.  Raises ImportError without bdsim.
+    """
+    import bdsim
+    sim = bdsim.BDSim(sysargs=False, banner=False, toolboxes=False,
+                      graphics=False, progress=False, quiet=True)
+    bd = sim.blockdiagram(name=loop.name)
+    clock = bd.TIME(name="t")
+    signals = {"d": bd.INTERPOLATE(x=T, y=d, time=True, name="d")}
+    wires, offset = [], 0
+    for sys in loop.syslist:
+        p = sys.params | loop.params
+        reads = [sys.input_labels.index(s) for s in BDSIM_READS[sys.name]]
+        if sys.nstates:
+            state = bd.INTEGRATOR(x0=x0[offset:offset + sys.nstates],
+                                  name=sys.name)
+            offset += sys.nstates
+            f = bd.FUNCTION(_bdsim_dynamics, nin=2 + sys.ninputs,
+                            fkwargs={"sys": sys, "p": p},
+                            name=f"{sys.name} dynamics")
+            bd.connect(clock, f[0])
+            bd.connect(state, f[1])
+            bd.connect(f, state)
+            wires += [(f[2 + i], s) for i, s in enumerate(sys.input_labels)]
+        else:
+            state = bd.CONSTANT(np.zeros(0), name=f"{sys.name} (no state)")
+        g = bd.FUNCTION(_bdsim_output, nin=2 + len(reads),
+                        nout=sys.noutputs,
+                        fkwargs={"sys": sys, "p": p, "reads": reads},
+                        name=f"{sys.name} output")
+        bd.connect(clock, g[0])
+        bd.connect(state, g[1])
+        wires += [(g[2 + k], sys.input_labels[i])
+                  for k, i in enumerate(reads)]
+        signals |= {s: g[k] for k, s in enumerate(sys.output_labels)}
+    assert offset == loop.nstates
+    for port, s in wires:
+        bd.connect(signals[s], port)
+    bd.compile(verbose=False)
+
+    def run():
+        out = sim.run(bd, T[-1], dt=T[1] - T[0], solver=method,
+                      solver_args={"rtol": rtol, "atol": atol},
+                      watch=[signals["x1"]])
+        if out.t.shape != T.shape or np.abs(out.t - T).max() > 1e-9:
+            raise RuntimeError("bdsim: its output times are not T")
+        return out.y[:, 0], out.stats
     return run
 
 
@@ -708,6 +817,42 @@ def main():
         rows.append(("60 s FLC-BNDO, JAX lax.scan RK4 (jit, CPU)", t_j, m_j,
                      f"fb.simulate (fused) {t_b_fused / t_j:.2f} x this "
                      "(target <= 1)"))
+
+    # an optional peer: bdsim, the continuous FLC-BNDO diagram integrated
+    # by solve_ivp (adaptive): checked against fb.simulate of the same loop
+    # and input (d interpolated linearly), whose own RK4 error at 1 ms is
+    # 1e-12 (against 16 substeps)
+    cbndo = fb.closed_loop("flc-bndo")
+    try:
+        bd_run = bdsim_flc_bndo(cbndo, T, d, Xb, BDSIM_RTOL, BDSIM_ATOL)
+    except ImportError:
+        notes.append("bdsim not installed: no block-diagram peer")
+    else:
+        ours = fb.simulate(cbndo, T, d, Xb, compile="fused").outputs["x1"]
+        x1, stats = bd_run()
+        err = np.abs(x1 - ours).max()
+        bound = BDSIM_FACTOR * (BDSIM_ATOL + BDSIM_RTOL * np.abs(ours).max())
+        notes.append(f"bdsim RK45 rtol {BDSIM_RTOL:g} atol {BDSIM_ATOL:g} "
+                     f"vs fb.simulate, 60 s continuous FLC-BNDO: max |x1 "
+                     f"diff| {err:.1e} (bound {bound:.1e}), at "
+                     f"{T[np.argmax(np.abs(x1 - ours))]:.3f} s; "
+                     f"{stats.ydot_calls} RHS evaluations")
+        if not err <= bound:
+            raise AssertionError(f"bdsim disagrees with fb.simulate: max "
+                                 f"|x1 diff| {err:.2e} > {bound:.2e}")
+        t_c, m_c, _ = timed(lambda: fb.simulate(cbndo, T, d, Xb,
+                                                compile="fused"))
+        repeat = 1 if args.quick else 5
+        t_bd, m_bd, (_, stats) = timed(bd_run, repeat)
+        rows.append(("60 s FLC-BNDO, continuous, d interpolated, "
+                     "fb.simulate (fused)", t_c, m_c,
+                     f"{t_c / t_b_fused:.2f} x the discrete loop's"))
+        rows.append((f"60 s FLC-BNDO, bdsim diagram, RK45 rtol "
+                     f"{BDSIM_RTOL:g}, x1 at 1 ms ({repeat} run"
+                     f"{'s' if repeat > 1 else ''})", t_bd, m_bd,
+                     f"{t_bd / t_c:.0f} x fb.simulate (continuous); "
+                     f"solve_ivp with the RHS evaluations "
+                     f"{stats.integrator_wall_time:.2f} s of it"))
 
     width = max(len(row[0]) for row in rows)
     print(f"numba {numba.__version__}, numpy {np.__version__}, control "
