@@ -377,8 +377,12 @@ def bdsim_flc_bndo(loop, T, d, x0, rtol, atol, method="RK45"):
     called in Python.  The BNDO's output FUNCTION is not given u (it does
     not read it, `BDSIM_READS`): with it, output (7) and law (12) would
     form an algebraic loop, which bdsim rejects.  The reference is x1 = 0,
-    as in the paper's regulation.  Returns ``run() -> (x1, stats)``, stats
-    bdsim's integration statistics.  Raises ImportError without bdsim.
+    as in the paper's regulation.  Returns ``run(samples=True) -> (t, x1,
+    stats)``: x1 at the times ``T`` (bdsim's ``dt``, solve_ivp's
+    ``t_eval``: bdsim evaluates the diagram again at each), or with
+    ``samples=False`` at the solver's own steps only (the same steps: the
+    output times do not change them); stats are bdsim's integration
+    statistics.  Raises ImportError without bdsim.
     """
     import bdsim
     sim = bdsim.BDSim(sysargs=False, banner=False, toolboxes=False,
@@ -417,13 +421,14 @@ def bdsim_flc_bndo(loop, T, d, x0, rtol, atol, method="RK45"):
         bd.connect(signals[s], port)
     bd.compile(verbose=False)
 
-    def run():
-        out = sim.run(bd, T[-1], dt=T[1] - T[0], solver=method,
-                      solver_args={"rtol": rtol, "atol": atol},
+    def run(samples=True):
+        out = sim.run(bd, T[-1], dt=T[1] - T[0] if samples else None,
+                      solver=method, solver_args={"rtol": rtol, "atol": atol},
                       watch=[signals["x1"]])
-        if out.t.shape != T.shape or np.abs(out.t - T).max() > 1e-9:
+        if samples and (out.t.shape != T.shape
+                        or np.abs(out.t - T).max() > 1e-9):
             raise RuntimeError("bdsim: its output times are not T")
-        return out.y[:, 0], out.stats
+        return out.t, out.y[:, 0], out.stats
     return run
 
 
@@ -829,7 +834,7 @@ def main():
         notes.append("bdsim not installed: no block-diagram peer")
     else:
         ours = fb.simulate(cbndo, T, d, Xb, compile="fused").outputs["x1"]
-        x1, stats = bd_run()
+        _, x1, stats = bd_run()
         err = np.abs(x1 - ours).max()
         bound = BDSIM_FACTOR * (BDSIM_ATOL + BDSIM_RTOL * np.abs(ours).max())
         notes.append(f"bdsim RK45 rtol {BDSIM_RTOL:g} atol {BDSIM_ATOL:g} "
@@ -840,19 +845,34 @@ def main():
         if not err <= bound:
             raise AssertionError(f"bdsim disagrees with fb.simulate: max "
                                  f"|x1 diff| {err:.2e} > {bound:.2e}")
+        # x1 at the solver's steps only: the same integration (the same
+        # RHS evaluations, the same x1 at 60 s), without the output grid
+        ts, xs, own = bd_run(samples=False)
+        if own.ydot_calls != stats.ydot_calls or ts[-1] != T[-1] \
+                or abs(xs[-1] - x1[-1]) > 1e-12:
+            raise AssertionError("bdsim without the output grid integrated "
+                                 "differently")
+        notes.append(f"bdsim at its own steps: the same {own.ydot_calls} RHS "
+                     f"evaluations, x1(60 s) differs by "
+                     f"{abs(xs[-1] - x1[-1]):.1e}; {ts.size} output times")
         t_c, m_c, _ = timed(lambda: fb.simulate(cbndo, T, d, Xb,
                                                 compile="fused"))
         repeat = 1 if args.quick else 5
-        t_bd, m_bd, (_, stats) = timed(bd_run, repeat)
+        runs = f"{repeat} run{'s' if repeat > 1 else ''}"
+        t_bd, m_bd, (_, _, stats) = timed(bd_run, repeat)
+        t_bs, m_bs, _ = timed(lambda: bd_run(samples=False), repeat)
         rows.append(("60 s FLC-BNDO, continuous, d interpolated, "
                      "fb.simulate (fused)", t_c, m_c,
                      f"{t_c / t_b_fused:.2f} x the discrete loop's"))
         rows.append((f"60 s FLC-BNDO, bdsim diagram, RK45 rtol "
-                     f"{BDSIM_RTOL:g}, x1 at 1 ms ({repeat} run"
-                     f"{'s' if repeat > 1 else ''})", t_bd, m_bd,
+                     f"{BDSIM_RTOL:g}, x1 at every 1 ms sample ({runs})",
+                     t_bd, m_bd,
                      f"{t_bd / t_c:.0f} x fb.simulate (continuous); "
                      f"solve_ivp with the RHS evaluations "
                      f"{stats.integrator_wall_time:.2f} s of it"))
+        rows.append((f"60 s FLC-BNDO, bdsim diagram, x1 at the solver's "
+                     f"{ts.size} steps only ({runs})", t_bs, m_bs,
+                     f"{t_bs / t_c:.0f} x fb.simulate (continuous)"))
 
     width = max(len(row[0]) for row in rows)
     print(f"numba {numba.__version__}, numpy {np.__version__}, control "
