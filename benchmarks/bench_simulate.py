@@ -344,21 +344,21 @@ BDSIM_READS = {"plant": (), "obs": ("x1", "x2"),
 BDSIM_RTOL, BDSIM_ATOL, BDSIM_FACTOR = 1e-6, 1e-8, 10.0
 
 
-def _bdsim_dynamics(t, x, *u, sys, p):
+def _bdsim_dynamics(t, x, *u, block, p):
     """A block's state derivative for a bdsim FUNCTION: its own
     ``updfcn``."""
-    return sys.updfcn(t, np.atleast_1d(x), np.array(u), p)
+    return block.updfcn(t, np.atleast_1d(x), np.array(u), p)
 
 
-def _bdsim_output(t, x, *u, sys, p, reads):
+def _bdsim_output(t, x, *u, block, p, reads):
     """A block's outputs for a bdsim FUNCTION: its own ``outfcn``, given
     the inputs at ``reads``; the others are NaN, which the block's checked
     call turns into a FloatingPointError if its output read one."""
-    v = np.full(sys.ninputs, np.nan)
+    v = np.full(block.ninputs, np.nan)
     v[list(reads)] = u
-    y = sys.outfcn(t, np.atleast_1d(x) if sys.nstates else np.zeros(0), v,
-                   p)
-    return list(y) if sys.noutputs > 1 else y[0]
+    x = np.atleast_1d(x) if block.nstates else np.zeros(0)
+    y = block.outfcn(t, x, v, p)
+    return list(y) if block.noutputs > 1 else y[0]
 
 
 def bdsim_flc_bndo(loop, T, d, x0, rtol, atol, method="RK45"):
@@ -391,31 +391,34 @@ def bdsim_flc_bndo(loop, T, d, x0, rtol, atol, method="RK45"):
     clock = bd.TIME(name="t")
     signals = {"d": bd.INTERPOLATE(x=T, y=d, time=True, name="d")}
     wires, offset = [], 0
-    for sys in loop.syslist:
-        p = sys.params | loop.params
-        reads = [sys.input_labels.index(s) for s in BDSIM_READS[sys.name]]
-        if sys.nstates:
-            state = bd.INTEGRATOR(x0=x0[offset:offset + sys.nstates],
-                                  name=sys.name)
-            offset += sys.nstates
-            f = bd.FUNCTION(_bdsim_dynamics, nin=2 + sys.ninputs,
-                            fkwargs={"sys": sys, "p": p},
-                            name=f"{sys.name} dynamics")
+    for block in loop.syslist:
+        p = block.params | loop.params
+        reads = [block.input_labels.index(s)
+                 for s in BDSIM_READS[block.name]]
+        if block.nstates:
+            state = bd.INTEGRATOR(x0=x0[offset:offset + block.nstates],
+                                  name=block.name)
+            offset += block.nstates
+            f = bd.FUNCTION(_bdsim_dynamics, nin=2 + block.ninputs,
+                            fkwargs={"block": block, "p": p},
+                            name=f"{block.name} dynamics")
             bd.connect(clock, f[0])
             bd.connect(state, f[1])
             bd.connect(f, state)
-            wires += [(f[2 + i], s) for i, s in enumerate(sys.input_labels)]
+            wires += [(f[2 + i], s)
+                      for i, s in enumerate(block.input_labels)]
         else:
-            state = bd.CONSTANT(np.zeros(0), name=f"{sys.name} (no state)")
+            state = bd.CONSTANT(np.zeros(0),
+                                name=f"{block.name} (no state)")
         g = bd.FUNCTION(_bdsim_output, nin=2 + len(reads),
-                        nout=sys.noutputs,
-                        fkwargs={"sys": sys, "p": p, "reads": reads},
-                        name=f"{sys.name} output")
+                        nout=block.noutputs,
+                        fkwargs={"block": block, "p": p, "reads": reads},
+                        name=f"{block.name} output")
         bd.connect(clock, g[0])
         bd.connect(state, g[1])
-        wires += [(g[2 + k], sys.input_labels[i])
+        wires += [(g[2 + k], block.input_labels[i])
                   for k, i in enumerate(reads)]
-        signals |= {s: g[k] for k, s in enumerate(sys.output_labels)}
+        signals |= {s: g[k] for k, s in enumerate(block.output_labels)}
     assert offset == loop.nstates
     for port, s in wires:
         bd.connect(signals[s], port)
@@ -870,8 +873,8 @@ def main():
                      f"{t_bd / t_c:.0f} x fb.simulate (continuous); "
                      f"solve_ivp with the RHS evaluations "
                      f"{stats.integrator_wall_time:.2f} s of it"))
-        rows.append((f"60 s FLC-BNDO, bdsim diagram, x1 at the solver's "
-                     f"{ts.size} steps only ({runs})", t_bs, m_bs,
+        rows.append((f"60 s FLC-BNDO, bdsim diagram, x1 only where the "
+                     f"solver stepped ({ts.size} times, {runs})", t_bs, m_bs,
                      f"{t_bs / t_c:.0f} x fb.simulate (continuous)"))
 
     width = max(len(row[0]) for row in rows)
