@@ -167,15 +167,15 @@ def test_sinusoid_amplitude_matches_bode(kind):
     0.1 G(jw) of the linearization in magnitude and phase to 1e-3 relative.
     Source of the tolerance: the slowest pole (FLC-I, -0.26 rad/s) leaves a
     transient of exp(-0.26 * 35) ~ 1e-4 of the response at the window's
-    start; the solver's rtol is 1e-8."""
+    start; the simulation (`flc_blocks.simulate`, RK4 at 1 ms, checked
+    against ct in tests/test_simulate.py) is exact to far better than that
+    (|lambda| h <= 0.005 for the fastest pole, -5)."""
     loop = fb.closed_loop(kind)
     G = fb.disturbance_tf(loop)
     T = fb.paper_time(60.0, 0.01)
     ws = (0.5, 1.5)
     d = 0.1 * (np.sin(ws[0] * T) + np.sin(ws[1] * T))
-    resp = ct.input_output_response(
-        loop, T, d, np.zeros(loop.nstates),
-        solve_ivp_kwargs={"rtol": 1e-8, "atol": 1e-10})
+    resp = fb.simulate(loop, T, d, np.zeros(loop.nstates), substeps=10)
     window = T >= 35.0
     Y = steady_phasors(T[window], resp.outputs["x1"][window], ws)
     for w, y in zip(ws, Y):

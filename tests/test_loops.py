@@ -27,9 +27,12 @@ def test_flc_steady_state_error_under_constant_d():
     T = fb.paper_time(20.0, 0.01)
     resp = simulate(fb.closed_loop("flc"), T, 0.5 * np.ones_like(T))
     assert resp.outputs["x1"][-1] == pytest.approx(K2 * 0.5 / K1, rel=1e-6)
-    # the same with other gains, to show the formula and not a number
-    resp = simulate(fb.closed_loop("flc", k1=8.0, k2=3.0), T,
-                    0.5 * np.ones_like(T))
+    # the same with other gains, to show the formula and not a number (by
+    # the fast simulator, RK4 at 1 ms, which tests/test_simulate.py checks
+    # against ct)
+    loop = fb.closed_loop("flc", k1=8.0, k2=3.0)
+    resp = fb.simulate(loop, T, 0.5 * np.ones_like(T),
+                       fb.initial_state(loop, 1.0, 1.0), substeps=10)
     assert resp.outputs["x1"][-1] == pytest.approx(3.0 * 0.5 / 8.0, rel=1e-6)
 
 
@@ -114,12 +117,20 @@ def test_discrete_agrees_with_continuous(kind):
     integrals differ by 0.5 dt / 2 = 2.5e-4, which x1' = x2 + d passes on to
     x1 with gain about 1: we require 1.5 x 2.5e-4.  The
     sampled-data loop holds every block's inputs over the step, an O(dt)
-    difference: we require 2e-3 (x1 is of order 1)."""
+    difference: we require 2e-3 (x1 is of order 1).
+
+    The runs are `flc_blocks.simulate`'s (ct's discrete runs step in Python:
+    ten minutes for these 60 s); tests/test_simulate.py checks that it
+    equals ct on the discrete loops to 1e-12 and on the continuous ones to
+    ct's own tolerance."""
     T = fb.paper_time(60.0, 0.001)
     d = fb.paper_disturbance(T)
-    rc = simulate(fb.closed_loop(kind), T, d)
+    def run(loop):
+        return fb.simulate(loop, T, d, fb.initial_state(loop, 1.0, 1.0),
+                           return_states=True)
+    rc = run(fb.closed_loop(kind))
     for sampled, tol in ((False, 1.5 * 0.5 * 0.001 / 2), (True, 2e-3)):
-        rd = simulate(fb.closed_loop(kind, dt=0.001, sampled=sampled), T, d)
+        rd = run(fb.closed_loop(kind, dt=0.001, sampled=sampled))
         assert rd.states.shape == rc.states.shape
         err = np.max(np.abs(rd.outputs["x1"] - rc.outputs["x1"]))
         assert err < tol, (sampled, err)

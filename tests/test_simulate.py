@@ -40,15 +40,20 @@ def test_discrete_loops_match_ct(kind, noisy, horizon):
 @pytest.mark.slow
 @pytest.mark.parametrize("kind, noisy", CONVENTIONAL)
 def test_continuous_loops_match_ct(kind, noisy):
+    """The whole 6 s scenario without noise; with noise, whose kinks at
+    every sample make ct's RK45 step at each (minutes for 6 s), the first
+    0.5 s: 500 noise samples, the scenario's other parts being checked
+    without noise here and with it on the discrete loops."""
     loop = fb.closed_loop(kind, noise=noisy)
-    U, X0 = inputs(loop, T, D, seed=2), fb.initial_state(loop)
-    ref = ct_simulate(loop, T, U)
-    fast = simulate(loop, T, U, X0)
+    T_, D_ = (T_CALL, D_CALL) if noisy else (T, D)
+    U, X0 = inputs(loop, T_, D_, seed=2), fb.initial_state(loop)
+    ref = ct_simulate(loop, T_, U)
+    fast = simulate(loop, T_, U, X0)
     # noise, interpolated linearly, has a kink at every sample: RK45 steps
     # across them (max_step 0.01), RK4 steps between them
     assert_continuous_close(fast, ref, 1e-4 if noisy else 2e-5)
     # the Python fallback runs the same program
-    slow = simulate(loop, T, U, X0, compile=False)
+    slow = simulate(loop, T_, U, X0, compile=False)
     np.testing.assert_allclose(slow.outputs, fast.outputs, rtol=0,
                                atol=1e-12)
 
