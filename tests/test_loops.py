@@ -1,5 +1,10 @@
 """The conventional closed loops against the paper's remarks and closed-loop
-equations (3), (5), (11), (13); analytic answers stated in each test."""
+equations (3), (5), (11), (13); analytic answers stated in each test.
+
+Short runs use ct.input_output_response (conftest.simulate); the long ones
+(20 s and more) use `fast`, `flc_blocks.simulate` with RK4 at 1 ms, which
+tests/test_simulate.py checks against ct on these loops.
+"""
 
 import numpy as np
 import pytest
@@ -10,6 +15,13 @@ from flc_blocks.metrics import settling_time
 from conftest import simulate
 
 K1, K2, KI, L1 = 3.0, 5.0, 3.0, 5.0
+
+
+def fast(loop, T, d):
+    """`flc_blocks.simulate` from x(0) = [1, 1], RK4 at 1 ms on the 10 ms
+    grid T."""
+    return fb.simulate(loop, T, d, fb.initial_state(loop, 1.0, 1.0),
+                       substeps=10)
 
 
 def test_loop_signals():
@@ -25,14 +37,11 @@ def test_loop_signals():
 def test_flc_steady_state_error_under_constant_d():
     """Remark 1, (3): x1 -> k2 d / k1 under a constant d."""
     T = fb.paper_time(20.0, 0.01)
-    resp = simulate(fb.closed_loop("flc"), T, 0.5 * np.ones_like(T))
+    resp = fast(fb.closed_loop("flc"), T, 0.5 * np.ones_like(T))
     assert resp.outputs["x1"][-1] == pytest.approx(K2 * 0.5 / K1, rel=1e-6)
-    # the same with other gains, to show the formula and not a number (by
-    # the fast simulator, RK4 at 1 ms, which tests/test_simulate.py checks
-    # against ct)
-    loop = fb.closed_loop("flc", k1=8.0, k2=3.0)
-    resp = fb.simulate(loop, T, 0.5 * np.ones_like(T),
-                       fb.initial_state(loop, 1.0, 1.0), substeps=10)
+    # the same with other gains, to show the formula and not a number
+    resp = fast(fb.closed_loop("flc", k1=8.0, k2=3.0), T,
+                0.5 * np.ones_like(T))
     assert resp.outputs["x1"][-1] == pytest.approx(3.0 * 0.5 / 8.0, rel=1e-6)
 
 
@@ -42,11 +51,11 @@ def test_flc_i_removes_step_error_but_settles_slower():
     slower than FLC (2 % settling time from x(0) = [1, 1], d = 0)."""
     T = fb.paper_time(80.0, 0.01)
     d = fb.step(T, 20.0, 0.5)
-    r_i = simulate(fb.closed_loop("flc-i"), T, d)
+    r_i = fast(fb.closed_loop("flc-i"), T, d)
     # slowest pole of s^3 + 5 s^2 + 3 s + 3 has real part -0.26: 60 s after
     # the step the error has decayed by exp(-15.6) ~ 2e-7
     assert abs(r_i.outputs["x1"][-1]) < 1e-5
-    r = simulate(fb.closed_loop("flc"), T, d)
+    r = fast(fb.closed_loop("flc"), T, d)
     nominal = T <= 20.0
     ts_flc = settling_time(T[nominal], r.outputs["x1"][nominal], 0.0)
     ts_i = settling_time(T[nominal], r_i.outputs["x1"][nominal], 0.0)
@@ -58,8 +67,8 @@ def test_flc_bndo_nominal_equals_flc():
     """Remark 3: with d = 0 the BNDO estimate stays 0 and FLC-BNDO is FLC."""
     T = fb.paper_time(20.0, 0.01)
     d = np.zeros_like(T)
-    r_b = simulate(fb.closed_loop("flc-bndo"), T, d)
-    r = simulate(fb.closed_loop("flc"), T, d)
+    r_b = fast(fb.closed_loop("flc-bndo"), T, d)
+    r = fast(fb.closed_loop("flc"), T, d)
     np.testing.assert_allclose(r_b.outputs["x1"], r.outputs["x1"], atol=1e-7)
     assert np.max(np.abs(r_b.outputs["dhat"])) < 1e-7
 
@@ -76,7 +85,7 @@ def test_bndo_error_decays_at_l1():
 def test_flc_bndo_paper_scenario():
     """Remarks 3, 4: x1 -> 0 under the step, not under the multi-sine."""
     T = fb.paper_time(60.0, 0.01)
-    r = simulate(fb.closed_loop("flc-bndo"), T, fb.paper_disturbance(T))
+    r = fast(fb.closed_loop("flc-bndo"), T, fb.paper_disturbance(T))
     x1 = r.outputs["x1"]
     assert abs(x1[np.searchsorted(T, 39.99)]) < 1e-4
     # (13) with e_d obeying (10): the multi-sine leaves an error of order
