@@ -86,6 +86,27 @@ def test_programs_share_compiled_kernels(tmp_path, monkeypatch):
     assert len(list(tmp_path.glob("kernel_*.py"))) == len(shared)
 
 
+@pytest.mark.parametrize("tier", ["tables", "fused"])
+def test_kernel_raising_run_time_values_is_inlined(tier, tmp_path,
+                                                   monkeypatch):
+    """The FLC law's guard raises with run-time values (x1, x2, b(x)),
+    which numba before 0.67 inlines only with the backport of
+    flc_blocks.simulation.compat: the program is compiled with its kernels
+    inlined (not the called fallback), and the fault, at x0 = (0.5, 0)
+    where b = x1 - 0.5 vanishes, reports the time and those values."""
+    monkeypatch.setenv("FLC_BLOCKS_CACHE", str(tmp_path))
+    monkeypatch.setattr(cache, "_KERNELS", {})
+    monkeypatch.setattr(cache, "PROGRAMS", {})
+    model = fb.Model(a=lambda x1, x2: -x1, b=lambda x1, x2: x1 - 0.5)
+    loop = fb.closed_loop("flc", model=model, dt=DT)
+    with pytest.raises(FloatingPointError, match=r"t = 0 s.*b\(x\) vanishes"
+                       r".*x1, x2, b =', 0\.5, 0\.0, 0\.0\)"):
+        simulate(loop, T[:10], 0.0, [0.5, 0.0], compile=tier)
+    bound = cache.program(loop, tier)
+    assert bound.program.resolve(tier) == tier
+    assert bound.program.inlined
+
+
 
 
 def _scaled(x, y, k):

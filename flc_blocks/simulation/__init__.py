@@ -22,7 +22,9 @@ layers (each uses only those below it):
   from its tables (only kernels not met before are compiled) until it has
   run for 2 s, then its fused program is compiled and kept on disk;
 * `flc_blocks.simulation.run`: `simulate` and the argument checks;
-* `flc_blocks.simulation.batch`: `simulate_batch`.
+* `flc_blocks.simulation.batch`: `simulate_batch`;
+* `flc_blocks.simulation.compat`: a numba fix backported to the releases
+  before 0.67, and a warning below the oldest one supported (0.61).
 
 Integration
 -----------
@@ -48,8 +50,15 @@ Parameters are not compiled in: they are packed into a float array at each
 run, so a new ``params=`` or new inputs never recompile.
 """
 
+from .compat import backport_dynamic_raise_renaming, warn_if_too_old
 from .cache import program_info
 from .run import simulate
 from .batch import simulate_batch, SUMMARIES
 
 __all__ = ["simulate", "simulate_batch", "program_info", "SUMMARIES"]
+
+# older numba releases (flc_blocks.simulation.compat): before 0.67 they
+# cannot inline a kernel that raises run-time values; before 0.61 they
+# swallow the table tier's kernel faults
+backport_dynamic_raise_renaming()
+warn_if_too_old()
