@@ -267,11 +267,12 @@ def _jitted(kernel, update, output, both, used, inline=True):
 
     Inside each shared function numba inlines the kernel's own functions
     (and their helpers), where the slices' offsets and the constants are
-    known to it (``inline="always"``).  Older numba (seen with 0.60, 0.61
-    and 0.63) fails to lower some inlined kernels (a ``raise`` with
-    run-time arguments: ``KeyError`` in ``lower_dynamic_raise``); `Program`
-    then compiles the same program with ``inline=False``, the kernel's
-    functions called.
+    known to it (``inline="always"``).  Where numba fails to lower an
+    inlined kernel all the same (before 0.67 a ``raise`` with run-time
+    arguments did, ``KeyError`` in ``lower_dynamic_raise``, until
+    `flc_blocks.simulation.compat` backported numba's fix; a user's kernel
+    may meet another such limit), `Program` compiles the same program with
+    ``inline=False``, the kernel's functions called.
     """
     def shared(cache):
         made = kernel.functions(numba.njit(inline="always") if inline
@@ -331,7 +332,7 @@ def _namespace(b, source, compiled, inline=True):
         _helpers()
         # the generated glue inlined into run (one function typed and
         # optimized once); not around object-mode callbacks, nor in the
-        # fallback for older numba (see _jitted)
+        # the fallback when inlining fails (see _jitted)
         glue = numba.njit(inline="always") if inline and not b.foreign \
             else numba.njit
         ns.update(_HELPERS, _jit=glue, _objmode=numba.objmode)
