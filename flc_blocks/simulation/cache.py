@@ -332,7 +332,7 @@ def _namespace(b, source, compiled, inline=True):
         _helpers()
         # the generated glue inlined into run (one function typed and
         # optimized once); not around object-mode callbacks, nor in the
-        # the fallback when inlining fails (see _jitted)
+        # fallback when inlining fails (see _jitted)
         glue = numba.njit(inline="always") if inline and not b.foreign \
             else numba.njit
         ns.update(_HELPERS, _jit=glue, _objmode=numba.objmode)
