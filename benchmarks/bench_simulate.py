@@ -20,7 +20,11 @@ Rows, each checked for agreement before it is timed:
   means page-fault spikes), its fused program and its tables (the two
   tiers, `flc_blocks.simulation.cache.Program`; equal outputs checked);
 - 60 s FLC-BNDO (the small loop; the JAX ``lax.scan`` RK4 port of the issue
-  took 0.009 s on this machine class);
+  took 0.009 s on this machine class), against its own allocation-free
+  scalar loop (``bndo_floor_run``, the JAX port's equations, a(x) once per
+  stage), and with a(x) = -x1 - x2 (the program's cost without the
+  model's exp and cos, which the diagram evaluates twice a stage: in the
+  plant and in the law);
 - memory: peak traced by ``tracemalloc`` (child process, after the
   compile) of a 600 s run without and with states, against the outputs'
   own size;
@@ -287,6 +291,39 @@ def floor_run(T, d, x0, k1, k2, l1, eta, wf, zeta, alpha, delta, Y):
         rhs_into(xs, d[i], k1, k2, l1, eta, wf, zeta, alpha, delta, e, W)
         for j in range(n):
             x[j] += h / 6 * (a[j] + 2 * b[j] + 2 * c[j] + e[j])
+
+
+# ------------------------------------- the small loop's floor (numba)
+
+@numba.njit
+def bndo_floor_run(x0, d, k1, k2, l1, h, Y):
+    """60 s FLC-BNDO as the JAX port writes it (`jax_flc_bndo`: plant (55),
+    BNDO (7) with l2 = 0, law (12), a(x) once per stage, d held), RK4 at
+    1 ms, allocation-free, x1 into Y: the small loop's floor."""
+    x1, x2, p = x0[0], x0[1], x0[2]
+    for i in range(d.size):
+        Y[i] = x1
+        s1 = s2 = s3 = 0.0
+        y1, y2, yp = x1, x2, p
+        for stage in range(4):
+            a = -y1 - y2 + 0.3 * np.cos(y1) + np.exp(y1)
+            dhat = yp + l1 * y1
+            u = -(a + k1 * y1 + k2 * (y2 + dhat))
+            f1, f2, f3 = y2 + d[i], a + u, -l1 * (dhat + y2)
+            w = 1.0 if stage == 0 or stage == 3 else 2.0
+            s1, s2, s3 = s1 + w * f1, s2 + w * f2, s3 + w * f3
+            c = h if stage == 2 else h / 2
+            y1, y2, yp = x1 + c * f1, x2 + c * f2, p + c * f3
+        x1, x2, p = x1 + h / 6 * s1, x2 + h / 6 * s2, p + h / 6 * s3
+
+
+def cheap_a(x1, x2):
+    """a(x) without the exponential and the cosine (framework cost row)."""
+    return -x1 - x2
+
+
+def unit_b(x1, x2):
+    return 1.0
 
 
 # ------------------------------------------ a JAX port (optional peer)
@@ -720,6 +757,28 @@ def main():
                      f"{t_b / 0.009:.1f} x the issue's JAX lax.scan 0.009 s"))
         if tier == "fused":
             t_b_fused = t_b
+    P = bndo.params
+    Yb = np.empty(T.size)
+    bndo_floor_run(Xb, d, P["k1"], P["k2"], P["l1"], DT, Yb)
+    ours = fb.simulate(bndo, T, d, Xb, compile="fused").outputs["x1"]
+    notes.append(f"FLC-BNDO floor vs fb.simulate: max |x1 diff| "
+                 f"{np.abs(Yb - ours).max():.1e}")
+    t_bf, m_bf, _ = timed(lambda: bndo_floor_run(Xb, d, P["k1"], P["k2"],
+                                                 P["l1"], DT, Yb))
+    rows.append(("60 s FLC-BNDO, allocation-free scalar loop, a(x) once "
+                 "per stage (the JAX port's equations)", t_bf, m_bf,
+                 f"fb.simulate (fused) {t_b_fused / t_bf:.2f} x this"))
+    # the diagram evaluates a(x) in the plant (1) and in the law (12):
+    # with a cheap a(x), what the rest of the program costs
+    cheap = fb.closed_loop("flc-bndo", dt=DT,
+                           model=fb.Model(a=cheap_a, b=unit_b))
+    fb.simulate(cheap, T, d, Xb, compile="fused")
+    t_bc, m_bc, _ = timed(lambda: fb.simulate(cheap, T, d, Xb,
+                                              compile="fused"))
+    rows.append(("60 s FLC-BNDO, fb.simulate (fused), a(x) = -x1 - x2 "
+                 "(no exp, no cos)", t_bc, m_bc,
+                 f"{t_bc / t_b_fused:.2f} x with the paper's a(x): the "
+                 "rest is its exp and cos, twice a stage"))
 
     # --- memory of a long run, in fresh processes
     for states in (False, True):
