@@ -780,6 +780,23 @@ def main():
                  f"{t_bc / t_b_fused:.2f} x with the paper's a(x): the "
                  "rest is its exp and cos, twice a stage"))
 
+    # an optional peer: JAX lax.scan RK4 of the FLC-BNDO loop, timed here,
+    # beside the fused program (later in this process, after the batches
+    # and children, JAX measured up to 1.7 x slower)
+    try:
+        jax_run = jax_flc_bndo(bndo.params)
+    except ImportError:
+        notes.append("JAX not installed: no lax.scan peer")
+    else:
+        x1 = jax_run(Xb, d)
+        ours = fb.simulate(bndo, T, d, Xb, compile="fused").outputs["x1"]
+        notes.append(f"JAX lax.scan RK4 vs fb.simulate, 60 s FLC-BNDO: max "
+                     f"|x1 diff| {np.abs(x1 - ours).max():.1e}")
+        t_j, m_j, _ = timed(lambda: jax_run(Xb, d))
+        rows.append(("60 s FLC-BNDO, JAX lax.scan RK4 (jit, CPU)", t_j, m_j,
+                     f"fb.simulate (fused) {t_b_fused / t_j:.2f} x this "
+                     "(target <= 1)"))
+
     # --- memory of a long run, in fresh processes
     for states in (False, True):
         m = in_child(["memory", str(long_run), "1" if states else "0"])
@@ -869,21 +886,6 @@ def main():
     rows.append((f"60 s FLC-SLDO, ct.input_output_response (timed on "
                  f"{args.ct_seconds:g} s, scaled)", t_ct, None,
                  f"{t_ct / t_sim:.0f} x fb.simulate"))
-
-    # an optional peer: JAX lax.scan RK4 of the FLC-BNDO loop
-    try:
-        jax_run = jax_flc_bndo(bndo.params)
-    except ImportError:
-        notes.append("JAX not installed: no lax.scan peer")
-    else:
-        x1 = jax_run(Xb, d)
-        ours = fb.simulate(bndo, T, d, Xb, compile="fused").outputs["x1"]
-        notes.append(f"JAX lax.scan RK4 vs fb.simulate, 60 s FLC-BNDO: max "
-                     f"|x1 diff| {np.abs(x1 - ours).max():.1e}")
-        t_j, m_j, _ = timed(lambda: jax_run(Xb, d))
-        rows.append(("60 s FLC-BNDO, JAX lax.scan RK4 (jit, CPU)", t_j, m_j,
-                     f"fb.simulate (fused) {t_b_fused / t_j:.2f} x this "
-                     "(target <= 1)"))
 
     # an optional peer: bdsim, the continuous FLC-BNDO diagram integrated
     # by solve_ivp (adaptive): checked against fb.simulate of the same loop
