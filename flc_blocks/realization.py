@@ -116,34 +116,43 @@ def scratch(n):
     return np.empty(n)
 
 
-try:
-    from numba import carray, types
-    from numba.core import cgutils
-    from numba.extending import intrinsic, overload
-except ImportError:                                 # numba is optional
-    pass
-else:
-    @intrinsic
-    def _stack_floats(typingctx, n):
-        """A pointer to n float64 allocated once in the entry block of the
-        function being compiled (n a compile-time constant)."""
-        if not isinstance(n, types.IntegerLiteral):
-            return None
+_SCRATCH_LOCK = threading.Lock()
+_SCRATCH_COMPILED = []
 
-        def codegen(context, builder, signature, args):
-            return cgutils.alloca_once(
-                builder, context.get_value_type(types.float64),
-                size=n.literal_value)
-        return types.CPointer(types.float64)(n), codegen
 
-    # inlined at numba's IR level, so the allocation lands in the caller
-    @overload(scratch, inline="always", prefer_literal=True)
-    def _scratch(n):
-        if not isinstance(n, types.IntegerLiteral):
-            raise TypeError("scratch(n): n must be a constant of the "
-                            f"kernel (a number captured by its functions), "
-                            f"got {n}")
-        return lambda n: carray(_stack_floats(n), n)
+def _compiled_scratch():
+    """Give numba its implementation of `scratch`, once, when a kernel is
+    first built for a compiler (`Kernel.functions`): numba is imported only
+    then, not with the blocks."""
+    with _SCRATCH_LOCK:
+        if _SCRATCH_COMPILED:
+            return
+        from numba import carray, types
+        from numba.core import cgutils
+        from numba.extending import intrinsic, overload
+
+        @intrinsic
+        def stack_floats(typingctx, n):
+            """A pointer to n float64 allocated once in the entry block of
+            the function being compiled (n a compile-time constant)."""
+            if not isinstance(n, types.IntegerLiteral):
+                return None
+
+            def codegen(context, builder, signature, args):
+                return cgutils.alloca_once(
+                    builder, context.get_value_type(types.float64),
+                    size=n.literal_value)
+            return types.CPointer(types.float64)(n), codegen
+
+        # inlined at numba's IR level, so the allocation lands in the caller
+        @overload(scratch, inline="always", prefer_literal=True)
+        def compiled(n):
+            if not isinstance(n, types.IntegerLiteral):
+                raise TypeError("scratch(n): n must be a constant of the "
+                                "kernel (a number captured by its "
+                                f"functions), got {n}")
+            return lambda n: carray(stack_floats(n), n)
+        _SCRATCH_COMPILED.append(compiled)
 
 
 @dataclass(frozen=True)
@@ -218,6 +227,8 @@ class Kernel:
         tuple of callable
             ``both`` is None when the kernel gives no fast path.
         """
+        if jit is not no_jit:
+            _compiled_scratch()
         made = tuple(self.make(jit))
         if len(made) not in (2, 3):
             raise TypeError(f"Kernel.make must return (update, output) or "

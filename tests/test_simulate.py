@@ -229,13 +229,20 @@ def test_steps_allocate_nothing(kind, options, tier):
 
 def test_scratch_needs_a_constant_size():
     """`scratch` puts the array on the stack only for a size fixed at
-    compile time; a run-time size is refused with the rule."""
+    compile time; a kernel asking for a run-time size is refused with the
+    rule when it is compiled."""
     numba = pytest.importorskip("numba")
     from flc_blocks.realization import scratch
 
-    sized = numba.njit(lambda n: scratch(n).size)
+    def make(jit):
+        @jit
+        def output(t, x, u, p, y):
+            y[0] = scratch(int(p[0])).size              # a run-time size
+        return None, output
+
+    _, output, _ = fb.Kernel(make, params={"n": 4.0}).functions(numba.njit)
     with pytest.raises(TypeError, match="n must be a constant"):
-        sized(4)
+        output(0.0, np.zeros(0), np.zeros(0), np.array([4.0]), np.zeros(1))
     assert scratch(4).shape == (4,)                     # plain Python
 
 
