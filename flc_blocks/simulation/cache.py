@@ -195,6 +195,14 @@ def both(t, x, w, p, y, dx, xa, xb, ua, ub, pa, pb, ya, yb):
 '''
 
 
+def _replace_text(path, text):
+    """Write ``text`` to ``path`` through a temporary file, so that another
+    process reads the old file or the new one, never half of one."""
+    tmp = path.with_suffix(f".{os.getpid()}.tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
 def _import(name, source, ns):
     """Execute ``source`` as module ``name`` from a file in the cache
     folder (numba's disk cache finds its functions by the module's file
@@ -204,9 +212,7 @@ def _import(name, source, ns):
     try:
         folder.mkdir(parents=True, exist_ok=True)
         if not path.exists():
-            tmp = path.with_suffix(f".{os.getpid()}.tmp")
-            tmp.write_text(source)
-            os.replace(tmp, path)
+            _replace_text(path, source)
     except OSError:
         return None
     modname = f"flc_blocks_{name}"
@@ -572,24 +578,11 @@ class Program:
         return run
 
     def _from_disk(self, ns):
-        """Import the source from the cache folder, numba caching `run`."""
-        folder = cache_dir()
-        path = folder / f"fused_{self.fingerprint}.py"
-        try:
-            folder.mkdir(parents=True, exist_ok=True)
-            if not path.exists():
-                tmp = path.with_suffix(f".{os.getpid()}.tmp")
-                tmp.write_text(self.source)
-                os.replace(tmp, path)
-        except OSError:
-            return None
-        name = f"flc_blocks_fused_{self.fingerprint}"
-        spec = importlib.util.spec_from_file_location(name, path)
-        module = importlib.util.module_from_spec(spec)
-        module.__dict__.update(ns, _entry=numba.njit(cache=True, nogil=True))
-        _sys.modules[name] = module      # numba's cache finds it by name
-        spec.loader.exec_module(module)
-        return module.run
+        """Import the source from the cache folder, numba caching `run`;
+        None when the folder is not writable."""
+        module = _import(f"fused_{self.fingerprint}", self.source,
+                         dict(ns, _entry=numba.njit(cache=True, nogil=True)))
+        return None if module is None else module.run
 
     def run(self, sys, T, U, x0, p, ctx, substeps, hold, sel, keep_states,
             tier=None):
@@ -630,9 +623,7 @@ class Program:
             self._hot = self._seconds_run() + time.perf_counter() - start
             if self.fingerprint:
                 try:
-                    tmp = self._hot_file().with_suffix(f".{os.getpid()}.tmp")
-                    tmp.write_text(repr(self._hot))
-                    os.replace(tmp, self._hot_file())
+                    _replace_text(self._hot_file(), repr(self._hot))
                 except OSError:
                     pass
             if self._hot > PROMOTE_AFTER:
