@@ -192,10 +192,11 @@ def test_response_has_ct_names_and_shapes():
 
 @pytest.mark.parametrize("tier", ["fused", "tables"])
 @pytest.mark.parametrize("kind, options", [
-    ("flc-bndo", {}),
-    ("flc-sldo", {}),                                   # T2NFS, hodo
-    ("flc-sldo", {"derivative": "levant"}),        # a derivative block
-    ("flc-sldo", {"learner": "consequent"})])
+    ("flc-bndo", dict),
+    ("flc-sldo", dict),                                 # T2NFS, hodo
+    ("flc-sldo", lambda: {"derivative": fb.levant_differentiator()}),
+    ("flc-sldo", lambda: {"learner": fb.consequent_learner(0.03)})],
+    ids=["flc-bndo", "flc-sldo", "levant", "consequent"])
 def test_steps_allocate_nothing(kind, options, tier):
     """A compiled step allocates nothing: numba's own count of heap
     allocations (NRT statistics) is the same for a run of 0.2 s as for one
@@ -203,12 +204,7 @@ def test_steps_allocate_nothing(kind, options, tier):
     with the number of steps (the learners' memberships live on the stack,
     `flc_blocks.realization.scratch`)."""
     nrt = pytest.importorskip("numba.core.runtime._nrt_python")
-    options = dict(options)
-    if options.get("learner") == "consequent":
-        options["learner"] = fb.consequent_learner(0.03)
-    if options.get("derivative") == "levant":
-        options["derivative"] = fb.levant_differentiator()
-    loop = fb.closed_loop(kind, dt=DT, **options)
+    loop = fb.closed_loop(kind, dt=DT, **options())
     X0 = fb.initial_state(loop)
 
     def allocations(n):
