@@ -53,6 +53,25 @@ def test_disk_cache_loads_instead_of_compiling(tmp_path, monkeypatch):
     assert program_info(loop, compile=False)["origin"] == "python"
 
 
+def test_unwritable_cache_compiles_in_memory(tmp_path, monkeypatch):
+    """Where the cache folder cannot be made (here under a file), the
+    helpers, kernels and program are compiled in memory, nothing is
+    written, and the numbers are those of the program kept on disk."""
+    loop = fb.closed_loop("flc-bndo", dt=DT)
+    X0 = fb.initial_state(loop)
+    kept = simulate(loop, T, D, X0, compile="fused").outputs
+    (tmp_path / "file").write_text("")
+    monkeypatch.setenv("FLC_BLOCKS_CACHE", str(tmp_path / "file" / "cache"))
+    for name in ("_HELPERS", "_KERNELS", "PROGRAMS"):
+        monkeypatch.setattr(cache, name, {})
+    cache.forget(loop)
+    info = program_info(loop, compile="fused")
+    assert info["origin"] == "compiled"
+    assert list(tmp_path.iterdir()) == [tmp_path / "file"]
+    np.testing.assert_array_equal(
+        simulate(loop, T, D, X0, compile="fused").outputs, kept)
+
+
 def test_programs_share_compiled_kernels(tmp_path, monkeypatch):
     """FLC-BNDO and its noisy loop (another program: other wiring, one
     more kernel) call the same compiled functions of the plant's, BNDO's

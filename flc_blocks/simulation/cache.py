@@ -232,9 +232,10 @@ def _compiled_module(name, source, ns):
     module = None if name is None else _import(
         name, source, dict(ns, _jit=numba.njit(cache=True, nogil=True)))
     if module is None:
-        module = types.SimpleNamespace()
-        exec(compile(source, "<flc_blocks generated>", "exec"),
-             dict(ns, _jit=numba.njit(nogil=True)), vars(module))
+        # one namespace, the functions' globals (as a module's)
+        space = dict(ns, _jit=numba.njit(nogil=True))
+        exec(compile(source, "<flc_blocks generated>", "exec"), space)
+        module = types.SimpleNamespace(**space)
     return module
 
 
