@@ -242,6 +242,23 @@ def test_scratch_needs_a_constant_size():
     assert scratch(4).shape == (4,)                     # plain Python
 
 
+def test_run_arrays_on_the_stack_or_the_heap(monkeypatch):
+    """The fused run keeps its work arrays on the stack up to
+    `codegen.STACK_FLOATS` floats and allocates them above; both give the
+    same numbers, bit for bit."""
+    from flc_blocks.simulation import codegen
+    runs = {}
+    for where, limit in (("stack", codegen.STACK_FLOATS), ("heap", 0)):
+        monkeypatch.setattr(codegen, "STACK_FLOATS", limit)
+        loop = fb.closed_loop("flc-bndo", dt=DT)   # its program generated
+        source = fb.program_info(loop, compile="fused")["source"]
+        assert ("_scratch(" in source) == (where == "stack")
+        assert ("np.empty(" in source) == (where == "heap")
+        runs[where] = simulate(loop, T_Q, D_Q, fb.initial_state(loop),
+                               compile="fused").outputs
+    np.testing.assert_array_equal(runs["stack"], runs["heap"])
+
+
 @pytest.mark.parametrize("compile", [True, False])
 def test_non_finite_state_raises_with_time_and_name(compile):
     unstable = ct.ss(800.0, 1.0, 1.0, 0.0, inputs="w", outputs="y",

@@ -47,7 +47,7 @@ from pathlib import Path
 import numpy as np
 import control as ct
 
-from ..realization import no_jit
+from ..realization import no_jit, scratch, _compiled_scratch
 from .codegen import generate, affine_into, first_nonfinite
 from .flatten import schedule
 from . import tables as _tables
@@ -333,10 +333,11 @@ def _callback(fn, key, t, x, u, out):
 
 def _namespace(b, source, compiled, inline=True):
     """What the generated source refers to, compiled or plain Python."""
-    ns = {"np": np, "_callback": _callback}
+    ns = {"np": np, "_callback": _callback, "_scratch": scratch}
     ns.update(b.foreign)
     if compiled:
         _helpers()
+        _compiled_scratch()         # run's work arrays (codegen)
         # the generated glue inlined into run (one function typed and
         # optimized once); not around object-mode callbacks, nor in the
         # fallback when inlining fails (see _jitted)
