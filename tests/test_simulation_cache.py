@@ -5,6 +5,7 @@ import functools
 import os
 import subprocess
 import sys
+import threading
 
 import numpy as np
 import pytest
@@ -51,6 +52,56 @@ def test_disk_cache_loads_instead_of_compiling(tmp_path, monkeypatch):
     assert program_info(loop)["origin"] == "disk cache"
     assert program_info(loop)["tier"] == "fused"
     assert program_info(loop, compile=False)["origin"] == "python"
+
+
+def test_cache_files_written_side_by_side_by_threads(tmp_path):
+    """The threads of a batch write a program's source and its run-time
+    file (same stem) at once: each write goes through a temporary file of
+    its own, so each file ends whole and nothing is left over."""
+    texts = {tmp_path / "fused_x.py": "source\n" * 500,
+             tmp_path / "fused_x.hot": "2.5"}
+
+    errors = []
+
+    def write(path):
+        try:
+            for _ in range(1000):
+                cache._replace_text(path, texts[path])
+        except OSError as err:                  # a temporary file taken
+            errors.append(err)
+    threads = [threading.Thread(target=write, args=(path,))
+               for path in texts for _ in range(3)]
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(1e-6)             # switch threads often
+    try:
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+    finally:
+        sys.setswitchinterval(interval)
+    assert not errors
+    assert {path: path.read_text() for path in texts} == texts
+    assert sorted(tmp_path.iterdir()) == sorted(texts)
+
+
+def test_a_damaged_source_in_the_cache_is_replaced(tmp_path, monkeypatch):
+    """A program's source file that is not the source its name digests
+    (cut short, overwritten) is written again before it is imported."""
+    monkeypatch.setenv("FLC_BLOCKS_CACHE", str(tmp_path))
+    monkeypatch.setattr(cache, "PROGRAMS", {})
+    loop = fb.closed_loop("flc", dt=DT)
+    cache.forget(loop)
+    X0 = fb.initial_state(loop)
+    first = simulate(loop, T, D, X0, compile="fused").outputs
+    path, = tmp_path.glob("fused_*.py")
+    source = path.read_text()
+    path.write_text("2.5" + source[3:])             # a broken first line
+    monkeypatch.setattr(cache, "PROGRAMS", {})
+    cache.forget(loop)                               # a "new process"
+    np.testing.assert_array_equal(
+        simulate(loop, T, D, X0, compile="fused").outputs, first)
+    assert path.read_text() == source
 
 
 def test_unwritable_cache_compiles_in_memory(tmp_path, monkeypatch):

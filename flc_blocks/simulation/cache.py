@@ -196,9 +196,12 @@ def both(t, x, w, p, y, dx, xa, xb, ua, ub, pa, pb, ya, yb):
 
 
 def _replace_text(path, text):
-    """Write ``text`` to ``path`` through a temporary file, so that another
-    process reads the old file or the new one, never half of one."""
-    tmp = path.with_suffix(f".{os.getpid()}.tmp")
+    """Write ``text`` to ``path`` through a temporary file named for the
+    path, the process and the thread (the threads of a batch write a
+    program's source and its run-time file side by side), so that a reader
+    finds the old file or the new one, never half of one."""
+    tmp = path.with_name(
+        f"{path.name}.{os.getpid()}.{threading.get_ident()}.tmp")
     tmp.write_text(text)
     os.replace(tmp, path)
 
@@ -211,7 +214,9 @@ def _import(name, source, ns):
     path = folder / f"{name}.py"
     try:
         folder.mkdir(parents=True, exist_ok=True)
-        if not path.exists():
+        # the file is the source its name digests; one that is not (cut
+        # short by a crash, or written by another version) is replaced
+        if not path.exists() or path.read_text() != source:
             _replace_text(path, source)
     except OSError:
         return None
