@@ -768,8 +768,9 @@ def main():
     rows.append(("60 s FLC-BNDO, allocation-free scalar loop, a(x) once "
                  "per stage (the JAX port's equations)", t_bf, m_bf,
                  f"fb.simulate (fused) {t_b_fused / t_bf:.2f} x this"))
-    # the diagram evaluates a(x) in the plant (1) and in the law (12):
-    # with a cheap a(x), what the rest of the program costs
+    # the plant (1) and the law (12) both evaluate a(x) (the compiled run
+    # computes it once a stage, docs/simulation.md): with a cheap a(x),
+    # what the rest of the program costs
     cheap = fb.closed_loop("flc-bndo", dt=DT,
                            model=fb.Model(a=cheap_a, b=unit_b))
     fb.simulate(cheap, T, d, Xb, compile="fused")
@@ -777,8 +778,8 @@ def main():
                                               compile="fused"))
     rows.append(("60 s FLC-BNDO, fb.simulate (fused), a(x) = -x1 - x2 "
                  "(no exp, no cos)", t_bc, m_bc,
-                 f"{t_bc / t_b_fused:.2f} x with the paper's a(x): the "
-                 "rest is its exp and cos, twice a stage"))
+                 f"{t_bc / t_b_fused:.2f} x with the paper's a(x) (its "
+                 "exp and cos the difference)"))
 
     # an optional peer: JAX lax.scan RK4 of the FLC-BNDO loop, timed here,
     # beside the fused program (later in this process, after the batches
