@@ -37,17 +37,13 @@ import numpy as np
 import control as ct
 
 from .plant import _check_model, _model_functions, _model_params
-from .realization import Kernel, block, picklable, rename, singular_names
-from .validation import check_count, check_dt, check_finite, check_positive
+from .parameters import check, defaults
+from .realization import Kernel, as_block, block, moved_to_params, naming, \
+    naming_keywords, picklable
+from .validation import check_count, check_dt, deprecated
 
 __all__ = ["actuator", "transport_delay", "sample_hold", "quantizer",
-           "model_error", "pade_coefficients"]
-
-
-def _positive(names, values):
-    for k in names:
-        if not values[k] > 0:
-            raise ValueError(f"{k}: must be positive, got {values[k]}")
+           "model_error", "perturbed_plant", "pade_coefficients"]
 
 
 def _saturation(jit):
@@ -84,9 +80,7 @@ def _rate_limited_make(jit):
     return update, output
 
 
-@singular_names
-def actuator(u_max, *, rate_max=None, w_act=200.0, inputs=None, outputs=None,
-             states=None, name="act", params=None, dt=0):
+def actuator(u_max, *, rate_max=None, name="act", params=None, **kwargs):
     """An actuator that gives at most ``u_max``, optionally at a limited rate.
 
     Without ``rate_max`` a static saturation,
@@ -108,8 +102,8 @@ def actuator(u_max, *, rate_max=None, w_act=200.0, inputs=None, outputs=None,
     :math:`h\\,\\omega_a > 2.78`.
 
     Input ``u``; output ``ua``; state ``ua`` with ``rate_max``.  Parameters
-    ``u_max`` (> 0), ``rate_max`` (> 0) and ``w_act`` (> 0), checked at run
-    time too.
+    ``u_max`` (> 0), ``rate_max`` (> 0) and ``w_act`` (> 0, 200 rad/s by
+    default), checked at run time too.
 
     Parameters
     ----------
@@ -117,16 +111,14 @@ def actuator(u_max, *, rate_max=None, w_act=200.0, inputs=None, outputs=None,
         The limit U > 0 of :math:`|u_a|`.
     rate_max : float, optional
         The rate limit R > 0 of :math:`|\\dot u_a|`; None for none (static).
-    w_act : float
-        The bandwidth :math:`\\omega_a` in rad/s (only with ``rate_max``).
-    inputs, outputs, states : list of str, dict or int, optional
-        python-control's naming keywords (`flc_blocks.plant`).
     name : str
         The block's name in a diagram.
     params : dict, optional
-        python-control's parameter keyword, over the arguments.
-    dt : float, True or None
-        python-control's time base (`flc_blocks.plant`).
+        python-control's parameter keyword: ``w_act``, the bandwidth
+        :math:`\\omega_a` in rad/s (only with ``rate_max``), and the others
+        by name over the arguments.
+    **kwargs
+        python-control's naming keywords and time base (`flc_blocks.plant`).
 
     Returns
     -------
@@ -140,23 +132,21 @@ def actuator(u_max, *, rate_max=None, w_act=200.0, inputs=None, outputs=None,
     >>> actuator(2.0, rate_max=10.0).dynamics(0, [0.0], [3.5]).tolist()
     [10.0]
     """
-    values = {"u_max": check_positive("u_max", u_max)}
+    params = moved_to_params("actuator", kwargs, params, ("w_act",))
+    values = {"u_max": check("u_max", u_max)}
     if rate_max is None:
-        kernel = Kernel(_saturation_make, params=values,
-                        validate=partial(_positive, ["u_max"]))
-        states = None
+        kernel = Kernel(_saturation_make, params=values)
     else:
-        values |= {"rate_max": check_positive("rate_max", rate_max),
-                   "w_act": check_positive("w_act", w_act)}
-        kernel = Kernel(_rate_limited_make, params=values, feedthrough=False,
-                        validate=partial(_positive, list(values)))
-    own = rename("states", ["ua"], states, name) if rate_max is not None \
-        else ()
-    if rate_max is None and states is not None:
+        values |= {"rate_max": check("rate_max", rate_max)} | \
+            defaults("w_act")
+        kernel = Kernel(_rate_limited_make, params=values, feedthrough=False)
+    if rate_max is None and naming_keywords("actuator", kwargs)["states"] \
+            is not None:
         raise ValueError(f"states: '{name}' has no states without rate_max")
-    return block(kernel, inputs=rename("inputs", ["u"], inputs, name),
-                 outputs=rename("outputs", ["ua"], outputs, name),
-                 states=own, name=name, params=params, dt=dt)
+    return block(kernel, **naming("actuator", kwargs, name, inputs=["u"],
+                                  outputs=["ua"],
+                                  states=() if rate_max is None else ["ua"]),
+                 name=name, params=params)
 
 
 def pade_coefficients(order):
@@ -215,13 +205,12 @@ def _pade_make(order, jit):
     return update, output
 
 
-@singular_names
-def transport_delay(t_delay, order=3, *, inputs=None, outputs=None,
-                    states=None, name="delay", params=None, dt=0):
+def transport_delay(t_delay, order=3, *, name="delay", params=None,
+                    **kwargs):
     """A transport delay :math:`y(t) = u(t - T)` for continuous loops: the
     (n, n) Pade approximation of :math:`e^{-sT}` (`pade_coefficients`).
 
-    Sampled loops delay exactly (`sample_hold` with ``delay``); this block is
+    Sampled loops delay exactly (`sample_hold` with ``n_delay``); this block is
     for continuous ones, where a delay is not a finite-dimensional system.
     Its error: the approximation is all-pass (:math:`|H(j\\omega)| = 1`
     exactly), its phase lags the true :math:`-\\omega T` by less than 1
@@ -242,14 +231,12 @@ def transport_delay(t_delay, order=3, *, inputs=None, outputs=None,
         The delay T > 0 in seconds.
     order : int
         The Pade order n >= 1.
-    inputs, outputs, states : list of str, dict or int, optional
-        python-control's naming keywords (`flc_blocks.plant`).
     name : str
         The block's name in a diagram.
     params : dict, optional
         python-control's parameter keyword, over the arguments.
-    dt : float, True or None
-        python-control's time base (`flc_blocks.plant`).
+    **kwargs
+        python-control's naming keywords and time base (`flc_blocks.plant`).
 
     Returns
     -------
@@ -264,12 +251,11 @@ def transport_delay(t_delay, order=3, *, inputs=None, outputs=None,
     """
     n = check_count("order", order)
     kernel = Kernel(partial(_pade_make, n),
-                    params={"t_delay": check_positive("t_delay", t_delay)},
-                    validate=partial(_positive, ["t_delay"]))
-    return block(kernel, inputs=rename("inputs", ["u"], inputs, name),
-                 outputs=rename("outputs", ["y"], outputs, name),
-                 states=rename("states", [f"z{j}" for j in range(n)], states,
-                               name), name=name, params=params, dt=dt)
+                    params={"t_delay": check("t_delay", t_delay)})
+    return block(kernel, **naming("transport_delay", kwargs, name,
+                                  inputs=["u"], outputs=["y"],
+                                  states=[f"z{j}" for j in range(n)]),
+                 name=name, params=params)
 
 
 def _hold_make(channels, capacity, jit):
@@ -307,20 +293,19 @@ def _hold_make(channels, capacity, jit):
 
 
 def _check_hold(capacity, values):
-    n, k = values["n_hold"], values.get("n_delay")
-    if not (n >= 1 and n == int(n)):
-        raise ValueError(f"n_hold: must be a positive integer, got {n}")
-    if capacity and not (1 <= k <= capacity and k == int(k)):
+    """``n_delay`` at most the register's length (``n_hold`` and
+    ``n_delay`` are positive integers by their declared rules)."""
+    k = values.get("n_delay")
+    if capacity and not k <= capacity:
         raise ValueError(f"n_delay: must be an integer in [1, {capacity}] "
                          f"(the delay the block was built with, at most), "
                          f"got {k}")
 
 
-@singular_names
-def sample_hold(n_hold=1, *, delay=0, signals=("u",), inputs=None,
-                outputs=None, states=None, name="zoh", params=None, dt=True):
-    """Sample every ``n_hold`` steps and hold, optionally ``delay`` samples
-    late: a zero-order hold, and the exact delay of a sampled loop.
+def sample_hold(n_hold=1, *, n_delay=0, signals=("u",), name="zoh",
+                params=None, **kwargs):
+    """Sample every ``n_hold`` steps and hold, optionally ``n_delay``
+    samples late: a zero-order hold, and the exact delay of a sampled loop.
 
     A discrete map at the loop's step h (python-control's ``dt``): step i
     is a sampling instant when its phase :math:`i \\bmod N` is 0; the output
@@ -341,27 +326,27 @@ def sample_hold(n_hold=1, *, delay=0, signals=("u",), inputs=None,
     Inputs and outputs: the names in ``signals`` (inputs) and with ``_h``
     appended (outputs); states ``phase`` and per signal ``<s>_r1`` ...
     ``<s>_r{k+1}`` (the register and the value held).  Parameters ``n_hold`` (a
-    positive integer) and, with a delay, ``n_delay`` (an integer in [1,
-    delay]), at run time too, so that a sweep of sample rates or delays
-    needs no new program.
+    positive integer) and, with a delay, ``n_delay`` (an integer in [1, k],
+    k the register's length the block is built with), at run time too, so
+    that a sweep of sample rates or delays needs no new program.
 
     Parameters
     ----------
     n_hold : int
         N, the loop's steps per sample.
-    delay : int
+    n_delay : int
         k, the samples of delay (the register's length).
     signals : sequence of str
         The signals held.
-    inputs, outputs, states : list of str, dict or int, optional
-        python-control's naming keywords (`flc_blocks.plant`).
     name : str
         The block's name in a diagram.
     params : dict, optional
         python-control's parameter keyword, over the arguments.
-    dt : float or True
-        The loop's step h > 0 (True: python-control's unspecified period);
-        the block is discrete, so 0 is refused.
+    **kwargs
+        python-control's naming keywords (`flc_blocks.plant`) and its time
+        base ``dt``, required: the loop's step h > 0 (True:
+        python-control's unspecified period); the block is discrete, so 0
+        is refused.
 
     Returns
     -------
@@ -371,38 +356,47 @@ def sample_hold(n_hold=1, *, delay=0, signals=("u",), inputs=None,
     Examples
     --------
     >>> import numpy as np, flc_blocks as fb
-    >>> zoh = sample_hold(2, delay=1)
+    >>> zoh = sample_hold(2, n_delay=1, dt=True)
     >>> T = np.arange(6.0)
     >>> fb.simulate(zoh, T, T + 10, compile=False).outputs.tolist()
     [0.0, 0.0, 10.0, 10.0, 12.0, 12.0]
     """
-    dt = check_dt(dt)
+    if "delay" in kwargs:
+        deprecated("sample_hold(..., delay=k)", "sample_hold(..., n_delay=k)")
+        n_delay = kwargs.pop("delay")
+    if "dt" not in kwargs:
+        deprecated("sample_hold(...) without dt (0.1 took dt=True)",
+                   "sample_hold(..., dt=True) or the loop's step")
+        kwargs["dt"] = True
+    names = naming_keywords("sample_hold", kwargs)
+    dt = check_dt(names["dt"])
     if not dt:
         raise ValueError("dt: sample_hold is discrete; give the loop's step "
                          "dt > 0 (or True)")
-    if isinstance(delay, bool) or not isinstance(delay, (int, np.integer)) \
-            or delay < 0:
-        raise ValueError(f"delay: must be a non-negative integer, got "
-                         f"{delay!r}")
+    if isinstance(n_delay, bool) or not isinstance(n_delay,
+                                                   (int, np.integer)):
+        raise TypeError(f"n_delay: expected an integer, got {n_delay!r}")
+    if n_delay < 0:
+        raise ValueError(f"n_delay: must be a non-negative integer, got "
+                         f"{n_delay!r}")
+    delay = int(n_delay)
     signals = list(signals)
     m = int(delay) + 1
     kernel = Kernel(partial(_hold_make, len(signals), int(delay)),
-                    params={"n_hold": check_finite("n_hold", n_hold)}
+                    params={"n_hold": check("n_hold", n_hold)}
                     | ({"n_delay": float(delay)} if delay else {}),
                     feedthrough=delay == 0,
                     validate=partial(_check_hold, int(delay)))
     own = ["phase"] + [f"{s}_r{j + 1}" for s in signals for j in range(m)]
-    cont = block(kernel, inputs=rename("inputs", signals, inputs, name),
-                 outputs=rename("outputs", [f"{s}_h" for s in signals],
-                                outputs, name),
-                 states=rename("states", own, states, name), name=name,
-                 params=params)
+    cont = block(kernel, **naming("sample_hold", {
+        k: v for k, v in kwargs.items() if k != "dt"}, name, inputs=signals,
+        outputs=[f"{s}_h" for s in signals], states=own), name=name,
+        params=params)
     # the kernel's update is the next state: the same functions, discrete
     sys = ct.nlsys(cont.updfcn, cont.outfcn, inputs=cont.input_labels,
                    outputs=cont.output_labels, states=cont.state_labels,
                    name=name, params=dict(cont.params), dt=dt)
-    sys.kernel = cont.kernel
-    return picklable(sys)
+    return picklable(as_block(sys, cont.kernel))
 
 
 def _quantizer_make(channels, jit):
@@ -415,9 +409,8 @@ def _quantizer_make(channels, jit):
     return None, output
 
 
-@singular_names
-def quantizer(q_step, *, signals=("x1", "x2"), inputs=None, outputs=None,
-              name="adc", params=None, dt=0):
+def quantizer(q_step, *, signals=("x1", "x2"), name="adc", params=None,
+              **kwargs):
     """A sensor's resolution: each signal rounded to a multiple of q.
 
     .. math:: x_q = q\\,\\lfloor x/q + 1/2 \\rfloor, \\qquad
@@ -433,14 +426,12 @@ def quantizer(q_step, *, signals=("x1", "x2"), inputs=None, outputs=None,
         The resolution q > 0.
     signals : sequence of str
         The signals quantized.
-    inputs, outputs : list of str, dict or int, optional
-        python-control's naming keywords (`flc_blocks.plant`).
     name : str
         The block's name in a diagram.
     params : dict, optional
         python-control's parameter keyword, over the arguments.
-    dt : float, True or None
-        python-control's time base (`flc_blocks.plant`).
+    **kwargs
+        python-control's naming keywords and time base (`flc_blocks.plant`).
 
     Returns
     -------
@@ -454,12 +445,10 @@ def quantizer(q_step, *, signals=("x1", "x2"), inputs=None, outputs=None,
     """
     signals = list(signals)
     kernel = Kernel(partial(_quantizer_make, len(signals)),
-                    params={"q_step": check_positive("q_step", q_step)},
-                    validate=partial(_positive, ["q_step"]))
-    return block(kernel, inputs=rename("inputs", signals, inputs, name),
-                 outputs=rename("outputs", [f"{s}q" for s in signals],
-                                outputs, name),
-                 name=name, params=params, dt=dt)
+                    params={"q_step": check("q_step", q_step)})
+    return block(kernel, **naming("quantizer", kwargs, name, inputs=signals,
+                                  outputs=[f"{s}q" for s in signals]),
+                 name=name, params=params)
 
 
 def _model_error_make(model, jit):
@@ -475,15 +464,7 @@ def _model_error_make(model, jit):
     return None, output
 
 
-def _check_model_error(values):
-    if not values["eps_b"] > -1:
-        raise ValueError(f"eps_b: must exceed -1 (b's sign kept), got "
-                         f"{values['eps_b']}")
-
-
-@singular_names
-def model_error(model, eps_a=0.0, eps_b=0.0, *, inputs=None, outputs=None,
-                name="error", params=None, dt=0):
+def model_error(model, *args, name="error", params=None, **kwargs):
     """A relative error in a(x) and b(x), as the plant's input.
 
     Fed to the plant (1) built with ``model``,
@@ -492,10 +473,10 @@ def model_error(model, eps_a=0.0, eps_b=0.0, *, inputs=None, outputs=None,
 
     makes its last equation :math:`\\dot x_n = (1 + \\epsilon_a)\\,a(x) +
     (1 + \\epsilon_b)\\,b(x)\\,u`, while the design keeps ``model``.  As parameters
-    (``eps_a``, ``eps_b`` > -1, at run time too) the errors are swept
-    without a new program; a plant built with the perturbed `Model`
-    (`closed_loop`'s ``plant_model``) is the same system, written another
-    way.
+    (``eps_a``, ``eps_b`` > -1, 0 by default, at run time too) the errors
+    are swept without a new program; a plant built with the perturbed
+    `Model` is the same system, written another way.  `perturbed_plant` is
+    this block and the plant, as one plant.
 
     Inputs ``u`` and the plant's states ``x1``, ..., ``xn``; output
     ``up``.
@@ -504,16 +485,13 @@ def model_error(model, eps_a=0.0, eps_b=0.0, *, inputs=None, outputs=None,
     ----------
     model : Model
         The plant's nominal a(x), b(x).
-    eps_a, eps_b : float
-        The relative errors of a and b.
-    inputs, outputs : list of str, dict or int, optional
-        python-control's naming keywords (`flc_blocks.plant`).
     name : str
         The block's name in a diagram.
     params : dict, optional
-        python-control's parameter keyword, over the arguments.
-    dt : float, True or None
-        python-control's time base (`flc_blocks.plant`).
+        python-control's parameter keyword: the relative errors ``eps_a``,
+        ``eps_b`` of a and b, and the model's.
+    **kwargs
+        python-control's naming keywords and time base (`flc_blocks.plant`).
 
     Returns
     -------
@@ -523,17 +501,62 @@ def model_error(model, eps_a=0.0, eps_b=0.0, *, inputs=None, outputs=None,
     Examples
     --------
     >>> from flc_blocks import paper_model
-    >>> e = model_error(paper_model(), eps_a=0.1, eps_b=-0.5)
+    >>> e = model_error(paper_model(), params={"eps_a": 0.1, "eps_b": -0.5})
     >>> e.output(0, [], [2.0, 0.0, 0.0]).round(12).tolist()  # u/2 + 0.13
     [1.13]
     """
     model = _check_model(model)
-    own, rule = _model_params(model, {
-        "eps_a": check_finite("eps_a", eps_a),
-        "eps_b": check_finite("eps_b", eps_b)}, _check_model_error)
-    kernel = Kernel(partial(_model_error_make, model), params=own,
-                    validate=rule)
-    return block(kernel, inputs=rename("inputs", ["u"] + list(model.states),
-                                       inputs, name),
-                 outputs=rename("outputs", ["up"], outputs, name),
-                 name=name, params=params, dt=dt)
+    params = moved_to_params("model_error", kwargs, params,
+                             ("eps_a", "eps_b"), args)
+    own, _ = _model_params(model, defaults("eps_a", "eps_b"))
+    kernel = Kernel(partial(_model_error_make, model), params=own)
+    return block(kernel, **naming("model_error", kwargs, name,
+                                  inputs=["u"] + list(model.states),
+                                  outputs=["up"]),
+                 name=name, params=params)
+
+
+def perturbed_plant(model, *, name="plant", params=None):
+    """The plant (1) with relative errors in a(x) and b(x): `model_error`
+    at the input of `flc_blocks.plant`, as one plant.
+
+    .. math:: \\dot x_n = (1 + \\epsilon_a)\\,a(x)
+              + (1 + \\epsilon_b)\\,b(x)\\,u + d_n
+
+    Parameters
+    ----------
+    model : Model
+        The plant's nominal a(x), b(x) (the design's, typically).
+    name : str
+        The diagram's name (a loop takes its blocks ``error`` and
+        ``plant`` in, `flc_blocks.diagram`).
+    params : dict, optional
+        ``eps_a``, ``eps_b`` (0 by default; ``eps_b`` > -1), run-time
+        parameters, and the model's.
+
+    Returns
+    -------
+    flc_blocks.diagram.Composite
+        Inputs ``u`` and the model's disturbances; outputs the states.
+
+    Examples
+    --------
+    >>> from flc_blocks import paper_model
+    >>> p = perturbed_plant(paper_model(), params={"eps_b": 1.0})
+    >>> p.input_labels, p.output_labels
+    (['u', 'd'], ['x1', 'x2'])
+    >>> p.dynamics(0, [0.0, 0.0], [1.0, 0.0]).round(12).tolist()  # a + 2 u
+    [0.0, 3.3]
+    """
+    from .diagram import composite
+    from .plant import plant
+    error = model_error(model, params={k: v for k, v in (params or {}).items()
+                                       if k in ("eps_a", "eps_b")})
+    body = plant(model, params={k: v for k, v in (params or {}).items()
+                                if k not in ("eps_a", "eps_b")} or None)
+    xs = list(model.states)
+    return composite(
+        [body, error], [["error." + x, "plant." + x] for x in xs]
+        + [["plant.u", "error.up"]],
+        {"u": ["error.u"]} | {d: [f"plant.{d}"] for d in model.names},
+        {x: f"plant.{x}" for x in xs}, name=name)

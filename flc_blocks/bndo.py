@@ -3,15 +3,14 @@
 order (docs/nth_order.md)."""
 
 from functools import partial
-import warnings
 
 import numpy as np
 
+from .parameters import PARAMETERS
 from .plant import _check_model, _model_functions, _model_params, _start
-from .realization import Kernel, block, rename, singular_names
-from .validation import check_finite, check_pair
+from .realization import Kernel, block, moved_to_params, naming
 
-__all__ = ["bndo", "check_bndo_gains", "deprecated_l", "bndo_gain_names"]
+__all__ = ["bndo", "bndo_gain_names"]
 
 
 def bndo_gain_names(n, channel=1):
@@ -40,42 +39,19 @@ def bndo_gain_names(n, channel=1):
     return [f"l{channel}_{i}" for i in range(1, n + 1)]
 
 
-def check_bndo_gains(p, main="l1"):
-    """The rule of (7)'s gains: the channel's own gain positive (Lemma 1;
-    ``l1`` for the paper's), the others any real.
-
-    Parameters
-    ----------
-    p : dict
-        Values of the gain row (`bndo_gain_names`).
-    main : str
-        The name of the channel's own gain.
-    """
-    if not p[main] > 0:
-        raise ValueError(f"{main}: must be positive (Lemma 1), got {p[main]}")
+def _row(model, channel, values):
+    """The row's parameters from the 0.1 spellings ``gains=`` (the whole
+    row) and ``l=`` (the paper's pair)."""
+    names = bndo_gain_names(model.n, channel)
+    if np.shape(values) != (len(names),):
+        raise ValueError(f"gains: expected the row's {len(names)} entries "
+                         f"{names}, got {values!r}")
+    return dict(zip(names, values))
 
 
-def deprecated_l(l, where):
-    """``(l1, l2)`` from the old spelling ``l=(l1, l2)``, with a
-    `DeprecationWarning`.
-
-    Parameters
-    ----------
-    l : (float, float)
-        The old gain vector.
-    where : str
-        The function it was given to.
-
-    Returns
-    -------
-    (float, float)
-        ``l1, l2``.
-    """
-    warnings.warn(f"{where}: l=(l1, l2) is deprecated; give l1=..., l2=... "
-                  f"(the names of the parameters)", DeprecationWarning,
-                  stacklevel=3)
-    l1, l2 = check_pair("l", l, "[l1, l2]")
-    return check_finite("l[0] (l1)", l1), check_finite("l[1] (l2)", l2)
+def _own_gain(channel, value):
+    """The 0.1 spelling ``l1=`` of a channel's own gain."""
+    return {bndo_gain_names(channel, channel)[channel - 1]: value}
 
 
 def _bndo_make(model, channel, external, jit):
@@ -114,10 +90,8 @@ def _bndo_x0(n, names, *state):
     return np.array([-sum(params[k] * v for k, v in zip(names, x))])
 
 
-@singular_names
-def bndo(model, l1=5.0, l2=0.0, *, disturbance=None, gains=None,
-         innovation="own", inputs=None, outputs=None, states=None,
-         name="bndo", params=None, dt=0, l=None):
+def bndo(model, *args, disturbance=None, innovation="own", name="bndo",
+         params=None, **kwargs):
     """The BNDO of (7) for one disturbed channel j, gain row L, z = e_j.
 
     .. math::
@@ -139,8 +113,9 @@ def bndo(model, l1=5.0, l2=0.0, *, disturbance=None, gains=None,
     Inputs ``x1``, ..., ``xn``, ``u`` (and ``dhat_in``); state ``p``; output
     the estimate, ``dhat`` for the paper's ``d`` (`flc_blocks.model.
     estimate_name`).  Parameters the row L, named by `bndo_gain_names`
-    (``l1``, ``l2`` for the paper's), the channel's own gain > 0, the
-    others any real, checked at run time too.  The initial state
+    (``l1``, ``l2`` for the paper's): the channel's own gain, 5 by default
+    and > 0 (Lemma 1), the others 0 by default, any real; checked at run
+    time too (`flc_blocks.parameters`).  The initial state
     :math:`p(0) = -L x(0)` gives :math:`\\hat d(0) = 0`
     (docs/deviations.md, 'BNDO initial state').
 
@@ -148,30 +123,18 @@ def bndo(model, l1=5.0, l2=0.0, *, disturbance=None, gains=None,
     ----------
     model : Model
         The design model a(x), b(x).
-    l1 : float
-        The channel's own gain, > 0 (Lemma 1): the paper's l1 for channel
-        1, the entry l_jj for channel j.
-    l2 : float
-        Channel 1: the row's second entry, the paper's l2 (0 for another
-        channel).
     disturbance : str, optional
         The model's disturbance the observer estimates, by name; its first
         by default.
-    gains : sequence of float, optional
-        The whole row L (n values) instead of ``l1``, ``l2``.
     innovation : {"own", "input"}
         The estimate subtracted in the innovation, see above.
-    inputs, outputs, states : list of str, dict or int, optional
-        python-control's naming keywords (`flc_blocks.plant`).
     name : str
         The block's name in a diagram.
     params : dict, optional
         python-control's parameter keyword: the row's entries by name
-        override the arguments.
-    dt : float, True or None
-        python-control's time base (`flc_blocks.plant`).
-    l : (float, float), optional
-        Deprecated spelling of ``l1, l2``.
+        (``{"l1": 6.0}``), and the model's.
+    **kwargs
+        python-control's naming keywords and time base (`flc_blocks.plant`).
 
     Returns
     -------
@@ -181,46 +144,34 @@ def bndo(model, l1=5.0, l2=0.0, *, disturbance=None, gains=None,
     Examples
     --------
     >>> from flc_blocks import paper_model
-    >>> obs = bndo(paper_model(), l1=5.0, l2=0.0)
+    >>> obs = bndo(paper_model())
     >>> obs.output(0, [-5.0], [1.0, 0.0, 0.0]).tolist()   # p + l1 x1
     [0.0]
     >>> obs.params
     {'l1': 5.0, 'l2': 0.0}
+    >>> bndo(paper_model(), params={"l1": 6.0}).params
+    {'l1': 6.0, 'l2': 0.0}
     """
     model = _check_model(model)
-    if l is not None:
-        l1, l2 = deprecated_l(l, "bndo")
-    elif np.ndim(l1) == 1:                    # the old bndo(model, (l1, l2))
-        l1, l2 = deprecated_l(l1, "bndo")
     if innovation not in ("own", "input"):
         raise ValueError(f"innovation: must be 'own' or 'input', got "
                          f"{innovation!r}")
     _, channel, estimate = model.pick(disturbance)
     n = model.n
+    if np.ndim(args[0] if args else 0) == 1:     # the 0.1 bndo(model, (l1, l2))
+        kwargs["l"], args = args[0], args[1:]
+    params = moved_to_params("bndo", kwargs, params, ("l1", "l2"), args,
+                             convert={"gains": partial(_row, model, channel),
+                                      "l": partial(_row, model, channel),
+                                      "l1": partial(_own_gain, channel)})
     names = bndo_gain_names(n, channel)
-    if gains is not None:
-        if np.shape(gains) != (n,):
-            raise ValueError(f"gains: expected the row's {n} entries "
-                             f"{names}, got {gains!r}")
-        row = [check_finite(k, v) for k, v in zip(names, gains)]
-    else:
-        row = [0.0] * n
-        row[channel - 1] = check_finite("l1", l1)
-        if channel == 1:
-            row[1] = check_finite("l2", l2)
-        elif check_finite("l2", l2) != 0.0:
-            raise ValueError(f"l2: the paper's second entry of channel 1's "
-                             f"row; for channel {channel} give the row as "
-                             f"gains=")
+    row = dict.fromkeys(names, PARAMETERS["l2"].default)
+    row[names[channel - 1]] = PARAMETERS["l1"].default
     external = innovation == "input"
-    own, rule = _model_params(model, dict(zip(names, row)),
-                              partial(check_bndo_gains,
-                                      main=names[channel - 1]))
+    own, _ = _model_params(model, row)
     kernel = Kernel(partial(_bndo_make, model, channel, external),
-                    params=own, x0=partial(_bndo_x0, n, tuple(names)),
-                    validate=rule)
+                    params=own, x0=partial(_bndo_x0, n, tuple(names)))
     own = list(model.states) + ["u"] + (["dhat_in"] if external else [])
-    return block(kernel, inputs=rename("inputs", own, inputs, name),
-                 outputs=rename("outputs", [estimate], outputs, name),
-                 states=rename("states", ["p"], states, name), name=name,
-                 params=params, dt=dt)
+    return block(kernel, **naming("bndo", kwargs, name, inputs=own,
+                                  outputs=[estimate], states=["p"]),
+                 name=name, params=params)

@@ -28,11 +28,15 @@ n - j >= 1), and ``orders="full"`` every derivative the law needs
 (order n - j: the laws fed by the higher-order observer).  The blocks
 compute :math:`\\nu` in this z-form, in the paper's order of operations.
 
-Gains are python-control parameters (``k1``, ..., ``kn``, ``ki``), checked
-at build and at run time by the same rule, positive (`check_gains`); for
-n = 2 the paper's k1 = 3, k2 = 5 (ki = 3) are the defaults, for other n the
-gains of :math:`(s + 2)^n` (FLC-I: :math:`(s + 2)^{n+1}`);
-`pole_placement` gives those of any Hurwitz polynomial.
+Gains are python-control parameters (``k1``, ..., ``kn``, ``ki``), set
+through ``params=`` and checked at build and at run time by the same rule,
+positive (`flc_blocks.parameters`; positive gains are necessary for a
+Hurwitz polynomial and for n = 2 sufficient, for n >= 3 and FLC-I
+`pole_placement` ensures more by construction and `flc_blocks.poles`
+shows it); for n = 2 the paper's k1 = 3, k2 = 5 (ki = 3) are the defaults,
+for other n the gains of :math:`(s + 2)^n` (FLC-I: :math:`(s + 2)^{n+1}`),
+given as a set (`check_gain_set`); `pole_placement` gives those of any
+Hurwitz polynomial.
 
 Guard: where :math:`|b(x)| < 10^{-12}` the law is singular and the block raises
 `FloatingPointError` naming itself, the time and the state, instead of
@@ -43,12 +47,13 @@ from functools import partial
 
 import numpy as np
 
+from .parameters import defaults
 from .plant import _check_model, _model_functions, _model_params
-from .realization import Kernel, block, rename, singular_names
-from .validation import check_finite
+from .realization import Kernel, block, moved_to_params, naming
 
-__all__ = ["flc", "flc_i", "flc_bndo", "flc_sldo", "B_MIN", "check_gains",
-           "pole_placement", "derivative_name", "DEFAULT_ROOT"]
+__all__ = ["flc", "flc_i", "flc_bndo", "flc_sldo", "B_MIN", "pole_placement",
+           "gain_names", "default_gains", "check_gain_set", "derivative_name",
+           "DEFAULT_ROOT"]
 
 B_MIN = 1e-12
 
@@ -72,25 +77,6 @@ def _inverse(model, jit, offset):
         return -(fa(v, p) + nu) / bx
 
     return law
-
-
-def check_gains(p):
-    """The controllers' rule: every gain (``k1``, ..., ``kn``, ``ki``, and
-    FLC-I's anti-windup ``t_aw``) positive.
-
-    Positive gains are necessary for a Hurwitz polynomial, and for n = 2
-    sufficient; for n >= 3 (and FLC-I) stability needs more (Routh-Hurwitz,
-    `flc_blocks.is_hurwitz`), which `pole_placement` ensures by
-    construction and `flc_blocks.poles` shows.
-
-    Parameters
-    ----------
-    p : dict
-        The gains by name.
-    """
-    for k, v in p.items():
-        if not v > 0:
-            raise ValueError(f"{k}: must be positive, got {v}")
 
 
 def pole_placement(roots=None, *, coefficients=None, integral=False):
@@ -163,38 +149,87 @@ def pole_placement(roots=None, *, coefficients=None, integral=False):
     return gains
 
 
-def _gains(model, k1, k2, gains, integral=False):
-    """The law's gains by name: the paper's for n = 2 by default, those of
-    (s + 2)^n otherwise, ``gains`` (all of them) or ``k1``, ``k2`` over
-    those."""
-    n = model.n
-    names = [f"k{m}" for m in range(1, n + 1)] + ["ki"] * integral
-    if gains is not None:
-        if k1 is not None or k2 is not None:
-            raise TypeError("gains: give either gains or k1, k2")
-        if not isinstance(gains, dict):
-            values = np.atleast_1d(np.asarray(gains, dtype=float))
-            if values.shape != (len(names),):
-                raise ValueError(f"gains: expected {len(names)} values "
-                                 f"{names}, got {gains!r}")
-            gains = dict(zip(names, values))
-        if sorted(gains) != sorted(names):
-            raise ValueError(f"gains: expected the gains {names}, got "
-                             f"{sorted(gains)}")
-        return {k: check_finite(k, gains[k]) for k in names}
+def gain_names(n, integral=False):
+    """The gains of an n-th order law: ``k1``, ..., ``kn`` (and ``ki``).
+
+    Examples
+    --------
+    >>> gain_names(3, integral=True)
+    ['k1', 'k2', 'k3', 'ki']
+    """
+    return [f"k{m}" for m in range(1, n + 1)] + ["ki"] * integral
+
+
+def default_gains(n, integral=False):
+    """The laws' gains by default: the paper's k1 = 3, k2 = 5 (ki = 3) for
+    n = 2 (`flc_blocks.parameters`), those of (s + 2)^n (FLC-I: (s +
+    2)^(n+1)) otherwise.
+
+    Examples
+    --------
+    >>> default_gains(2), default_gains(3)
+    ({'k1': 3.0, 'k2': 5.0}, {'k1': 8.0, 'k2': 12.0, 'k3': 6.0})
+    """
     if n == 2:
-        own = {"k1": 3.0, "k2": 5.0} | ({"ki": 3.0} if integral else {})
-    else:
-        own = pole_placement([DEFAULT_ROOT] * (n + integral),
-                             integral=integral)
-    for key, value in (("k1", k1), ("k2", k2)):
-        if value is not None:
-            if n != 2:
-                raise TypeError(f"{key}: an order-{n} law takes all its "
-                                f"gains {names} as gains= (e.g. "
-                                f"pole_placement(roots))")
-            own[key] = value
-    return {k: check_finite(k, own[k]) for k in names}
+        return defaults(*gain_names(2, integral))
+    return pole_placement([DEFAULT_ROOT] * (n + integral), integral=integral)
+
+
+def check_gain_set(n, params, integral=False):
+    """Gains given for an order n >= 3 come as a set: all of k1, ..., kn.
+
+    For n = 2 any of the paper's gains may be given alone (the others keep
+    the paper's values); for n >= 3 a gain given alone would join those of
+    the default (s + 2)^n, a polynomial nobody designed, so it is refused,
+    as are the gains of a polynomial of another degree (`pole_placement`
+    of too few or too many roots).
+
+    Parameters
+    ----------
+    n : int
+        The law's order.
+    params : dict or None
+        The parameters given.
+    integral : bool
+        FLC-I, whose set includes ``ki``.
+
+    Raises
+    ------
+    ValueError
+        Naming the missing gains.
+    """
+    names = gain_names(n, integral)
+    given = [k for k in (params or {}) if k in names]
+    if n > 2 and given and len(given) < len(names):
+        missing = [k for k in names if k not in given]
+        raise ValueError(
+            f"params: an order-{n} law takes its gains {names} as a set; "
+            f"got {given}, missing {missing} (pole_placement of "
+            f"{len(names)} roots{', integral=True' if integral else ''} "
+            f"gives them)")
+
+
+def _old_gains(n, integral, values):
+    """The gains from the 0.1 spelling ``gains=`` (a dict or a sequence)."""
+    names = gain_names(n, integral)
+    if isinstance(values, dict):
+        return dict(values)
+    if np.shape(values) != (len(names),):
+        raise ValueError(f"gains: expected {len(names)} values {names}, got "
+                         f"{values!r}")
+    return dict(zip(names, values))
+
+
+def _gain_params(factory, model, args, kwargs, params, integral=False):
+    """A law's ``params=`` with the 0.1 spellings (positional k1, k2, ki;
+    ``gains=``) moved in, the gain set checked."""
+    n = model.n
+    params = moved_to_params(
+        factory, kwargs, params, ("k1", "k2", "ki") if integral else
+        ("k1", "k2"), args,
+        convert={"gains": partial(_old_gains, n, integral)})
+    check_gain_set(n, params, integral)
+    return params
 
 
 def derivative_name(estimate, order):
@@ -281,26 +316,21 @@ def _static_make(model, slots, jit):
     return None, output
 
 
-def _law(model, k1, k2, gains, orders, inputs, outputs, name, params, dt):
+def _law(factory, model, orders, args, kwargs, name, params):
     """The block of a static law u = -(a + nu(u, p)) / b, its estimates by
     their orders r_j (a function of the channel)."""
     model = _check_model(model)
+    params = _gain_params(factory, model, args, kwargs, params)
     own, slots = _estimates(model, orders)
-    values, rule = _model_params(model, _gains(model, k1, k2, gains),
-                                 check_gains)
-    kernel = Kernel(partial(_static_make, model, slots), params=values,
-                    validate=rule)
-    return block(kernel,
-                 inputs=rename("inputs", list(model.states) + own, inputs,
-                               name),
-                 outputs=rename("outputs", ["u"], outputs, name),
-                 name=name, params=params, dt=dt)
+    values, _ = _model_params(model, default_gains(model.n))
+    kernel = Kernel(partial(_static_make, model, slots), params=values)
+    return block(kernel, **naming(factory, kwargs, name,
+                                  inputs=list(model.states) + own,
+                                  outputs=["u"]),
+                 name=name, params=params)
 
 
-
-@singular_names
-def flc(model, k1=None, k2=None, *, gains=None, inputs=None, outputs=None,
-        name="flc", params=None, dt=0):
+def flc(model, *args, name="flc", params=None, **kwargs):
     """Traditional FLC, `eq_tflc_controllaw` (2), of any order.
 
     .. math:: u = -b^{-1}(x)\\,\\big(a(x) + k_1 x_1 + \\dots + k_n x_n\\big)
@@ -313,20 +343,15 @@ def flc(model, k1=None, k2=None, *, gains=None, inputs=None, outputs=None,
     ----------
     model : Model
         The design model a(x), b(x).
-    k1, k2 : float, optional
-        Positive gains of n = 2, the paper's 3 and 5 by default.
-    gains : dict or sequence of float, optional
-        All gains k1, ..., kn (any n), e.g. `pole_placement` of roots; by
-        default those of :math:`(s + 2)^n` for n != 2.
-    inputs, outputs : list of str, dict or int, optional
-        python-control's naming keywords (`flc_blocks.plant`).
     name : str
         The block's name in a diagram.
     params : dict, optional
-        python-control's parameter keyword: gains by name, overriding the
-        arguments.
-    dt : float, True or None
-        python-control's time base (`flc_blocks.plant`).
+        python-control's parameter keyword: the gains ``k1``, ..., ``kn``
+        by name (the paper's k1 = 3, k2 = 5 by default; for n >= 3 those of
+        :math:`(s + 2)^n`, given as a set, e.g. `pole_placement` of
+        roots), and the model's.
+    **kwargs
+        python-control's naming keywords and time base (`flc_blocks.plant`).
 
     Returns
     -------
@@ -341,13 +366,10 @@ def flc(model, k1=None, k2=None, *, gains=None, inputs=None, outputs=None,
     >>> flc(paper_model(), params={"k1": 4.0}).params
     {'k1': 4.0, 'k2': 5.0}
     """
-    return _law(model, k1, k2, gains, lambda j: -1, inputs, outputs, name,
-                params, dt)
+    return _law("flc", model, lambda j: -1, args, kwargs, name, params)
 
 
-@singular_names
-def flc_bndo(model, k1=None, k2=None, *, gains=None, inputs=None,
-             outputs=None, name="flc_bndo", params=None, dt=0):
+def flc_bndo(model, *args, name="flc_bndo", params=None, **kwargs):
     """FLC based on the BNDO, `eq_flcdo_controllaw` (12), of any order.
 
     .. math:: u = -b^{-1}(x)\\,\\big(a(x) + k_1 x_1 + k_2 (x_2 + \\hat d)\\big)
@@ -362,19 +384,15 @@ def flc_bndo(model, k1=None, k2=None, *, gains=None, inputs=None,
     ----------
     model : Model
         The design model a(x), b(x).
-    k1, k2 : float, optional
-        Positive gains of n = 2, the paper's 3 and 5 by default.
-    gains : dict or sequence of float, optional
-        All gains k1, ..., kn (`flc`).
-    inputs, outputs : list of str, dict or int, optional
-        python-control's naming keywords (`flc_blocks.plant`).
     name : str
         The block's name in a diagram.
     params : dict, optional
-        python-control's parameter keyword: gains by name, overriding the
-        arguments.
-    dt : float, True or None
-        python-control's time base (`flc_blocks.plant`).
+        python-control's parameter keyword: the gains ``k1``, ..., ``kn``
+        by name (the paper's k1 = 3, k2 = 5 by default; for n >= 3 those of
+        :math:`(s + 2)^n`, given as a set, e.g. `pole_placement` of
+        roots), and the model's.
+    **kwargs
+        python-control's naming keywords and time base (`flc_blocks.plant`).
 
     Returns
     -------
@@ -388,13 +406,11 @@ def flc_bndo(model, k1=None, k2=None, *, gains=None, inputs=None,
     >>> float(ctrl.output(0, [], [0.0, 0.0, 0.2])[0])   # -(a(0) + k2 dhat)
     -2.3
     """
-    return _law(model, k1, k2, gains, lambda j: 0, inputs, outputs, name,
-                params, dt)
+    return _law("flc_bndo", model, lambda j: 0, args, kwargs, name, params)
 
 
-@singular_names
-def flc_sldo(model, k1=None, k2=None, *, gains=None, orders=None,
-             inputs=None, outputs=None, name="flc_sldo", params=None, dt=0):
+def flc_sldo(model, *args, orders=None, name="flc_sldo", params=None,
+             **kwargs):
     """FLC based on the SLDO, `eq_flcsldo_controllaw` (53), of any order.
 
     .. math:: u = -b^{-1}(x)\\,\\big(a(x) + k_1 x_1 + k_2 (x_2 + \\hat d)
@@ -410,23 +426,19 @@ def flc_sldo(model, k1=None, k2=None, *, gains=None, orders=None,
     ----------
     model : Model
         The design model a(x), b(x).
-    k1, k2 : float, optional
-        Positive gains of n = 2, the paper's 3 and 5 by default.
-    gains : dict or sequence of float, optional
-        All gains k1, ..., kn (`flc`).
     orders : None, "full" or int
         The highest derivative of d_j the law takes: by default the SLDO's,
         min(1, n - j) (the estimate and its rate); ``"full"`` n - j, every
         one the law needs (docs/nth_order.md); an integer, capped at n - j.
-    inputs, outputs : list of str, dict or int, optional
-        python-control's naming keywords (`flc_blocks.plant`).
     name : str
         The block's name in a diagram.
     params : dict, optional
-        python-control's parameter keyword: gains by name, overriding the
-        arguments.
-    dt : float, True or None
-        python-control's time base (`flc_blocks.plant`).
+        python-control's parameter keyword: the gains ``k1``, ..., ``kn``
+        by name (the paper's k1 = 3, k2 = 5 by default; for n >= 3 those of
+        :math:`(s + 2)^n`, given as a set, e.g. `pole_placement` of
+        roots), and the model's.
+    **kwargs
+        python-control's naming keywords and time base (`flc_blocks.plant`).
 
     Returns
     -------
@@ -441,9 +453,9 @@ def flc_sldo(model, k1=None, k2=None, *, gains=None, orders=None,
     -2.8
     """
     n = _check_model(model).n
-    return _law(model, k1, k2, gains,
-                _orders(model, orders, lambda j: min(1, n - j)), inputs,
-                outputs, name, params, dt)
+    return _law("flc_sldo", model,
+                _orders(model, orders, lambda j: min(1, n - j)), args,
+                kwargs, name, params)
 
 
 def _flc_i_make(model, anti_windup, offset, jit):
@@ -466,10 +478,8 @@ def _flc_i_make(model, anti_windup, offset, jit):
     return update, output
 
 
-@singular_names
-def flc_i(model, k1=None, k2=None, ki=None, *, gains=None, anti_windup=False,
-          t_aw=1.0, inputs=None, outputs=None, states=None, name="flc_i",
-          params=None, dt=0):
+def flc_i(model, *args, anti_windup=False, name="flc_i", params=None,
+          **kwargs):
     """FLC with integral action, `eq_flci_controllaw` (4), of any order.
 
     .. math:: u = -b^{-1}(x)\\,\\big(a(x) + k_1 x_1 + \\dots + k_n x_n
@@ -508,30 +518,19 @@ def flc_i(model, k1=None, k2=None, ki=None, *, gains=None, anti_windup=False,
     ----------
     model : Model
         The design model a(x), b(x).
-    k1, k2 : float, optional
-        Positive gains of n = 2, the paper's 3 and 5 by default.
-    ki : float, optional
-        Positive integral gain, the paper's 3 by default (n = 2).
-    gains : dict or sequence of float, optional
-        All gains k1, ..., kn, ki (any n), e.g. `pole_placement` of n + 1
-        roots with ``integral=True``; by default those of
-        :math:`(s + 2)^{n+1}` for n != 2.
     anti_windup : bool
-        Back-calculation, with the input ``du``.
-    t_aw : float
-        Its tracking time constant T_t > 0 (parameter ``t_aw``; only with
-        ``anti_windup``).
-    states : list of str, dict or int, optional
-        python-control's naming keyword for the state ``z``.
-    inputs, outputs : list of str, dict or int, optional
-        python-control's naming keywords (`flc_blocks.plant`).
+        Back-calculation, with the input ``du`` and the parameter ``t_aw``.
     name : str
         The block's name in a diagram.
     params : dict, optional
-        python-control's parameter keyword: gains by name, overriding the
-        arguments.
-    dt : float, True or None
-        python-control's time base (`flc_blocks.plant`).
+        python-control's parameter keyword: the gains ``k1``, ..., ``kn``,
+        ``ki`` by name (the paper's k1 = 3, k2 = 5, ki = 3 by default; for
+        n >= 3 those of :math:`(s + 2)^{n+1}`, given as a set, e.g.
+        `pole_placement` of n + 1 roots with ``integral=True``), ``t_aw``
+        (with ``anti_windup``; 1 s by default) and the model's.
+    **kwargs
+        python-control's naming keywords (the state is ``z``) and time base
+        (`flc_blocks.plant`).
 
     Returns
     -------
@@ -549,20 +548,14 @@ def flc_i(model, k1=None, k2=None, ki=None, *, gains=None, anti_windup=False,
     -0.2
     """
     model = _check_model(model)
-    own = _gains(model, k1, k2, gains, integral=True)
-    if ki is not None:
-        if gains is not None:
-            raise TypeError("ki: give either gains or k1, k2, ki")
-        own["ki"] = check_finite("ki", ki)
-    if anti_windup:
-        own["t_aw"] = check_finite("t_aw", t_aw)
-    own, rule = _model_params(model, own, check_gains)
+    params = _gain_params("flc_i", model, args, kwargs, params, integral=True)
+    params = moved_to_params("flc_i", kwargs, params, ("t_aw",))
+    own = default_gains(model.n, integral=True) | (
+        defaults("t_aw") if anti_windup else {})
+    own, _ = _model_params(model, own)
     kernel = Kernel(partial(_flc_i_make, model, bool(anti_windup),
-                            len(own) - len(model.params)),
-                    params=own, validate=rule)
+                            len(own) - len(model.params)), params=own)
     signals = list(model.states) + (["du"] if anti_windup else [])
-    return block(kernel, inputs=rename("inputs", signals, inputs, name),
-                 outputs=rename("outputs", ["u"], outputs, name),
-                 states=rename("states", ["z"], states, name), name=name,
-                 params=params, dt=dt)
-
+    return block(kernel, **naming("flc_i", kwargs, name, inputs=signals,
+                                  outputs=["u"], states=["z"]),
+                 name=name, params=params)

@@ -83,16 +83,19 @@ from functools import partial
 
 import numpy as np
 
+from .parameters import defaults
 from .plant import _check_model, _model_functions, _model_params, _start
-from .realization import Kernel, block, rename, scratch, singular_names
+from .realization import Kernel, block, moved_to_params, naming, scratch
 from .validation import check_positive, check_vector
 
 __all__ = ["levant_differentiator", "hodo", "check_hodo", "LEVANT_LAMBDAS",
-           "levant_layer_polynomial", "hodo_polynomial",
+           "LAMBDA_NAMES", "levant_layer_polynomial", "hodo_polynomial",
            "higher_order_observer", "observer_gain_names", "check_observer"]
 
-#: Levant's (2003) gains (lambda_0, lambda_1, lambda_2) for n = 2.
-LEVANT_LAMBDAS = (1.1, 1.5, 2.0)
+#: The parameters of Levant's (2003) gains (lambda_0, lambda_1, lambda_2)
+#: for n = 2, and their values (`flc_blocks.parameters`).
+LAMBDA_NAMES = ("lam0", "lam1", "lam2")
+LEVANT_LAMBDAS = tuple(defaults(*LAMBDA_NAMES).values())
 
 
 def levant_layer_polynomial(h, lambdas=LEVANT_LAMBDAS):
@@ -146,17 +149,7 @@ def _levant_make(jit):
     return update, output
 
 
-def _positive(p):
-    """The rule of Levant's parameters (L, h, the lambdas): all positive."""
-    for k, v in p.items():
-        if not v > 0:
-            raise ValueError(f"{k}: must be positive, got {v}")
-
-
-@singular_names
-def levant_differentiator(L=10.0, *, h=0.01, lambdas=LEVANT_LAMBDAS,
-                          inputs=None, outputs=None, states=None,
-                          name="diff", params=None, dt=0):
+def levant_differentiator(*args, name="diff", params=None, **kwargs):
     """Levant's (2003) second-order robust exact differentiator of ``v``.
 
     Levant's differentiator of order n = 2, with
@@ -218,25 +211,19 @@ def levant_differentiator(L=10.0, *, h=0.01, lambdas=LEVANT_LAMBDAS,
 
     Parameters
     ----------
-    L : float
-        Lipschitz constant of :math:`\\ddot v`, > 0: the tuning parameter.
-    h : float
-        Boundary-layer time, s, > 0 (keep it several steps of the
-        simulation: at 1 ms, 0.005 s or more).
-    lambdas : (float, float, float)
-        :math:`(\\lambda_0, \\lambda_1, \\lambda_2)`, Levant's (1.1, 1.5, 2)
-        by default; all > 0.
-    inputs, outputs, states : list of str, dict or int, optional
-        python-control's naming keywords (`flc_blocks.plant`).
     name : str
         The block's name in a diagram (``"diff"``, as the filter's).
     params : dict, optional
-        python-control's parameter keyword: ``L``, ``h``, ``lam0``,
-        ``lam1``, ``lam2`` by name, overriding the arguments (checked by
-        the same rule, at run time too).
-    dt : float, True or None
-        python-control's time base (`flc_blocks.plant`); `flc_blocks.sldo`
-        takes the continuous block and discretizes the whole observer.
+        python-control's parameter keyword, by name: ``L`` (10), the
+        Lipschitz constant of :math:`\\ddot v`, the tuning parameter;
+        ``h`` (0.01 s), the boundary-layer time (keep it several steps of
+        the simulation: at 1 ms, 0.005 s or more); ``lam0``, ``lam1``,
+        ``lam2``, Levant's :math:`(\\lambda_0, \\lambda_1, \\lambda_2)` =
+        (1.1, 1.5, 2); all > 0, checked at run time too.
+    **kwargs
+        python-control's naming keywords and time base (`flc_blocks.plant`);
+        `flc_blocks.sldo` takes the continuous block and discretizes the
+        whole observer.
 
     Returns
     -------
@@ -250,21 +237,19 @@ def levant_differentiator(L=10.0, *, h=0.01, lambdas=LEVANT_LAMBDAS,
     --------
     A parabola v = t^2 at t = 1 with the states on it: xi1 = 2, xi2 = 2.
 
-    >>> diff = levant_differentiator(L=10.0)
+    >>> diff = levant_differentiator()
     >>> diff.output(1.0, [1.0, 2.0, 2.0], [1.0]).round(12).tolist()
     [2.0, 2.0]
     """
-    lam = check_vector("lambdas", lambdas, 3)
-    if np.any(lam <= 0):
-        raise ValueError(f"lambdas: must all be positive, got {list(lam)}")
-    own = {"L": check_positive("L", L), "h": check_positive("h", h),
-           "lam0": float(lam[0]), "lam1": float(lam[1]),
-           "lam2": float(lam[2])}
-    return block(Kernel(_levant_make, params=own, validate=_positive),
-                 inputs=rename("inputs", ["v"], inputs, name),
-                 outputs=rename("outputs", ["xi1", "xi2"], outputs, name),
-                 states=rename("states", ["z0", "z1", "z2"], states, name),
-                 name=name, params=params, dt=dt)
+    params = moved_to_params(
+        "levant_differentiator", kwargs, params, ("L", "h", "lambdas"), args,
+        convert={"lambdas": lambda v: dict(zip(LAMBDA_NAMES, v))})
+    own = defaults("L", "h", *LAMBDA_NAMES)
+    return block(Kernel(_levant_make, params=own),
+                 **naming("levant_differentiator", kwargs, name,
+                          inputs=["v"], outputs=["xi1", "xi2"],
+                          states=["z0", "z1", "z2"]),
+                 name=name, params=params)
 
 
 def hodo_polynomial(wo):
@@ -368,18 +353,17 @@ def _hodo_make(model, channel, jit):
 
 
 def check_hodo(p, gains=("a0", "a1", "a2")):
-    """The observer's run-time rule: a Hurwitz error polynomial, and
-    ``l1``, ``eta``, ``tau_lag`` positive.
+    """The observer's run-time rule: a Hurwitz error polynomial.
 
     :math:`s^3 + a_0 s^2 + a_1 s + a_2` is Hurwitz iff :math:`a_0, a_1, a_2
     > 0` and :math:`a_0 a_1 > a_2` (Routh-Hurwitz); the :math:`b_i` are any
-    reals.
+    reals.  ``l1``, ``eta`` and ``tau_lag`` are positive by their declared
+    rules (`flc_blocks.parameters`).
 
     Parameters
     ----------
     p : dict
-        The values of ``a0``, ``a1``, ``a2``, ``l1``, ``eta``, ``tau_lag``
-        (others are ignored).
+        The values of ``a0``, ``a1``, ``a2`` (others are ignored).
     gains : tuple of str
         The names of the polynomial's coefficients: the rows' entries at
         the observed channel's state (``a0``, ``a1``, ``a2`` at x1,
@@ -392,8 +376,7 @@ def check_hodo(p, gains=("a0", "a1", "a2")):
 
     Examples
     --------
-    >>> p = {"a0": 3.0, "a1": 3.0, "a2": 1.0, "l1": 5.0, "eta": 10.0,
-    ...      "tau_lag": 0.01}
+    >>> p = {"a0": 3.0, "a1": 3.0, "a2": 1.0}
     >>> check_hodo(p)                        # (s + 1)^3
     >>> check_hodo(p | {"a2": 10.0})
     Traceback (most recent call last):
@@ -408,16 +391,10 @@ def check_hodo(p, gains=("a0", "a1", "a2")):
     if not a[0] * a[1] > a[2]:
         raise ValueError(f"{gains[2]}: must be < {gains[0]} {gains[1]} = "
                          f"{a[0] * a[1]} (a Hurwitz polynomial), got {a[2]}")
-    for k in ("l1", "eta", "tau_lag"):
-        if not p[k] > 0:
-            raise ValueError(f"{k}: must be positive, got {p[k]}")
 
 
-@singular_names
-def hodo(model, wo=50.0, *, l1=5.0, eta=10.0, gains=None,
-         gains2=(0.0, 0.0, 0.0), tau_lag=0.01, disturbance=None,
-         inputs=None, outputs=None, states=None, name="front", params=None,
-         dt=0):
+def hodo(model, wo=50.0, *args, disturbance=None, name="front", params=None,
+         **kwargs):
     """Higher-order disturbance observer as the SLDO's front end.
 
     The time-series-expansion observer of Kim, Rew & Kim (2010) for the
@@ -458,37 +435,29 @@ def hodo(model, wo=50.0, *, l1=5.0, eta=10.0, gains=None,
         Observer bandwidth, rad/s, > 0 (sets the default gains).  50 by
         default, the choice of `flc_blocks.reproduce.derivatives.choose_default`
         (docs/reproduction/derivatives.md).
-    l1 : float
-        The SLDO's BNDO gain, > 0 (parameter ``l1``, shared with (26)).
-    eta : float
-        The coefficient of (17), > 0 (parameter ``eta``, shared with it).
-    gains : (float, float, float), optional
-        :math:`(a_0, a_1, a_2)` instead of those from ``wo``; the error
-        polynomial must be Hurwitz (all > 0 and :math:`a_0 a_1 > a_2`).
-    gains2 : (float, float, float)
-        :math:`(b_0, b_1, b_2)`, any reals.
-    tau_lag : float
-        :math:`T_n`, s, > 0: how fast w follows the learner's output.
     disturbance : str, optional
         The model's disturbance it estimates, by name (its first by
         default).  For a disturbance in channel j >= 2 the rows are
-        named by `observer_gain_names` (suffix ``_j``), ``gains`` are the
-        entries at x_j and ``gains2`` must stay 0 (it is channel 1's row
-        at x2); docs/nth_order.md, 'The SLDO'.
-    inputs, outputs, states : list of str, dict or int, optional
-        python-control's naming keywords (`flc_blocks.plant`).
+        named by `observer_gain_names` (suffix ``_j``), the polynomial's
+        gains are the entries at x_j and the others stay 0;
+        docs/nth_order.md, 'The SLDO'.
     name : str
         The block's name in a diagram.
     params : dict, optional
-        python-control's parameter keyword: ``a0``, ..., ``b2``, ``l1``,
-        ``eta``, ``tau_lag`` by name, overriding the arguments (checked by
-        the same rule, `check_hodo`, at run time too).  The initial state
-        z_i(0) = -(a_i x1 + b_i x2) depends on the gains: to run other gains
-        from dhat_i(0) = 0, build the block with them (``wo=``, ``gains=``)
-        and take `flc_blocks.initial_state` of that.
-    dt : float, True or None
-        python-control's time base (`flc_blocks.plant`); `flc_blocks.sldo`
-        takes the continuous block and discretizes the whole observer.
+        python-control's parameter keyword, by name: the rows ``a0``,
+        ``a1``, ``a2`` (:math:`(a_0, a_1, a_2)`, those from ``wo`` by
+        default; the error polynomial Hurwitz, all > 0 and :math:`a_0 a_1
+        > a_2`, `check_hodo`) and ``b0``, ``b1``, ``b2`` (any reals, 0);
+        ``l1`` (5, the SLDO's BNDO gain, shared with (26)), ``eta`` (10,
+        the coefficient of (17), shared with it), ``tau_lag`` (:math:`T_n`
+        = 0.01 s, how fast w follows the learner's output); checked at run
+        time too.  The initial state z_i(0) = -(a_i x1 + b_i x2) depends on
+        the gains: to run other gains from dhat_i(0) = 0, build the block
+        with them and take `flc_blocks.initial_state` of that.
+    **kwargs
+        python-control's naming keywords and time base (`flc_blocks.plant`);
+        `flc_blocks.sldo` takes the continuous block and discretizes the
+        whole observer.
 
     Returns
     -------
@@ -510,40 +479,26 @@ def hodo(model, wo=50.0, *, l1=5.0, eta=10.0, gains=None,
     """
     model = _check_model(model)
     wo = check_positive("wo", wo)
-    if gains is None:
-        gains = (3 * wo, 3 * wo * wo, wo ** 3)
-    a = check_vector("gains", gains, 3)
-    if np.any(a <= 0) or a[0] * a[1] <= a[2]:
-        raise ValueError(f"gains: s^3 + a0 s^2 + a1 s + a2 must be Hurwitz "
-                         f"(all > 0, a0 a1 > a2; `check_hodo`), got "
-                         f"{list(a)}")
-    b = check_vector("gains2", gains2, 3)
     _, channel, _ = model.pick(disturbance)
     names = observer_gain_names(model.n, 3, channel)
-    if channel != 1 and np.any(b != 0.0):
-        raise ValueError(f"gains2: channel 1's row at x2; the observer of "
-                         f"channel {channel} takes only gains")
-    own = 3 * (channel - 1)
-    rows = dict.fromkeys(names, 0.0) | {
-        names[own + i]: float(a[i]) for i in range(3)}
-    if channel == 1:
-        rows |= {names[3 + i]: float(b[i]) for i in range(3)}
-    own = rows | {"l1": check_positive("l1", l1),
-                  "eta": check_positive("eta", eta),
-                  "tau_lag": check_positive("tau_lag", tau_lag)}
-    own, rule = _model_params(model, own, partial(
-        check_hodo, gains=tuple(names[3 * (channel - 1):3 * channel])))
+    main = names[3 * (channel - 1):3 * channel]
+    params = moved_to_params(
+        "hodo", kwargs, params, ("l1", "eta", "gains", "gains2", "tau_lag"),
+        args, convert={"gains": lambda v: dict(zip(main, v)),
+                       "gains2": lambda v: dict(zip(names[3:6], v))})
+    rows = dict.fromkeys(names, 0.0) | dict(zip(main, (3 * wo, 3 * wo * wo,
+                                                       wo ** 3)))
+    own, _ = _model_params(model, rows | defaults("l1", "eta", "tau_lag"))
     kernel = Kernel(partial(_hodo_make, model, channel), params=own,
                     x0=partial(_observer_x0, model.n, 3, tuple(rows), 1),
-                    validate=rule)
-    return block(kernel,
-                 inputs=rename("inputs", [*model.states, "u", "dhat_in",
-                                          "tau_n"], inputs, name),
-                 outputs=rename("outputs", ["xi1", "xi2", "dhat0", "dhat1",
-                                            "dhat2"], outputs, name),
-                 states=rename("states", ["z0", "z1", "z2", "w"], states,
-                               name),
-                 name=name, params=params, dt=dt)
+                    validate=partial(check_hodo, gains=tuple(main)))
+    return block(kernel, **naming("hodo", kwargs, name,
+                                  inputs=[*model.states, "u", "dhat_in",
+                                          "tau_n"],
+                                  outputs=["xi1", "xi2", "dhat0", "dhat1",
+                                           "dhat2"],
+                                  states=["z0", "z1", "z2", "w"]),
+                 name=name, params=params)
 
 
 def _observer_x0(n, m, names, extra, *state):
@@ -597,10 +552,8 @@ def _observer_make(model, channel, m, jit):
     return update, output
 
 
-@singular_names
 def higher_order_observer(model, order=None, *, disturbance=None, wo=50.0,
-                          gains=None, inputs=None, outputs=None, states=None,
-                          name="hodo", params=None, dt=0):
+                          name="hodo", params=None, **kwargs):
     """The higher-order disturbance observer of one channel, any order.
 
     For the disturbance d_j of channel j of an n-th order model
@@ -635,18 +588,15 @@ def higher_order_observer(model, order=None, *, disturbance=None, wo=50.0,
     wo : float
         Bandwidth, rad/s, > 0: the default gains, all m poles at -wo (50,
         as `hodo`'s).
-    gains : sequence of float, optional
-        :math:`(c_0, \\dots, c_{m-1})` instead, a Hurwitz polynomial's.
-    inputs, outputs, states : list of str, dict or int, optional
-        python-control's naming keywords (`flc_blocks.plant`).
     name : str
         The block's name in a diagram.
     params : dict, optional
         python-control's parameter keyword: the rows' entries by name
-        (`observer_gain_names`), checked by `check_observer` at run time
-        too.
-    dt : float, True or None
-        python-control's time base (`flc_blocks.plant`).
+        (`observer_gain_names`; the entries at x_j are
+        :math:`(c_0, \\dots, c_{m-1})`, a Hurwitz polynomial's, those of
+        ``wo`` by default), checked by `check_observer` at run time too.
+    **kwargs
+        python-control's naming keywords and time base (`flc_blocks.plant`).
 
     Returns
     -------
@@ -673,24 +623,20 @@ def higher_order_observer(model, order=None, *, disturbance=None, wo=50.0,
     if isinstance(m, bool) or not isinstance(m, (int, np.integer)) or m < 1:
         raise ValueError(f"order: must be an integer >= 1, got {order!r}")
     m = int(m)
-    if gains is None:
-        c = np.poly(-check_positive("wo", wo) * np.ones(m))[1:]
-    else:
-        c = check_vector("gains", gains, m)
     names = observer_gain_names(n, m, j)
-    own = dict.fromkeys(names, 0.0)
-    for i in range(m):
-        own[names[(j - 1) * m + i]] = float(c[i])
-    own, rule = _model_params(model, own, partial(
-        check_observer, names=tuple(names), m=m, channel=j))
+    main = names[(j - 1) * m:j * m]
+    params = moved_to_params("higher_order_observer", kwargs, params, (),
+                             convert={"gains": lambda v: dict(zip(main, v))})
+    c = np.poly(-check_positive("wo", wo) * np.ones(m))[1:]
+    own = dict.fromkeys(names, 0.0) | {k: float(v) for k, v in zip(main, c)}
+    own, _ = _model_params(model, own)
     kernel = Kernel(partial(_observer_make, model, j, m), params=own,
                     x0=partial(_observer_x0, n, m, tuple(names), 0),
-                    validate=rule)
-    return block(kernel,
-                 inputs=rename("inputs", [*model.states, "u"], inputs, name),
-                 outputs=rename("outputs", [derivative_name(estimate, i)
-                                            for i in range(m)], outputs,
-                                name),
-                 states=rename("states", [f"z{i}" for i in range(m)],
-                               states, name),
-                 name=name, params=params, dt=dt)
+                    validate=partial(check_observer, names=tuple(names),
+                                     m=m, channel=j))
+    return block(kernel, **naming("higher_order_observer", kwargs, name,
+                                  inputs=[*model.states, "u"],
+                                  outputs=[derivative_name(estimate, i)
+                                           for i in range(m)],
+                                  states=[f"z{i}" for i in range(m)]),
+                 name=name, params=params)

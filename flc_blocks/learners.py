@@ -67,13 +67,15 @@ from functools import partial
 
 import numpy as np
 
-from .realization import Kernel, block, rename, scratch, singular_names
-from .t2nfs import LEARNER_OUTPUTS, normalize_memberships
+from .parameters import defaults
+from .realization import Kernel, block, moved_to, moved_to_params, naming, \
+    scratch
+from .t2nfs import INITIAL_KEYS, LEARNER_OUTPUTS, normalize_memberships
 from .validation import (check_count, check_in_range, check_pair,
                          check_positive, check_vector)
 
 __all__ = ["sign_integrator", "adaptive_integrator", "consequent_learner",
-           "reduction_rate", "check_rates", "Q_RULES"]
+           "reduction_rate", "Q_RULES"]
 
 #: The q rules of `consequent_learner`.
 Q_RULES = ("normalized", "fixed")
@@ -94,35 +96,6 @@ def reduction_rate(type2=True, learn_q=True):
 
 def _q0(type2, q0):
     return check_in_range("q0", q0, 0.0, 1.0) if type2 else 1.0
-
-
-def check_rates(p):
-    """The learners' run-time rule: every parameter positive.
-
-    Their parameters (``alpha``, ``gamma``, ``sgn_delta``, ``q_eps``) are
-    rates and smoothing constants; the factories' arguments and
-    python-control's run-time ``params`` are checked by this rule alike.
-
-    Parameters
-    ----------
-    p : dict
-        The parameter values by name.
-
-    Raises
-    ------
-    ValueError
-        Naming the first parameter that is not positive.
-
-    Examples
-    --------
-    >>> check_rates({"alpha": 0.03, "sgn_delta": -1.0})
-    Traceback (most recent call last):
-    ...
-    ValueError: sgn_delta: must be positive, got -1.0
-    """
-    for k, v in p.items():
-        if not v > 0:
-            raise ValueError(f"{k}: must be positive, got {v}")
 
 
 def _constant_x0(x0, *state):
@@ -147,10 +120,8 @@ def _sign_integrator_make(k, q_out, jit):
     return update, output
 
 
-@singular_names
-def sign_integrator(alpha=0.03, *, type2=True, learn_q=True, q0=0.5,
-                    sgn_delta=0.05, inputs=None, outputs=None, states=None,
-                    name="learner", params=None, dt=0):
+def sign_integrator(*args, type2=True, learn_q=True, q0=0.5, name="learner",
+                    params=None, **kwargs):
     """The T2NFS with the paper's rules, reduced: an integrator of sgn(s).
 
     .. math:: \\dot\\tau_n = -k\\,\\alpha\\,\\frac{s}{|s| + \\delta},
@@ -164,26 +135,21 @@ def sign_integrator(alpha=0.03, *, type2=True, learn_q=True, q0=0.5,
 
     Parameters
     ----------
-    alpha : float
-        Learning rate, > 0 (the paper: 0.03).
     type2, learn_q : bool
         Which T2NFS it reduces (`reduction_rate`).
     q0 : float in [0, 1]
         The constant output ``q`` (the T2NFS's q(0); 1 for type 1, where q
         has no role; the T2NFS outputs q0 there, so does this block).
-    sgn_delta : float
-        The smoothing constant of (56), > 0.
-    inputs, outputs, states : list of str, dict or int, optional
-        python-control's naming keywords (`flc_blocks.plant`).
     name : str
         The block's name in a diagram.
     params : dict, optional
-        python-control's parameter keyword: ``alpha``, ``sgn_delta`` by
-        name, overriding the arguments (checked by the same rule, at run
-        time too).
-    dt : float, True or None
-        python-control's time base (`flc_blocks.plant`); `flc_blocks.sldo`
-        takes the continuous learner and discretizes the whole observer.
+        python-control's parameter keyword: the learning rate ``alpha``
+        (the paper's 0.03) and ``sgn_delta`` (0.05, (56)), both > 0,
+        checked at run time too.
+    **kwargs
+        python-control's naming keywords and time base (`flc_blocks.plant`);
+        `flc_blocks.sldo` takes the continuous learner and discretizes the
+        whole observer.
 
     Returns
     -------
@@ -191,11 +157,11 @@ def sign_integrator(alpha=0.03, *, type2=True, learn_q=True, q0=0.5,
         Inputs ``xi1``, ``xi2``, ``s`` (only ``s`` enters); states
         ``tau_n``, ``guard_time``; outputs ``tau_n``, ``q`` (= q0),
         ``guard`` (0: nothing is singular), ``guard_time`` (0).
-        Parameters ``alpha``, ``sgn_delta``, positive (`check_rates`).
+        Parameters ``alpha``, ``sgn_delta``.
 
     Examples
     --------
-    >>> nf = sign_integrator(0.03)
+    >>> nf = sign_integrator()
     >>> nf.output_labels
     ['tau_n', 'q', 'guard', 'guard_time']
     >>> float(nf.dynamics(0, [0.0, 0.0], [0.0, 0.0, 0.05])[0])  # -2 a 1/2
@@ -203,25 +169,22 @@ def sign_integrator(alpha=0.03, *, type2=True, learn_q=True, q0=0.5,
     >>> sign_integrator(params={"alpha": 0.1}, name="nf").params
     {'alpha': 0.1, 'sgn_delta': 0.05}
     """
-    alpha = check_positive("alpha", alpha)
-    sgn_delta = check_positive("sgn_delta", sgn_delta)
+    params = moved_to_params("sign_integrator", kwargs, params,
+                             ("alpha", "sgn_delta"), args)
     q_out = check_in_range("q0", q0, 0.0, 1.0)
     k = reduction_rate(bool(type2), bool(learn_q))
     kernel = Kernel(partial(_sign_integrator_make, k, q_out),
-                    params={"alpha": alpha, "sgn_delta": sgn_delta},
-                    feedthrough=False, validate=check_rates)
-    return _learner_block(kernel, ["tau_n", "guard_time"], inputs, outputs,
-                          states, name, params, dt)
+                    params=defaults("alpha", "sgn_delta"), feedthrough=False)
+    return _learner_block("sign_integrator", kernel, ["tau_n", "guard_time"],
+                          kwargs, name, params)
 
 
-def _learner_block(kernel, own_states, inputs, outputs, states, name, params,
-                   dt):
+def _learner_block(factory, kernel, own_states, kwargs, name, params):
     """The learner's block: its signals under the caller's names."""
-    return block(kernel,
-                 inputs=rename("inputs", ["xi1", "xi2", "s"], inputs, name),
-                 outputs=rename("outputs", LEARNER_OUTPUTS, outputs, name),
-                 states=rename("states", own_states, states, name),
-                 name=name, params=params, dt=dt)
+    return block(kernel, **naming(factory, kwargs, name,
+                                  inputs=["xi1", "xi2", "s"],
+                                  outputs=LEARNER_OUTPUTS, states=own_states),
+                 name=name, params=params)
 
 
 def _adaptive_make(k, a_min, a_max, q_out, jit):
@@ -253,11 +216,9 @@ def _adaptive_make(k, a_min, a_max, q_out, jit):
     return update, output
 
 
-@singular_names
-def adaptive_integrator(alpha0=0.03, gamma=0.3, *, alpha_bounds=(0.01, 3.0),
-                        type2=True, learn_q=True, q0=0.5, sgn_delta=0.05,
-                        inputs=None, outputs=None, states=None,
-                        name="learner", params=None, dt=0):
+def adaptive_integrator(alpha0=0.03, *args, alpha_bounds=(0.01, 3.0),
+                        type2=True, learn_q=True, q0=0.5, name="learner",
+                        params=None, **kwargs):
     """`sign_integrator` whose learning rate adapts, as :math:`\\gamma |s|`.
 
     .. math:: \\dot\\tau_n = -k\\,\\alpha\\,\\mathrm{sgn}(s), \\qquad
@@ -281,37 +242,30 @@ def adaptive_integrator(alpha0=0.03, gamma=0.3, *, alpha_bounds=(0.01, 3.0),
     ----------
     alpha0 : float
         alpha(0), inside ``alpha_bounds``.
-    gamma : float
-        Adaptation gain, > 0 (1/s per unit of :math:`|s|`).
     alpha_bounds : (float, float)
         (alpha_min, alpha_max), 0 < min < max.
     type2, learn_q : bool
         The rate factor k, as `sign_integrator`.
     q0 : float in [0, 1]
         The constant output ``q``.
-    sgn_delta : float
-        The smoothing constant of (56).
-    inputs, outputs, states : list of str, dict or int, optional
-        python-control's naming keywords (`flc_blocks.plant`).
     name : str
         The block's name in a diagram.
     params : dict, optional
-        python-control's parameter keyword: ``gamma``, ``sgn_delta`` by
-        name, overriding the arguments (checked by the same rule, at run
-        time too).
-    dt : float, True or None
-        python-control's time base (`flc_blocks.plant`); `flc_blocks.sldo`
-        takes the continuous learner and discretizes the whole observer.
+        python-control's parameter keyword: the adaptation gain ``gamma``
+        (0.3, 1/s per unit of :math:`|s|`) and ``sgn_delta`` (0.05, (56)),
+        both > 0, checked at run time too.
+    **kwargs
+        python-control's naming keywords and time base (`flc_blocks.plant`).
 
     Returns
     -------
     control.NonlinearIOSystem
         States ``tau_n``, ``alpha``, ``guard_time``; the learner's outputs.
-        Parameters ``gamma``, ``sgn_delta``, positive (`check_rates`).
+        Parameters ``gamma``, ``sgn_delta``.
 
     Examples
     --------
-    >>> nf = adaptive_integrator(0.03, gamma=2.0)
+    >>> nf = adaptive_integrator(0.03, params={"gamma": 2.0})
     >>> [float(v) for v in nf.dynamics(0, [0.0, 0.03, 0.0], [0, 0, -0.05])]
     [0.03, 0.1, 0.0]
     """
@@ -322,16 +276,17 @@ def adaptive_integrator(alpha0=0.03, gamma=0.3, *, alpha_bounds=(0.01, 3.0),
         raise ValueError(f"alpha_bounds: min must be < max, got "
                          f"{alpha_bounds!r}")
     alpha0 = check_in_range("alpha0", alpha0, a_min, a_max)
-    gamma = check_positive("gamma", gamma)
-    sgn_delta = check_positive("sgn_delta", sgn_delta)
+    params = moved_to_params("adaptive_integrator", kwargs, params,
+                             ("gamma", "sgn_delta"), args)
     q_out = check_in_range("q0", q0, 0.0, 1.0)
     k = reduction_rate(bool(type2), bool(learn_q))
     kernel = Kernel(partial(_adaptive_make, k, a_min, a_max, q_out),
-                    params={"gamma": gamma, "sgn_delta": sgn_delta},
+                    params=defaults("gamma", "sgn_delta"),
                     x0=partial(_constant_x0, np.array([0.0, alpha0, 0.0])),
-                    feedthrough=False, validate=check_rates)
-    return _learner_block(kernel, ["tau_n", "alpha", "guard_time"], inputs,
-                          outputs, states, name, params, dt)
+                    feedthrough=False)
+    return _learner_block("adaptive_integrator", kernel,
+                          ["tau_n", "alpha", "guard_time"], kwargs, name,
+                          params)
 
 
 def _default_premises(n):
@@ -443,12 +398,8 @@ def _consequent_make(layout, jit):
     return update, output, both
 
 
-@singular_names
-def consequent_learner(alpha=0.03, n_mf=(3, 3), *, type2=True,
-                       q_rule="normalized", q0=0.5, centres=None,
-                       sigma_upper=None, sigma_lower=None, consequents=None,
-                       q_eps=1e-4, sgn_delta=0.05, inputs=None, outputs=None,
-                       states=None, name="learner", params=None, dt=0):
+def consequent_learner(*args, n_mf=(3, 3), type2=True, q_rule="normalized",
+                       initial=None, name="learner", params=None, **kwargs):
     """Fuzzy learner with fixed premises: only the consequents learn, by (33).
 
     Structure as the T2NFS (18)-(25): Gaussian memberships with fixed
@@ -498,57 +449,56 @@ def consequent_learner(alpha=0.03, n_mf=(3, 3), *, type2=True,
 
     Parameters
     ----------
-    alpha : float
-        Learning rate, > 0.
     n_mf : (int, int)
         Membership functions per input, I and J.
     type2 : bool
         Lower and upper memberships and q; False: type 1.
     q_rule : {"normalized", "fixed"}
         The q rule (type 2).
-    q0 : float in [0, 1]
-        q(0).
-    centres : (array, array), optional
-        Centres of the two inputs; evenly spaced on [-1, 1] otherwise.
-    sigma_upper, sigma_lower : (array, array), optional
-        Spreads (> 0); the spacing and 0.8 of it otherwise (the T2NFS's
-        ratio).  Type 1 uses ``sigma_upper``.
-    consequents : (I, J) array, optional
-        F(0); zeros otherwise.
-    q_eps : float
-        The regularization of the normalized q rule, > 0.
-    sgn_delta : float
-        The smoothing constant of (56).
-    inputs, outputs, states : list of str, dict or int, optional
-        python-control's naming keywords (`flc_blocks.plant`).
+    initial : dict, optional
+        Any of ``q0`` (q(0) in [0, 1], 0.5); ``centres``, (array, array), of
+        the two inputs (evenly spaced on [-1, 1] otherwise);
+        ``sigma_upper``, ``sigma_lower``, (array, array) of spreads > 0
+        (the spacing and 0.8 of it otherwise, the T2NFS's ratio; type 1
+        uses ``sigma_upper``); ``consequents``, F(0) (zeros otherwise).
     name : str
         The block's name in a diagram.
     params : dict, optional
-        python-control's parameter keyword: ``alpha``, ``sgn_delta``,
-        ``q_eps`` by name, overriding the arguments (checked by the same
-        rule, at run time too).
-    dt : float, True or None
-        python-control's time base (`flc_blocks.plant`); `flc_blocks.sldo`
-        takes the continuous learner and discretizes the whole observer.
+        python-control's parameter keyword: the learning rate ``alpha``
+        (0.03), ``sgn_delta`` (0.05, (56)) and ``q_eps`` (1e-4, the
+        regularization of the normalized q rule), all > 0, checked at run
+        time too.
+    **kwargs
+        python-control's naming keywords and time base (`flc_blocks.plant`).
 
     Returns
     -------
     control.NonlinearIOSystem
         States ``f[i,j]``, ``q`` (type 2), ``guard_time``; the learner's
-        outputs.  Parameters ``alpha``, ``sgn_delta``, ``q_eps``, positive
-        (`check_rates`).
+        outputs.  Parameters ``alpha``, ``sgn_delta``, ``q_eps``.
 
     Examples
     --------
     One rule per input: the firing is 1 whatever xi, tau_n = f.
 
-    >>> nf = consequent_learner(0.03, (1, 1), type2=False, consequents=[[2.0]])
+    >>> nf = consequent_learner(n_mf=(1, 1), type2=False,
+    ...                         initial={"consequents": [[2.0]]})
     >>> float(nf.output(0, [2.0, 0.0], [0.4, -0.3, 0.0])[0])
     2.0
     """
-    alpha = check_positive("alpha", alpha)
-    sgn_delta = check_positive("sgn_delta", sgn_delta)
-    q_eps = check_positive("q_eps", q_eps)
+    if len(args) == 2 or (args and np.ndim(args[0]) == 0):
+        kwargs.setdefault("alpha", args[0])   # the 0.1 (alpha, n_mf)
+        if len(args) == 2:
+            n_mf = args[1]
+        args = ()
+    params = moved_to_params("consequent_learner", kwargs, params,
+                             ("alpha", "sgn_delta", "q_eps"), args)
+    start = {"q0": 0.5, "centres": None, "sigma_upper": None,
+             "sigma_lower": None, "consequents": None} | moved_to(
+        "consequent_learner", kwargs, "initial", INITIAL_KEYS, initial)
+    q0, centres, consequents = (start[k] for k in ("q0", "centres",
+                                                   "consequents"))
+    sigma_upper, sigma_lower = start["sigma_upper"], start["sigma_lower"]
     I, J = check_pair("n_mf", n_mf, "(I, J)")
     I, J = check_count("n_mf[0]", I), check_count("n_mf[1]", J)
     if q_rule not in Q_RULES:
@@ -586,8 +536,7 @@ def consequent_learner(alpha=0.03, n_mf=(3, 3), *, type2=True,
     labels = [f"f[{i},{j}]" for i in range(I) for j in range(J)] + \
         (["q"] if type2 else []) + ["guard_time"]
     kernel = Kernel(partial(_consequent_make, layout),
-                    params={"alpha": alpha, "sgn_delta": sgn_delta,
-                            "q_eps": q_eps},
-                    x0=partial(_constant_x0, x0), validate=check_rates)
-    return _learner_block(kernel, labels, inputs, outputs, states, name,
-                          params, dt)
+                    params=defaults("alpha", "sgn_delta", "q_eps"),
+                    x0=partial(_constant_x0, x0))
+    return _learner_block("consequent_learner", kernel, labels, kwargs, name,
+                          params)

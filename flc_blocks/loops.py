@@ -1,4 +1,20 @@
-"""The paper's closed loops, wired by signal name with `control.interconnect`.
+"""Designs and closed loops, wired by signal name: `controller`,
+`closed_loop` and `sample`.
+
+Three verbs, as python-control composes (`control.interconnect`,
+`control.sample_system`):
+
+* ``ctrl = controller(kind, model)``: a design, the observers and the law of
+  one of the kinds below for a model, as one system (a `Controller`): what
+  runs on the target;
+* ``loop = closed_loop(ctrl, plant, actuator=..., sensor=..., delay=...)``:
+  the design with a plant and the hardware between them, continuous (a
+  `ClosedLoop`); ``closed_loop(kind)`` is ``closed_loop(controller(kind))``;
+* ``sample(loop, dt)``: the loop discretized as one block by RK4 (a fixed
+  step simulation of the paper's diagram at its sampling), or with
+  ``rate=`` a sampled-data loop: every block discretized on its own, the
+  controller's measurements sampled and its output held at ``rate``, a
+  delay exact.
 
 ========================  =================================================
 kind                      blocks
@@ -17,56 +33,56 @@ own, and the paper's cited peer (`PEER_KINDS`):
 ========================  =================================================
 ``"flc-sldo-hodo"``       plant (1) + SLDO (16)-(34) on the observer in
                           place of the BNDO and the filter
-                          (``derivative="hodo"``) + FLC-SLDO (53)
+                          (``front=hodo(model)``) + FLC-SLDO (53)
 ``"flc-hodo"``            plant (1) + the observer + the law (53) fed by
                           its estimates of d and d'; no SLDO, no learner
 ``"smc-do"``,             plant (1) + BNDO (7) or SLDO + SMC-DO
 ``"smc-sldo"``            (`flc_blocks.smc_do`)
 ========================  =================================================
 
-Every loop has the input ``d`` (and ``n1``, ``n2`` with ``noise=True``: noise
-added to the states that observers and controllers see, docs/deviations.md,
-'Measurement noise') and
-the outputs ``x1``, ``x2``, ``u``, and ``dhat`` for loops with an observer
-(for a model of order n with named disturbances: the inputs by those
-names, the outputs ``x1``, ..., ``xn``, ``u`` and the estimates,
-`flc_blocks.model.estimate_name`).
-Their parameters are spelled as in ``loop.params`` (``k1``, ``k2``, ``ki``,
-``l1``, ``l2``, ``eta``, ``alpha``, ``wo``, ``wf``, ``zeta``,
-``sgn_delta``), in
-`closed_loop`'s keywords, its ``params=`` and python-control's run-time
-``params`` alike.  `learner_loop` is FLC-SLDO around any learner block.
-
-A kind is added by its parameters in `_order_defaults` (or
-`_sldo_defaults`) and a branch in `_observer_and_controller` (its blocks).
-Every kind takes a model of any order n and any disturbed channels
-(docs/nth_order.md), one observer per disturbance; the SLDO of channel
-j >= 2 names its parameters for the channel (`flc_blocks.sldo.
-channel_param`: ``eta_2``, ``alpha_2``, its BNDO's ``l2_2`` for l1, ...)
+A loop has the inputs named as the model's disturbances (the paper's ``d``)
+and the free inputs of its sensor blocks (``n1``, ..., ``nn`` of
+`flc_blocks.measurement_noise`: noise on the states the designs see,
+docs/deviations.md, 'Measurement noise'), and the outputs ``x1``, ...,
+``xn``, ``u``, ``ua`` (the input the plant receives, when hardware sits
+between them) and the design's estimates (``dhat``, ``dhat_rate``, ...,
+`flc_blocks.model.estimate_name`).  Its parameters are its blocks'
+(`flc_blocks.parameters`), set through ``params=`` here and at run time
+alike.  Every kind takes a model of any order n and any disturbed channels
+(docs/nth_order.md), one observer per disturbance; the SLDO of channel j >=
+2 names its parameters for the channel (`flc_blocks.sldo.channel_param`)
 and its outputs other than the estimate and its rate carry the
 disturbance's name (``tau_n_d2``) when the model has several.
+
+A design's blocks and the hardware join the loop flat
+(`flc_blocks.diagram`): the loop has the states and names it has when wired
+block by block (``obs_bndo_p``, ``ctrl_z``, ``plant_x1``).
 """
 
-from functools import partial
+from dataclasses import dataclass, field
 import numbers
 
 import control as ct
 
-from .bndo import bndo, bndo_gain_names, deprecated_l
-from .controllers import _gains, derivative_name, flc, flc_bndo, flc_i, \
-    flc_sldo
-from .derivatives import higher_order_observer
-from .model import paper_model
-from .plant import _check_model, plant, sensor as noise_sensor
+from . import actuators as act
+from .bndo import bndo
+from .controllers import check_gain_set, derivative_name, flc, flc_bndo, \
+    flc_i, flc_sldo
+from .derivatives import higher_order_observer, hodo
+from .diagram import Composite, composite, ins, links, out, parts, tune
+from .model import Model, paper_model
+from .parameters import PARAMETERS, check, lookup
+from .plant import _check_model, measurement_noise, plant as plant_block
 from .realization import discretize, initial_state as _initial_state, \
-    picklable, rename, singular_names
+    naming_keywords, picklable, rename
 from .smc import smc_do, surface_gain_names
-from .validation import check_dt, check_finite, check_pair, check_positive
+from .validation import check_dt, check_positive, deprecated
 
-__all__ = ["KINDS", "DESIGN_KINDS", "PEER_KINDS", "closed_loop",
-           "learner_loop", "initial_state"]
+__all__ = ["KINDS", "DESIGN_KINDS", "PEER_KINDS", "Controller", "ClosedLoop",
+           "controller", "closed_loop", "sample", "learner_loop",
+           "initial_state"]
 
-#: The paper's four designs, as `closed_loop` names them.
+#: The paper's four designs, as `controller` names them.
 KINDS = ("flc", "flc-i", "flc-bndo", "flc-sldo")
 #: Beyond the paper: the designs on the higher-order disturbance observer,
 #: the SLDO on it and the observer alone in the law (53).
@@ -75,224 +91,52 @@ DESIGN_KINDS = ("flc-sldo-hodo", "flc-hodo")
 #: four, which the reproduction's figures and tables iterate over.
 PEER_KINDS = ("smc-do", "smc-sldo")
 
-#: The kinds with an SLDO, and the realization each fixes (None: the
-#: ``derivative=`` given, the paper's filter by default).
-_SLDO_KINDS = {"flc-sldo": None, "smc-sldo": None, "flc-sldo-hodo": "hodo"}
-
-#: The BNDO's own gain and the higher-order observer's bandwidth, the
-#: paper's l1 = 5 and the project's wo = 50, for every channel.
-_L_MAIN, _WO = 5.0, 50.0
+_ALL_KINDS = KINDS + DESIGN_KINDS + PEER_KINDS
+_SLDO_KINDS = ("flc-sldo", "smc-sldo", "flc-sldo-hodo")
+#: The kinds built with the higher-order observers' bandwidth ``wo``.
+_WO_KINDS = ("flc-hodo", "flc-sldo-hodo")
 
 
-def _order_defaults(kind, model):
-    """The parameters of a kind of any order for the model: the law's gains
-    (the paper's for n = 2, `flc_blocks.controllers`), then each BNDO's row
-    (`flc_blocks.bndo.bndo_gain_names`: the paper's l1 = 5, l2 = 0) or the
-    observers' bandwidth ``wo``."""
-    p = _smc_gains(model) if kind.startswith("smc") else \
-        _gains(model, None, None, None, integral=kind == "flc-i")
-    if kind in ("flc-bndo", "smc-do"):
-        for j in model.channels:
-            names = bndo_gain_names(model.n, j)
-            p |= dict.fromkeys(names, 0.0) | {names[j - 1]: _L_MAIN}
-    if kind == "flc-hodo":
-        p["wo"] = _WO
-    return p
+class Controller(Composite):
+    """A design: the observers and the law of one kind for a model, as one
+    system (`controller`).
+
+    Inputs the model's states (as measured), ``ua`` (the applied input)
+    with ``applied_u``, ``du`` (what the actuator did not deliver) for
+    FLC-I with ``applied_u``; outputs ``u`` and the estimates.  Attributes
+    ``kind``, ``model`` and ``applied_u``.
+    """
+
+    kind = None
+    model = None
+    applied_u = False
+    #: The observers' inputs of the design's own u (without ``applied_u``),
+    #: which a loop feeds with the command as sent (held, in a sampled
+    #: loop).
+    feedback = ()
 
 
-#: The SLDO kinds' parameters that a learner given to `closed_loop`
-#: replaces; a derivative realization takes only its own tuning
-#: (`flc_blocks.sldo`): the others' are then not taken.
-_LEARNER_REPLACES = ("alpha", "n_mf", "type2", "learn_q", "sgn_delta")
+class ClosedLoop(ct.InterconnectedSystem):
+    """A closed loop of `closed_loop` (continuous) or of `sample`
+    (sampled-data): a `control.InterconnectedSystem` that keeps what it is
+    made of, ``controller``, ``plant`` and ``hardware``, so that `sample`
+    can build its sampled-data form."""
+
+    controller = None
+    plant = None
+    hardware = None
 
 
-def _smc_gains(model):
-    """`flc_blocks.smc_do`'s default gains for the model (the paper peer's
-    c_s = 1, k_s = 4, phi_s = 0.1 for n = 2)."""
-    return {k: v for k, v in smc_do(model).params.items()
-            if k not in model.params}
-
-
-#: The SLDO's settings that fix its structure, one for all channels; its
-#: other settings are run-time parameters, named per channel.
-_SLDO_STRUCTURE = ("n_mf", "type2", "learn_q", "innovation")
-
-
-def _sldo_defaults(kind="flc-sldo", model=None, scaled=False):
-    """The SLDO kinds' parameters: the law's gains, then each channel's
-    SLDO's (`flc_blocks.sldo.SLDO_DEFAULTS`, the paper's, under
-    `flc_blocks.sldo.channel_param`'s names; ``l2`` only in channel 1),
-    ``scaled_learner`` (off: the paper's) and, with it on (``scaled``),
-    each channel's scales (`flc_blocks.sldo.learner_scaling`)."""
-    from .sldo import SCALE_NAMES, SLDO_DEFAULTS, channel_param
-    model = paper_model() if model is None else model
-    own = {}
-    for i, j in enumerate(model.channels):    # the structure once, first
-        own |= {k if k in _SLDO_STRUCTURE else channel_param(k, j): v
-                for k, v in SLDO_DEFAULTS.items()
-                if k != "derivative" and (j == 1 or k != "l2")
-                and (i == 0 or k not in _SLDO_STRUCTURE)}
-        if scaled:
-            own |= {channel_param(k, j): 1.0 for k in SCALE_NAMES}
-    own["scaled_learner"] = False
-    return (_smc_gains(model) if kind.startswith("smc") else
-            _gains(model, None, None, None)) | own
-
-
-def _parameters(kind, gains, params, applied_u=False, model=None):
-    """The kind's parameters for the design model: the paper's, the
-    keywords over them, then ``params=`` over those (the old
-    ``l=(l1, l2)`` warned and converted)."""
-    kinds = KINDS + DESIGN_KINDS + PEER_KINDS
-    if kind not in kinds:
-        raise ValueError(f"kind: must be one of {kinds}, got {kind!r}")
-    model = paper_model() if model is None else model
-    scaled = bool((params or {}).get("scaled_learner",
-                                     gains.get("scaled_learner", False)))
-    defaults = _sldo_defaults(kind, model, scaled) \
-        if kind in _SLDO_KINDS else \
-        _order_defaults(kind, model)
-    if kind == "flc-i" and applied_u:
-        defaults = defaults | {"t_aw": 1.0}     # its anti-windup
-    if params is not None and not isinstance(params, dict):
-        raise TypeError(f"params: expected a dict, got "
-                        f"{type(params).__name__}")
-    merged = {}
-    for source in (gains, params or {}):
-        source = dict(source)
-        if "l" in source and "l1" in defaults:
-            if "l1" in source or "l2" in source:
-                raise TypeError("closed_loop: give either l=(l1, l2) "
-                                "(deprecated) or l1, l2")
-            source["l1"], source["l2"] = deprecated_l(source.pop("l"),
-                                                      "closed_loop")
-        merged |= source
-    unknown = set(merged) - set(defaults)
-    if unknown:
-        raise TypeError(f"closed_loop: unknown parameter(s) "
-                        f"{sorted(unknown)} for kind {kind!r}; it takes "
-                        f"{sorted(defaults)}")
-    return defaults | merged
-
-
-def _derivative(kind, given):
-    """The SLDO's ``derivative`` argument: the one given, else the one the
-    kind fixes (None with a ``front``, or for the default)."""
-    if "derivative" in given or "front" in given:
-        return given.get("derivative")
-    return _SLDO_KINDS[kind]
-
-
-def _given_blocks(kind, given, gains, params, channels=(1,)):
-    """The blocks and realization given to replace the SLDO's own, checked,
-    and the parameters they make unused (each SLDO's, of ``channels``)."""
-    given = {k: v for k, v in given.items() if v is not None}
-    if kind not in _SLDO_KINDS:
-        if given:
-            raise TypeError(f"closed_loop: {sorted(given)} only for the SLDO "
-                            f"kinds {tuple(_SLDO_KINDS)}, not {kind!r}")
-        return given, set()
-    from .sldo import _TUNING, _TUNING_NAMES, _realization, channel_param
-    from .sldo_options import DERIVATIVES
-
-    def every_channel(names):             # l2: channel 1's row only
-        return {channel_param(k, j) for k in names for j in channels
-                if j == 1 or k != "l2"}
-    if _SLDO_KINDS[kind] is not None and "derivative" in given:
-        raise TypeError(f"closed_loop: derivative not taken by {kind!r}, "
-                        f"whose name fixes it ({_SLDO_KINDS[kind]!r}); give "
-                        f"front= to retune its observer")
-    realization = _realization(_derivative(kind, given), given.get("front"))
-    unused = every_channel(set(_TUNING_NAMES) - set(_TUNING[realization]))
-    named = set(gains) | set(params or {})
-    if "l" in named:
-        named |= {"l1", "l2"}
-    clash = sorted(unused & named)
-    if clash:
-        takes = "; ".join(f"{k!r} takes {', '.join(v)}"
-                          for k, v in DERIVATIVES.items())
-        raise TypeError(f"closed_loop: {clash} not taken with derivative="
-                        f"{realization!r} (the default is 'filter'; "
-                        f"{takes})")
-    if "learner" in given:
-        replaced = every_channel(_LEARNER_REPLACES)
-        unused |= replaced
-        clash = sorted(replaced & named)
-        if clash:
-            raise TypeError(f"closed_loop: {clash} set what the block given "
-                            f"as learner replaces; not taken with it (set "
-                            f"such values on that block)")
-    return given, unused
-
-
-def _observer_and_controller(kind, model, p, dt, given=None):
-    """The kind's observers and controller ``ctrl``: a list of pairs (an
-    observer, the outputs the loop passes on as pairs (the loop's name, the
-    observer's), its estimate first), one observer per disturbance
-    (`_observer_name`); ``given`` the SLDO's blocks given to
-    `closed_loop`."""
-    gains = {f"k{m}": p[f"k{m}"] for m in range(1, model.n + 1)
-             if f"k{m}" in p}
-    if kind == "flc":
-        return [], flc(model, gains=gains, name="ctrl", dt=dt)
-    if kind == "flc-i":
-        return [], flc_i(model, gains=gains | {"ki": p["ki"]}, name="ctrl",
-                         anti_windup="t_aw" in p,
-                         t_aw=p.get("t_aw", 1.0), dt=dt)
-    if kind in ("flc-bndo", "smc-do"):
-        return [(bndo(model, disturbance=d, name=_observer_name(model, d),
-                      gains=[p[k] for k in bndo_gain_names(model.n, j)],
-                      dt=dt), [(e, e)])
-                for d, j, e in map(model.pick, model.names)], \
-            flc_bndo(model, gains=gains, name="ctrl", dt=dt) \
-            if kind == "flc-bndo" else _smc(model, p, False, dt)
-    if kind == "flc-hodo":
-        return [(higher_order_observer(model, disturbance=d, wo=p["wo"],
-                                       name=_observer_name(model, d),
-                                       dt=dt),
-                 [(derivative_name(e, i),) * 2 for i in range(model.n - j
-                                                              + 1)])
-                for d, j, e in map(model.pick, model.names)], \
-            flc_sldo(model, gains=gains, orders="full", name="ctrl", dt=dt)
-    observers = [_sldo_observer(kind, model, p, dt, given or {}, d)
-                 for d in model.names]
-    # a front end's estimates of d_j'' where the chain needs them (n - j
-    # >= 2; docs/nth_order.md, 'The SLDO'); none at the paper's n = 2
-    second = any("dhat_d2" in obs.output_labels for obs, _ in observers)
-    ctrl = _smc(model, p, True, dt) if kind == "smc-sldo" else \
-        flc_sldo(model, gains=gains, orders=2 if second else None,
-                 name="ctrl", dt=dt)
-    return observers, ctrl
-
-
-def _sldo_observer(kind, model, p, dt, given, disturbance):
-    """The SLDO of one disturbance, its parameters those of its channel
-    (`flc_blocks.sldo.channel_param`), and its outputs as the loop names
-    them: its estimate and rate by the estimate's name, the others with
-    the disturbance's name when the model has several."""
-    from .sldo import SCALE_NAMES, _TUNING_NAMES, channel_param, sldo
-    from .t2nfs import t2nfs
-    _, j, e = model.pick(disturbance)
-    own = {k: p[channel_param(k, j)] for k in
-           ("l1", "eta", "alpha", "sgn_delta") + _TUNING_NAMES
-           if channel_param(k, j) in p and (j == 1 or k != "l2")}
-    scales = {channel_param(k, j): p[channel_param(k, j)]
-              for k in SCALE_NAMES if p["scaled_learner"]}
-    learner = given.get("learner")
-    if learner is None:
-        learner = t2nfs(own["alpha"], p["n_mf"], type2=p["type2"],
-                        learn_q=p["learn_q"], sgn_delta=own["sgn_delta"])
-    obs = sldo(model, own["l1"], own["eta"], learner=learner,
-               innovation=p["innovation"], derivative=_derivative(kind, given),
-               front=given.get("front"), disturbance=disturbance,
-               scaled_learner=p["scaled_learner"], params=scales or None,
-               name=_observer_name(model, disturbance), dt=dt,
-               **{k: own[k] for k in _TUNING_NAMES if k in own})
-    several = len(model.names) > 1
-    loop_name = {"dhat": e, "dhat_rate": derivative_name(e, 1),
-                 "dhat_d2": derivative_name(e, 2)}
-    return obs, [(loop_name.get(s, f"{s}_{disturbance}" if several else s),
-                  s) for s in obs.output_labels]
+@dataclass(frozen=True)
+class _Hardware:
+    """What sits between a design and its plant, as `closed_loop` takes it,
+    and how the loop is named."""
+    actuator: object = None
+    sensor: tuple = ()
+    delay: object = None
+    name: str = None
+    params: dict = field(default_factory=dict)
+    names: dict = field(default_factory=dict)
 
 
 def _observer_name(model, disturbance):
@@ -301,20 +145,76 @@ def _observer_name(model, disturbance):
     return "obs" if len(model.names) == 1 else f"obs_{disturbance}"
 
 
-def _smc(model, p, rate, dt):
-    return smc_do(model, [p[k] for k in surface_gain_names(model.n)],
-                  p["k_s"], boundary=p["phi_s"], rate=rate, name="ctrl",
-                  dt=dt)
+def _smc(model, rate):
+    return smc_do(model, rate=rate, name="ctrl")
 
 
-@singular_names
-def closed_loop(kind, *, model=None, plant_model=None, noise=False, dt=0,
-                sampled=False, learner=None, derivative=None, front=None,
-                actuator=None, sensor=None, delay=None, rate=None,
-                applied_u=False, plant_error=None,
-                inputs=None, outputs=None, states=None, name=None,
-                params=None, **gains):
-    """Plant, observer and controller of one of the paper's designs.
+def _sldo_observer(kind, model, disturbance, front, learner, wo):
+    """The SLDO of one disturbance and its outputs as the loop names them:
+    its estimate and rate by the estimate's name, the others with the
+    disturbance's name when the model has several."""
+    from .sldo import sldo
+    _, j, e = model.pick(disturbance)
+    if kind == "flc-sldo-hodo":
+        front = hodo(model, wo, disturbance=disturbance, name="front")
+    obs = sldo(model, front=front, learner=learner, disturbance=disturbance,
+               name=_observer_name(model, disturbance))
+    several = len(model.names) > 1
+    loop_name = {"dhat": e, "dhat_rate": derivative_name(e, 1),
+                 "dhat_d2": derivative_name(e, 2)}
+    return obs, [(loop_name.get(s, f"{s}_{disturbance}" if several else s),
+                  s) for s in obs.output_labels]
+
+
+def _design_blocks(kind, model, front, learner, applied_u, wo):
+    """The kind's observers, each with the outputs the loop passes on as
+    pairs (the loop's name, the observer's), and its law ``ctrl``."""
+    if kind == "flc":
+        return [], flc(model, name="ctrl")
+    if kind == "flc-i":
+        return [], flc_i(model, anti_windup=applied_u, name="ctrl")
+    if kind in ("flc-bndo", "smc-do"):
+        observers = [(bndo(model, disturbance=d,
+                           name=_observer_name(model, d)), [(e, e)])
+                     for d, j, e in map(model.pick, model.names)]
+        return observers, flc_bndo(model, name="ctrl") \
+            if kind == "flc-bndo" else _smc(model, False)
+    if kind == "flc-hodo":
+        return [(higher_order_observer(model, disturbance=d, wo=wo,
+                                       name=_observer_name(model, d)),
+                 [(derivative_name(e, i),) * 2 for i in range(model.n - j
+                                                              + 1)])
+                for d, j, e in map(model.pick, model.names)], \
+            flc_sldo(model, orders="full", name="ctrl")
+    observers = [_sldo_observer(kind, model, d, front, learner, wo)
+                 for d in model.names]
+    # a front end's estimates of d_j'' where the chain needs them (n - j
+    # >= 2; docs/nth_order.md, 'The SLDO'); none at the paper's n = 2
+    second = any("dhat_d2" in obs.output_labels for obs, _ in observers)
+    law = _smc(model, True) if kind == "smc-sldo" else \
+        flc_sldo(model, orders=2 if second else None, name="ctrl")
+    return observers, law
+
+
+def _tuned_observer(obs, kind, model, params, d, front, learner, wo):
+    """An observer with the values of ``params`` that name its parameters:
+    a block tuned (`flc_blocks.diagram.tune`), an SLDO built again with
+    them (its blocks take their own)."""
+    own = {k: v for k, v in params.items() if k in obs.params}
+    if not own:
+        return obs
+    if kind not in _SLDO_KINDS:
+        return tune(obs, own)
+    from .sldo import sldo
+    if kind == "flc-sldo-hodo":
+        front = hodo(model, wo, disturbance=d, name="front")
+    return sldo(model, front=front, learner=learner, disturbance=d,
+                name=obs.name, params=own)
+
+
+def controller(kind, model=None, *, front=None, learner=None,
+               applied_u=False, name="controller", params=None):
+    """The observers and the law of a design, as one system.
 
     Parameters
     ----------
@@ -324,379 +224,590 @@ def closed_loop(kind, *, model=None, plant_model=None, noise=False, dt=0,
         (`DESIGN_KINDS`: "flc-sldo-hodo", "flc-hodo") or the paper's peer
         (`PEER_KINDS`: "smc-do", "smc-sldo"); module notes.
     model : Model, optional
-        The model the controller and observer are designed with; the paper's
-        (55) by default.
-    plant_model : Model, optional
-        The plant's true dynamics; ``model`` by default (set it to study
-        model mismatch).
-    noise : bool
-        Add the inputs ``n1``, ``n2`` (measurement noise on x1, x2; for an
-        n-th order model ``n1``, ..., ``nn``).
-    dt : float, True or None
-        python-control's time base.  0 or None for the continuous loop.
-        ``dt > 0`` gives the discrete loop: the whole continuous loop
-        advanced by one RK4 step per sample, the disturbance and noise held
-        over the step (`discretize`), which is a fixed-step simulation of
-        the paper's diagram as at its 1 ms sampling.  True: the same with a
-        unit step (python-control's unspecified sampling period).
-    sampled : bool
-        With ``dt > 0``: discretize every block separately instead, so that
-        observers and controllers see the plant's states only at the samples
-        and hold their outputs in between (a sampled-data implementation).
-        The SLDO is sensitive to this, see the README.
-    learner : NonlinearIOSystem, optional
+        The model the design is made for, any order, any disturbed
+        channels; the paper's (55) by default.
+    front : control.InputOutputSystem, optional
+        The SLDO kinds "flc-sldo" and "smc-sldo": how the SLDO makes xi1,
+        xi2 (`flc_blocks.sldo`): the paper's filter
+        (`flc_blocks.differentiator`) by default, another derivative block
+        of the BNDO's estimate (`flc_blocks.levant_differentiator`) or a
+        front end in place of the BNDO (`flc_blocks.derivatives.hodo`,
+        which the kind "flc-sldo-hodo" names).
+    learner : control.InputOutputSystem, optional
         The SLDO kinds: the learner inside the SLDO in place of the
-        T2NFS built from ``alpha``, ``n_mf``, ``type2``, ``learn_q``,
-        ``sgn_delta`` (which are then not taken; the learner's own
-        parameters join ``loop.params``), e.g.
-        `flc_blocks.learners.sign_integrator`; a continuous block with the
-        learner's signals (`flc_blocks.sldo`).
-    derivative : {"filter", "hodo", "levant"} or NonlinearIOSystem, optional
-        FLC-SLDO and SMC-SLDO: how the SLDO makes xi1, xi2
-        (`flc_blocks.sldo`): ``"filter"`` by default, the paper's BNDO and
-        the linear filter of its estimate (tuned by ``l2``, ``wf``,
-        ``zeta``); ``"levant"``, the BNDO and Levant's differentiator of
-        its estimate (tuned by ``l2``, ``L``, ``h``); a block
-        differentiating the BNDO's estimate (e.g.
-        `flc_blocks.derivatives.levant_differentiator`; tuned on the block,
-        ``l2`` the BNDO's); or ``"hodo"``, the higher-order disturbance
-        observer in place of the BNDO (tuned by ``wo``; the kind
-        ``"flc-sldo-hodo"`` names this design).  Another realization's
-        tuning is refused; "flc-sldo-hodo" takes no ``derivative``.
-    front : NonlinearIOSystem, optional
-        The SLDO kinds: a block replacing the BNDO and the derivative
-        realization both (e.g. a retuned `flc_blocks.derivatives.hodo`),
-        passed to `flc_blocks.sldo`; then no tuning is taken.
-    actuator : float or NonlinearIOSystem, optional
-        Between the controller and the plant: a limit ``u_max`` (a float,
-        `flc_blocks.actuators.actuator`) or an actuator block (input ``u``,
-        one output), e.g. ``actuator(5.0, rate_max=50.0)``.
-    sensor : float or NonlinearIOSystem, optional
-        The measurement's resolution ``q_step`` (a float,
-        `flc_blocks.actuators.quantizer`) or a block of inputs ``x1``,
-        ``x2`` and two outputs, after the noise of ``noise=True``.
-    delay : float or NonlinearIOSystem, optional
-        A transport delay of the controller's output, in seconds.  In a
-        sampled loop (``sampled`` or ``rate``) exact, a whole number of
-        samples (`flc_blocks.actuators.sample_hold`, parameter
-        ``n_delay``); in a continuous one (and its discretization) the
-        third-order Pade approximation
-        (`flc_blocks.actuators.transport_delay`, its error stated there) or
-        the delay block given.
-    rate : float, optional
-        The controller's sample rate in Hz, with ``dt > 0`` the plant's
-        step (1/(rate dt) = ``n_hold`` a whole number): the measured states
-        sampled and the controller's output held at that rate (zero-order
-        holds); the loop is ``sampled``, its observers integrated over
-        each sample period with the samples held.
+        paper's T2NFS (`flc_blocks.t2nfs`, with its structure:
+        ``t2nfs(type2=False)``), e.g. `flc_blocks.learners.sign_integrator`
+        or `flc_blocks.sldo.scaled_learner`; a continuous block with the
+        learner's signals.
     applied_u : bool
-        The designs see the input the plant receives (after delay, hold and
-        actuator) instead of the controller's output (the paper's loop,
-        where they are equal): the observers' model term b(x) u (the BNDO
-        (7), the SLDO's) takes it, and FLC-I integrates with
-        back-calculation anti-windup (`flc_blocks.flc_i`, parameter
-        ``t_aw``).  docs/deviations.md, 'The ideal loop'.
-    plant_error : (float, float), optional
-        Relative errors (eps_a, eps_b) of the plant's a(x), b(x) against
-        the design's, as run-time parameters ``eps_a``, ``eps_b``
-        (`flc_blocks.actuators.model_error`).
-    inputs, outputs, states : list of str, dict or int, optional
-        python-control's naming keywords: new names for the loop's signals
-        (`flc_blocks.realization.rename`), e.g. ``inputs={"d": "w"}``.
-    name : str, optional
-        The loop's name; ``kind`` by default.
+        The design sees the input the plant receives (input ``ua``; after
+        delay, hold and actuator) instead of its own output (the paper's
+        loop, where they are equal): the observers' model term b(x) u (the
+        BNDO (7), the SLDO's) takes it, and FLC-I integrates with
+        back-calculation anti-windup (`flc_blocks.flc_i`, input ``du``,
+        parameter ``t_aw``).  docs/deviations.md, 'The ideal loop'.
+    name : str
+        The design's name.
     params : dict, optional
-        python-control's parameter keyword: design parameters by name, over
-        ``**gains``.
-    **gains
-        Design parameters, the paper's by default: ``k1=3, k2=5`` for all,
-        ``ki=3`` (FLC-I), ``l1=5, l2=0`` (FLC-BNDO; FLC-SLDO takes ``l2`` with a
-        BNDO in front), and for
-        FLC-SLDO ``eta=10``, ``alpha=0.03``, ``sgn_delta=0.05``,
-        ``n_mf=(3, 3)``, ``type2=True``, ``learn_q=True`` (the learner,
-        `flc_blocks.t2nfs`), ``wf=50``, ``zeta=0.7`` (the filter; with
-        ``derivative="hodo"`` ``wo=50`` instead) and ``innovation="sldo"``
-        (see `flc_blocks.sldo`).  FLC-SLDO-HODO takes FLC-SLDO's with
-        ``wo`` for the filter's; FLC-HODO takes ``k1``, ``k2`` and the
-        observer's ``wo=50`` (the observer block's ``l1``, ``eta`` and
-        ``tau_lag`` shape only its xi outputs, which FLC-HODO leaves
-        unused).
-        ``l=(l1, l2)`` is the deprecated spelling of ``l1, l2``.
-        SMC-DO and SMC-SLDO take ``c_s=1``, ``k_s=4``, ``phi_s=0.1``
-        (`flc_blocks.smc_do`) instead of k1, k2, and the observer's
-        parameters as FLC-BNDO and FLC-SLDO do.
+        Its parameters by name, the paper's by default: ``k1``, ``k2``
+        (all kinds but SMC; ``k1``, ..., ``kn`` as a set for n >= 3),
+        ``ki`` (FLC-I), ``l1``, ``l2`` (the BNDO, also the SLDO's),
+        ``eta``, ``alpha``, ``sgn_delta`` and the front's ``wf``,
+        ``zeta`` (the SLDO), ``c_s``, ``k_s``, ``phi_s`` (SMC), and ``wo``
+        (the observers' bandwidth of "flc-hodo" and "flc-sldo-hodo", used
+        when they are built); every name `flc_blocks.parameters`.  An
+        unknown name is a ValueError.
 
     Returns
     -------
-    control.InterconnectedSystem
-        The loop (for ``dt > 0`` without ``sampled``, its discretization, a
-        `control.NonlinearIOSystem` keeping it as ``.continuous``).  With
-        any of ``actuator``, ``delay``, ``rate`` it has
-        the output ``ua`` after ``u``: the input the plant receives.
+    Controller
+        Inputs the model's states (and ``ua``, ``du``), outputs ``u`` and
+        the estimates.
 
     Examples
     --------
-    >>> loop = closed_loop("flc-bndo", l1=6.0)
+    >>> ctrl = controller("flc-bndo", params={"l1": 6.0})
+    >>> ctrl.input_labels, ctrl.output_labels
+    (['x1', 'x2'], ['u', 'dhat'])
+    >>> sorted(ctrl.params.items())
+    [('k1', 3.0), ('k2', 5.0), ('l1', 6.0), ('l2', 0.0)]
+    >>> from flc_blocks.learners import sign_integrator
+    >>> ctrl = controller("flc-sldo", learner=sign_integrator())
+    >>> [s for s in ctrl.state_labels if "learner" in s]
+    ['obs_learner_tau_n', 'obs_learner_guard_time']
+    """
+    if kind not in _ALL_KINDS:
+        raise ValueError(f"kind: must be one of {_ALL_KINDS}, got {kind!r}")
+    model = paper_model() if model is None else _check_model(model)
+    if not isinstance(applied_u, bool):
+        raise TypeError(f"applied_u: expected True or False, got "
+                        f"{applied_u!r}")
+    if params is not None and not isinstance(params, dict):
+        raise TypeError(f"params: expected a dict, got "
+                        f"{type(params).__name__}")
+    params = dict(params or {})
+    if kind not in _SLDO_KINDS[:2] and front is not None:
+        raise TypeError(f"front: taken by {_SLDO_KINDS[:2]}, not {kind!r}"
+                        + (" (whose name fixes it)"
+                           if kind == "flc-sldo-hodo" else ""))
+    if kind not in _SLDO_KINDS and learner is not None:
+        raise TypeError(f"learner: taken by the SLDO kinds {_SLDO_KINDS}, "
+                        f"not {kind!r}")
+    if kind not in _WO_KINDS and "wo" in params:
+        raise ValueError(f"params: wo is a parameter of {_WO_KINDS}, not "
+                         f"{kind!r}")
+    wo = check("wo", params.pop("wo", PARAMETERS["wo"].default))
+    check_gain_set(model.n, params, integral=kind == "flc-i")
+    observers, law = _design_blocks(kind, model, front, learner, applied_u,
+                                    wo)
+    observers = [(_tuned_observer(obs, kind, model, params, d, front,
+                                  learner, wo), passed)
+                 for (obs, passed), d in zip(observers, model.names)]
+    law = tune(law, params)
+    known = set(law.params).union(*(o.params for o, _ in observers))
+    unknown = sorted(set(params) - known, key=str)
+    if unknown:
+        raise ValueError(f"params: the design {kind!r} has no parameter(s) "
+                         f"{unknown}; it has {sorted(known, key=str)}"
+                         + ("; wo only when it is built" if kind in _WO_KINDS
+                            else ""))
+    xs = list(model.states)
+    ports = {x: [f"{o.name}.{x}" for o, _ in observers] + [f"ctrl.{x}"]
+             for x in xs}
+    inner = [[f"ctrl.{s}", f"{obs.name}.{o}"] for obs, passed in observers
+             for s, o in passed if s in law.input_labels]
+    feedback = [] if applied_u else [f"{o.name}.u" for o, _ in observers]
+    inner += [[dst, "ctrl.u"] for dst in feedback]
+    if applied_u and observers:
+        ports["ua"] = [f"{o.name}.u" for o, _ in observers]
+    if "du" in law.input_labels:
+        ports["du"] = ["ctrl.du"]
+    outputs = {"u": "ctrl.u"} | {s: f"{obs.name}.{o}" for obs, passed in
+                                 observers for s, o in passed}
+    ctrl = composite([o for o, _ in observers] + [law], inner, ports,
+                     outputs, name=name, cls=Controller)
+    ctrl.kind, ctrl.model, ctrl.applied_u = kind, model, applied_u
+    ctrl.feedback = tuple(feedback)
+    return ctrl
+
+
+def _check_block(role, b):
+    if not isinstance(b, ct.InputOutputSystem):
+        raise TypeError(f"{role}: expected a block, got {type(b).__name__}")
+    return b
+
+
+def _sensors(sensor, n):
+    """The sensor chain: blocks whose first n inputs take the states and
+    first n outputs are them as measured."""
+    chain = () if sensor is None else tuple(sensor) if isinstance(
+        sensor, (list, tuple)) else (sensor,)
+    for b in chain:
+        _check_block("sensor", b)
+        if b.ninputs < n or b.noutputs < n:
+            raise ValueError(f"sensor: '{b.name}' must take the {n} states "
+                             f"as its first inputs and give them as its "
+                             f"first outputs, it has {b.input_labels} -> "
+                             f"{b.output_labels}")
+    return chain
+
+
+def _single(role, b):
+    """A block of one input and one output, under its role's name."""
+    if (b.ninputs, b.noutputs) != (1, 1):
+        raise ValueError(f"{role}: expected a block of one input and one "
+                         f"output, got {b.input_labels} -> {b.output_labels}")
+    name = {"actuator": "act"}.get(role, b.name)
+    return b if b.name == name else picklable(b.copy(name=name))
+
+
+def _plant_of(plant, model):
+    """The plant block (or composite) from ``plant``: the design model's by
+    default, a `Model`, or a block with inputs ``u`` and the disturbances
+    and outputs the states."""
+    if plant is None:
+        plant = model
+    if isinstance(plant, Model):
+        if (plant.n, plant.names) != (model.n, model.names):
+            raise ValueError(f"plant: must have the design model's order "
+                             f"and disturbances (n = {model.n}, "
+                             f"{list(model.names)}), got n = {plant.n}, "
+                             f"{list(plant.names)}")
+        return plant_block(plant)
+    _check_block("plant", plant)
+    want = {"u", *model.names}, set(model.states)
+    if not want[0] <= set(plant.input_labels) or \
+            not want[1] <= set(plant.output_labels):
+        raise ValueError(f"plant: needs the inputs {sorted(want[0])} and the "
+                         f"outputs {sorted(want[1])}, has "
+                         f"{plant.input_labels} -> {plant.output_labels}")
+    return plant
+
+
+def closed_loop(controller, plant=None, *, actuator=None, sensor=None,
+                delay=None, name=None, params=None, **kwargs):
+    """A design with a plant and the hardware between them.
+
+    Parameters
+    ----------
+    controller : Controller or str
+        The design (`controller`); a kind (``"flc-sldo"``) for that kind's
+        design for ``plant`` (the paper's model by default).
+    plant : Model or control.InputOutputSystem, optional
+        The plant: the design's model by default; a `Model` (the true
+        dynamics, to study model mismatch; `flc_blocks.dc_motor` and
+        `flc_blocks.supply_vessel` are Models); or a plant block with the
+        inputs ``u`` and the disturbances and the outputs ``x1``, ...,
+        ``xn`` (`flc_blocks.plant`, `flc_blocks.perturbed_plant`).
+    actuator : float or control.InputOutputSystem, optional
+        Between the design and the plant: a limit ``u_max`` (a float,
+        `flc_blocks.actuator`) or an actuator block (input ``u``, one
+        output), e.g. ``actuator(5.0, rate_max=50.0)``.
+    sensor : control.InputOutputSystem or list of them, optional
+        Between the plant and the design, in order: blocks whose first n
+        inputs take the states and whose first n outputs are them as
+        measured, their other inputs inputs of the loop;
+        `flc_blocks.measurement_noise` (inputs ``n1``, ..., ``nn``),
+        `flc_blocks.quantizer`.
+    delay : float or control.InputOutputSystem, optional
+        A transport delay of the design's output, in seconds: in this
+        continuous loop (and its discretization by `sample`) the
+        third-order Pade approximation (`flc_blocks.transport_delay`, its
+        error stated there), in a sampled-data loop (`sample` with
+        ``rate``) exact, a whole number of samples; or a delay block.
+    name : str, optional
+        The loop's name; the design's kind by default.
+    params : dict, optional
+        python-control's parameter keyword: parameters of the loop's blocks
+        by name, over their values (an unknown name is a ValueError).
+    **kwargs
+        python-control's naming keywords ``inputs``, ``outputs``,
+        ``states``: new names for the loop's signals
+        (`flc_blocks.realization.rename`), e.g. ``inputs={"d": "w"}``.
+        The 0.1 keywords (``model=``, ``dt=``, ``noise=``, the gains, ...)
+        still work, with a DeprecationWarning naming the new call
+        (docs/migration.md).
+
+    Returns
+    -------
+    ClosedLoop
+        Inputs the disturbances and the sensors' free inputs; outputs the
+        states, ``u``, ``ua`` (with hardware between design and plant) and
+        the design's estimates.
+
+    Examples
+    --------
+    >>> loop = closed_loop("flc-bndo", params={"l1": 6.0})
     >>> loop.input_labels, loop.output_labels
     (['d'], ['x1', 'x2', 'u', 'dhat'])
     >>> sorted(loop.params.items())
     [('k1', 3.0), ('k2', 5.0), ('l1', 6.0), ('l2', 0.0)]
 
-    FLC-SLDO with the T2NFS's reduction as its learner:
+    FLC-BNDO seeing the applied input, with ``|u| <= 4`` and noisy states:
 
-    >>> from flc_blocks.learners import sign_integrator
-    >>> loop = closed_loop("flc-sldo", learner=sign_integrator(0.03))
-    >>> [s for s in loop.state_labels if "learner" in s]
-    ['obs_learner_tau_n', 'obs_learner_guard_time']
-
-    The higher-order observer's estimates of d and d' in the law (53):
-
-    >>> closed_loop("flc-hodo").output_labels
-    ['x1', 'x2', 'u', 'dhat', 'dhat_rate']
-
-    FLC-BNDO with ``|u| <= 4``, run at 100 Hz with one sample of delay:
-
-    >>> loop = closed_loop("flc-bndo", actuator=4.0, rate=100, delay=0.01,
-    ...                    dt=0.001, applied_u=True)
-    >>> loop.output_labels, loop.params["n_hold"], loop.params["n_delay"]
-    (['x1', 'x2', 'u', 'ua', 'dhat'], 10.0, 1.0)
+    >>> import flc_blocks as fb
+    >>> loop = closed_loop(controller("flc-bndo", applied_u=True),
+    ...                    actuator=4.0, sensor=fb.measurement_noise(2))
+    >>> loop.input_labels, loop.output_labels
+    (['d', 'n1', 'n2'], ['x1', 'x2', 'u', 'ua', 'dhat'])
     """
-    p = _parameters(kind, gains, params, applied_u,
-                    paper_model() if model is None else _check_model(model))
-    given, unused = _given_blocks(
-        kind, {"learner": learner, "derivative": derivative, "front": front},
-        gains, params, (paper_model() if model is None else model).channels)
-    p = {k: v for k, v in p.items() if k not in unused}
-    dt = check_dt(dt)
-    sampled = sampled or rate is not None
-    if sampled and not dt:
-        raise ValueError("sampled: needs a sample time dt > 0 (rate= makes "
-                         "the loop sampled)")
-    if dt and not sampled:
-        loop = closed_loop(kind, model=model, plant_model=plant_model,
-                           noise=noise, actuator=actuator, sensor=sensor,
-                           delay=delay, applied_u=applied_u,
-                           plant_error=plant_error, inputs=inputs,
-                           outputs=outputs, states=states, name=name,
-                           **given, **p)
-        return discretize(loop, dt)
-    model = paper_model() if model is None else model
-    plant_model = model if plant_model is None else plant_model
-    name = kind if name is None else name
+    old = _OLD & set(kwargs) or (set(kwargs) - set(_NAMING_KEYS))
+    if old or (sensor is not None and isinstance(sensor, numbers.Real)):
+        return _old_closed_loop(controller, plant, actuator, sensor, delay,
+                                name, params, kwargs)
+    names = naming_keywords("closed_loop", kwargs)
+    if names["dt"]:
+        raise TypeError("closed_loop: dt is the verb sample's: "
+                        "sample(closed_loop(...), dt)")
+    if isinstance(controller, str):
+        design_model = plant if isinstance(plant, Model) else None
+        controller = globals()["controller"](controller, design_model)
+    if not isinstance(controller, Controller):
+        raise TypeError(f"controller: expected a flc_blocks.Controller or a "
+                        f"kind, got {type(controller).__name__}")
+    if params is not None and not isinstance(params, dict):
+        raise TypeError(f"params: expected a dict, got "
+                        f"{type(params).__name__}")
+    model = controller.model
+    hardware = _Hardware(
+        actuator=None if actuator is None else act.actuator(
+            actuator) if isinstance(actuator, numbers.Real) else
+        _check_block("actuator", actuator),
+        sensor=_sensors(sensor, model.n),
+        delay=None if delay is None else check_positive("delay", delay)
+        if isinstance(delay, numbers.Real) else _check_block("delay", delay),
+        name=controller.kind if name is None else name,
+        params=dict(params or {}),
+        names={k: names[k] for k in ("inputs", "outputs", "states")})
+    check_gain_set(model.n, hardware.params,
+                   integral=controller.kind == "flc-i")
+    return _wire(controller, _plant_of(plant, model), hardware)
 
-    if (plant_model.n, plant_model.names) != (model.n, model.names):
-        raise ValueError(f"plant_model: must have the design model's order "
-                         f"and disturbances (n = {model.n}, "
-                         f"{list(model.names)}), got n = {plant_model.n}, "
-                         f"{list(plant_model.names)}")
+
+_NAMING_KEYS = ("inputs", "outputs", "states", "input", "output", "state")
+
+
+def _discretized(b, dt):
+    """A block with states in a sampled-data loop: on its own, by RK4."""
+    if dt and b.nstates and not b.isdtime(strict=True):
+        return discretize(b, dt)
+    return b
+
+
+def _wire(ctrl, plant, hw, dt=0, per_sample=None):
+    """The loop of `closed_loop` (``dt`` 0) or its sampled-data form
+    (`sample`: every block with states discretized at ``dt``, holds of
+    ``per_sample`` steps)."""
+    model = ctrl.model
     xs = list(model.states)
+    n = model.n
+    blocks, connections = [], []
 
-    blocks = [plant(plant_model, dt=dt)]
-    inplist = [[f"plant.{d}"] for d in model.names]
+    def add(b):
+        b = [_discretized(p, dt) for p in parts(b)]
+        blocks.extend(b)
+
+    add(plant)
+    connections += links(plant)
+    inplist = [ins(plant, d) for d in model.names]
     own_inputs = list(model.names)
-    if noise:
-        blocks.append(noise_sensor(n=model.n, dt=dt))
-        connections = [[f"sensor.{x}", f"plant.{x}"] for x in xs]
-        inplist += [[f"sensor.n{i}"] for i in range(1, model.n + 1)]
-        own_inputs += [f"n{i}" for i in range(1, model.n + 1)]
-        measured = [f"sensor.{x}m" for x in xs]
-    else:
-        connections, measured = [], [f"plant.{x}" for x in xs]
-    real = _real_blocks(plant_model, dt, sampled, actuator, sensor, delay,
-                        rate, plant_error)
-    measured, command, asked, applied, wiring = _wire_real(real, measured,
-                                                           xs)
-    connections += wiring + [[f"ctrl.{x}", m] for x, m in
-                             zip(xs, measured)]
-    outlist = [f"plant.{x}" for x in xs] + ["ctrl.u"]
-    own_outputs = xs + ["u"]
-    if applied != "ctrl.u":
-        outlist.append(applied)
-        own_outputs.append("ua")
-    seen = applied if applied_u else command
-
-    observers, ctrl = _observer_and_controller(kind, model, p, dt, given)
-    act = real["actuator"]
-    if "du" in ctrl.input_labels and act is not None:
-        # FLC-I's anti-windup: what the actuator did not deliver
-        blocks.append(picklable(ct.summing_junction(["ua", "-u"], "du",
-                                                    name="excess")))
-        connections += [["excess.ua", applied], ["excess.u", asked],
-                        ["ctrl.du", "excess.du"]]
-    for obs, passed in observers:
-        blocks.append(obs)
-        connections += [[f"{obs.name}.{x}", m] for x, m in
-                        zip(xs, measured)] + [[f"{obs.name}.u", seen]]
-        connections += [[f"ctrl.{s}", f"{obs.name}.{o}"] for s, o in passed
-                        if s in ctrl.input_labels]
-        outlist += [f"{obs.name}.{o}" for _, o in passed]
-        own_outputs += [s for s, _ in passed]
-    blocks.append(ctrl)
-    blocks += [b for b in real.values() if b is not None]
-
-    loop = ct.interconnect(
-        blocks, connections=connections, inplist=inplist,
-        inputs=rename("inputs", own_inputs, inputs, name), outlist=outlist,
-        outputs=rename("outputs", own_outputs, outputs, name), name=name,
-        check_unused=False)
-    if states is not None:
-        loop.set_states(rename("states", loop.state_labels, states, name))
-    return picklable(loop)
-
-
-def _real_blocks(plant_model, dt, sampled, actuator, sensor, delay, rate,
-                 plant_error):
-    """The blocks of `closed_loop`'s ``actuator``, ``sensor``, ``delay``,
-    ``rate``, ``plant_error`` (None where not asked), by role."""
-    from . import actuators as act
-    per_sample = 1
-    if rate is not None:
-        per_sample = 1.0 / (check_positive("rate", rate) * dt)
-        if abs(per_sample - round(per_sample)) > 1e-9 * per_sample:
-            raise ValueError(f"rate: 1/(rate dt) must be a whole number of "
-                             f"steps, got {per_sample:.6g} (rate = {rate}, "
-                             f"dt = {dt})")
-        per_sample = int(round(per_sample))
-    hold = None if rate is None else partial(act.sample_hold, per_sample,
-                                             dt=dt)
-    real = {"sample": hold and hold(signals=list(plant_model.states),
-                                    name="zoh_x"),
-            "hold": hold and hold(name="zoh_u"), "delay": delay,
-            "actuator": actuator, "sensor": sensor, "error": None}
-    if isinstance(delay, numbers.Real):
-        if not sampled:
-            real["delay"] = act.transport_delay(delay)
+    measured = [out(plant, x) for x in xs]
+    for s in hw.sensor:
+        add(s)
+        connections += links(s)
+        connections += [[dst, m] for sig, m in zip(s.input_labels, measured)
+                        for dst in ins(s, sig)]
+        for sig in s.input_labels[n:]:
+            inplist.append(ins(s, sig))
+            own_inputs.append(sig)
+        measured = [out(s, sig) for sig in s.output_labels[:n]]
+    add(ctrl)
+    connections += [c for c in links(ctrl) if c[0] not in ctrl.feedback]
+    hold = delay = None
+    if per_sample is not None:
+        sample_x = act.sample_hold(per_sample, signals=xs, name="zoh_x",
+                                   dt=dt)
+        hold = act.sample_hold(per_sample, name="zoh_u", dt=dt)
+        blocks += [sample_x, hold]
+        connections += [[f"zoh_x.{x}", m] for x, m in zip(xs, measured)]
+        measured = [f"zoh_x.{x}_h" for x in xs]
+    connections += [[dst, m] for x, m in zip(xs, measured)
+                    for dst in ins(ctrl, x)]
+    command = out(ctrl, "u")
+    if hold is not None:
+        connections.append(["zoh_u.u", command])
+        command = "zoh_u.u_h"
+    if isinstance(hw.delay, numbers.Real):
+        if per_sample is None:
+            delay = act.transport_delay(hw.delay)
         else:
-            samples = check_positive("delay", delay) / (per_sample * dt)
+            samples = hw.delay / (per_sample * dt)
             if abs(samples - round(samples)) > 1e-9 * samples:
                 raise ValueError(f"delay: must be a whole number of samples "
                                  f"({per_sample * dt:.6g} s) in a sampled "
-                                 f"loop, got {delay} s")
-            real["delay"] = act.sample_hold(per_sample,
-                                            delay=int(round(samples)),
-                                            name="delay", dt=dt)
-    if isinstance(actuator, numbers.Real):
-        real["actuator"] = act.actuator(actuator)
+                                 f"loop, got {hw.delay} s")
+            delay = act.sample_hold(per_sample, n_delay=int(round(samples)),
+                                    name="delay", dt=dt)
+    elif hw.delay is not None:
+        delay = _single("delay", hw.delay)
+    connections += [[dst, command] for dst in ctrl.feedback]
+    asked = command
+    if delay is not None:
+        delay = _discretized(delay, dt if per_sample is not None else 0)
+        blocks.append(delay)
+        connections.append([f"{delay.name}.{delay.input_labels[0]}", asked])
+        asked = f"{delay.name}.{delay.output_labels[0]}"
+    applied = asked
+    if hw.actuator is not None:
+        a = _discretized(_single("actuator", hw.actuator),
+                         dt if per_sample is not None else 0)
+        blocks.append(a)
+        connections.append([f"act.{a.input_labels[0]}", asked])
+        applied = f"act.{a.output_labels[0]}"
+        if "du" in ctrl.input_labels:     # FLC-I's anti-windup
+            blocks.append(picklable(ct.summing_junction(
+                ["ua", "-u"], "du", name="excess")))
+            connections += [["excess.ua", applied], ["excess.u", asked]] + [
+                [dst, "excess.du"] for dst in ins(ctrl, "du")]
+    connections += [[dst, applied] for dst in ins(plant, "u")]
+    if "ua" in ctrl.input_labels:
+        connections += [[dst, applied] for dst in ins(ctrl, "ua")]
+    outlist = [out(plant, x) for x in xs] + [out(ctrl, "u")]
+    own_outputs = xs + ["u"]
+    if applied != out(ctrl, "u"):
+        outlist.append(applied)
+        own_outputs.append("ua")
+    for s in ctrl.output_labels[1:]:
+        outlist.append(out(ctrl, s))
+        own_outputs.append(s)
+    name = hw.name
+    loop = ct.interconnect(
+        blocks, connections=connections, inplist=inplist,
+        inputs=rename("inputs", own_inputs, hw.names["inputs"], name),
+        outlist=outlist,
+        outputs=rename("outputs", own_outputs, hw.names["outputs"], name),
+        name=name, check_unused=False)
+    if hw.names["states"] is not None:
+        loop.set_states(rename("states", loop.state_labels,
+                               hw.names["states"], name))
+    loop.__class__ = ClosedLoop
+    loop.controller, loop.plant, loop.hardware = ctrl, plant, hw
+    _set_params(loop, hw.params)
+    return picklable(loop)
+
+
+def _set_params(loop, params):
+    """The loop's parameters with ``params`` over its blocks' values, each a
+    parameter of one of its blocks, checked by its rule."""
+    if not params:
+        return
+    unknown = sorted(set(params) - set(loop.params), key=str)
+    if unknown:
+        raise ValueError(f"params: no block of the loop '{loop.name}' has "
+                         f"parameter(s) {unknown}; it has "
+                         f"{sorted(loop.params, key=str)}")
+    values = {k: check(k, v) for k, v in params.items()}
+    for b in loop.syslist:
+        kernel = getattr(b, "kernel", None) or getattr(
+            getattr(b, "continuous", None), "kernel", None)
+        if kernel is not None:
+            kernel.check(b.params | values)
+    loop.params = loop.params | values
+
+
+def sample(sys, dt, *, rate=None):
+    """A system in discrete time: one RK4 step per sample, or a sampled-data
+    loop.
+
+    Parameters
+    ----------
+    sys : control.InputOutputSystem
+        A continuous system: a `ClosedLoop` (``rate`` is taken only then),
+        a design, any block or diagram.
+    dt : float or True
+        The step h > 0 (True: python-control's unspecified period, a unit
+        step).
+    rate : float, optional
+        The controller's sample rate in Hz, 1/(rate dt) a whole number of
+        steps (``n_hold``): a sampled-data loop, every block with states
+        discretized on its own at ``dt`` (the plant's step), the measured
+        states sampled and the design's output held at ``rate`` (zero-order
+        holds ``zoh_x``, ``zoh_u``), a delay exact.  Without it the whole
+        system is one discrete block (`flc_blocks.discretize`): the paper's
+        diagram stepped at its sampling, the disturbance held over the
+        step.
+
+    Returns
+    -------
+    control.NonlinearIOSystem or ClosedLoop
+        The discrete system.
+
+    Examples
+    --------
+    >>> loop = sample(closed_loop("flc-bndo"), 0.001)
+    >>> loop.dt, loop.state_labels
+    (0.001, ['plant_x1', 'plant_x2', 'obs_p'])
+    >>> loop = sample(closed_loop("flc-bndo", actuator=4.0, delay=0.01),
+    ...               0.001, rate=100)
+    >>> loop.params["n_hold"], loop.params["n_delay"]
+    (10.0, 1.0)
+    """
+    if rate is None:
+        return discretize(sys, dt)
+    if not isinstance(sys, ClosedLoop) or sys.isdtime(strict=True):
+        raise TypeError(f"rate: a sampled-data loop is built from a "
+                        f"continuous flc_blocks.ClosedLoop, got "
+                        f"{type(sys).__name__}")
+    dt = check_dt(dt)
+    if not dt:
+        raise ValueError("dt: sample needs a step dt > 0 or True")
+    step = 1.0 if dt is True else dt
+    per_sample = 1.0 / (check_positive("rate", rate) * step)
+    if abs(per_sample - round(per_sample)) > 1e-9 * per_sample:
+        raise ValueError(f"rate: 1/(rate dt) must be a whole number of "
+                         f"steps, got {per_sample:.6g} (rate = {rate}, dt = "
+                         f"{dt})")
+    return _wire(sys.controller, sys.plant, sys.hardware, dt,
+                 int(round(per_sample)))
+
+
+# -- the 0.1 spellings --------------------------------------------------------
+
+#: The 0.1 keywords of closed_loop that the new verbs took over.
+_OLD = {"model", "plant_model", "noise", "dt", "sampled", "learner",
+        "derivative", "front", "rate", "applied_u", "plant_error"}
+
+
+def _old_closed_loop(kind, plant, actuator, sensor, delay, name, params,
+                     kwargs):
+    """``closed_loop(kind, **0.1 keywords)``, with one DeprecationWarning
+    naming the new call."""
+    from .sldo import _old_front, scaled_learner
+    kw = dict(kwargs)
+    names = {k: kw.pop(k) for k in _NAMING_KEYS if k in kw}
+    model = kw.pop("model", None)
+    plant_model = kw.pop("plant_model", plant)
+    noise, dt = kw.pop("noise", False), kw.pop("dt", 0)
+    sampled, rate = kw.pop("sampled", False), kw.pop("rate", None)
+    learner, front = kw.pop("learner", None), kw.pop("front", None)
+    applied_u = kw.pop("applied_u", False)
+    plant_error = kw.pop("plant_error", None)
+    if "l" in kw:                           # the 0.1 l=(l1, l2)
+        if "l1" in kw or "l2" in kw:
+            raise TypeError("closed_loop: give either l=(l1, l2) "
+                            "(deprecated) or l1, l2")
+        kw["l1"], kw["l2"] = kw.pop("l")
+    structure = {k: kw.pop(k) for k in ("n_mf", "type2", "learn_q",
+                                        "innovation") if k in kw}
+    scaled = kw.pop("scaled_learner", False)
+    model = paper_model() if model is None else _check_model(model)
+    derivative = kw.pop("derivative", None)
+    if kind in ("flc-sldo", "smc-sldo") and (derivative is not None
+                                             or "wo" in kw):
+        front = _old_front(model, {"derivative": derivative,
+                                   "wo": kw.pop("wo", None)}, front)
+    elif derivative is not None:
+        raise TypeError(f"closed_loop: derivative not taken by {kind!r}")
+    unknown = sorted(k for k in kw if lookup(k) is None)
+    if unknown:
+        raise TypeError(f"closed_loop: unexpected keyword argument(s) "
+                        f"{unknown}")
+    if structure or scaled:
+        if learner is not None:
+            raise TypeError(f"closed_loop: {sorted(structure)} set what the "
+                            f"block given as learner replaces")
+        from .t2nfs import t2nfs
+        inner = t2nfs(**{k: v for k, v in structure.items()
+                         if k in ("n_mf", "type2", "learn_q")})
+        learner = scaled_learner(inner) if scaled else inner
+    innovation = structure.get("innovation", "sldo")
+    if innovation != "sldo":
+        raise TypeError("closed_loop: innovation='bndo' is sldo()'s; wire "
+                        "it with controller pieces")
     if isinstance(sensor, numbers.Real):
-        real["sensor"] = act.quantizer(sensor,
-                                       signals=list(plant_model.states))
+        sensor = act.quantizer(sensor, signals=list(model.states))
+    chain = ([measurement_noise(model.n)] if noise else []) + (
+        [] if sensor is None else list(sensor) if isinstance(
+            sensor, (list, tuple)) else [sensor])
+    gains = kw | dict(params or {})
+    ctrl = controller(kind, model, front=front, learner=learner,
+                      applied_u=applied_u, params=gains or None)
     if plant_error is not None:
-        eps_a, eps_b = check_pair("plant_error", plant_error,
-                                  "(eps_a, eps_b)")
-        real["error"] = act.model_error(plant_model, eps_a, eps_b)
-    for role in ("delay", "actuator", "sensor"):
-        b = real[role]
-        if b is not None and not isinstance(b, ct.NonlinearIOSystem):
-            raise TypeError(f"{role}: expected a number or a block, got "
-                            f"{type(b).__name__}")
-        if b is not None and dt and b.nstates and not b.isdtime(strict=True):
-            real[role] = discretize(b, dt) if sampled else b
-    return {role: b if b is None else _named(b, role, plant_model.n)
-            for role, b in real.items()}
+        eps_a, eps_b = plant_error
+        plant_sys = act.perturbed_plant(
+            model if plant_model is None else plant_model,
+            params={"eps_a": eps_a, "eps_b": eps_b})
+    else:
+        plant_sys = plant_model
+    deprecated(f"closed_loop({kind!r}, {', '.join(f'{k}=' for k in kwargs)})",
+               _new_call(kind, model, front, learner, applied_u, gains,
+                         plant_model, plant_error, actuator, chain, delay,
+                         dt, sampled, rate), stacklevel=4)
+    loop = closed_loop(ctrl, plant_sys, actuator=actuator,
+                       sensor=chain or None, delay=delay,
+                       name=kind if name is None else name, **names)
+    if dt and (sampled or rate is not None):
+        return sample(loop, dt, rate=1.0 / (1.0 if dt is True else dt)
+                      if rate is None else rate)
+    if sampled:
+        raise ValueError("sampled: needs a sample time dt > 0 (rate= makes "
+                         "the loop sampled)")
+    return sample(loop, dt) if dt else loop
 
 
-def _named(b, role, n):
-    """The block under its role's name in the loop, its signals checked."""
-    want = {"sensor": n, "actuator": 1, "delay": 1}
-    if role in want and (b.ninputs, b.noutputs) != (want[role], want[role]):
-        raise ValueError(f"{role}: expected a block of {want[role]} input(s) "
-                         f"and output(s), got {b.input_labels} -> "
-                         f"{b.output_labels}")
-    name = {"actuator": "act", "sensor": "adc"}.get(role, b.name)
-    if b.name == name:
-        return b
-    copy = b.copy(name=name) if hasattr(b, "copy") else b
-    return picklable(copy)
-
-
-def _wire_real(real, measured, states):
-    """The connections of the blocks of `_real_blocks`: the measured states
-    through quantizer and sampler, the controller's output through hold,
-    delay, actuator and model error to the plant.  Returns the states the
-    designs see, the command they may see, the actuator's input, the
-    applied input and the connections."""
-    wiring = []
-
-    def through(b, signals):
-        if b is None:
-            return signals
-        wiring.extend([f"{b.name}.{i}", s]
-                      for i, s in zip(b.input_labels, signals))
-        return [f"{b.name}.{o}" for o in b.output_labels]
-
-    measured = through(real["sample"], through(real["sensor"], measured))
-    command = through(real["hold"], ["ctrl.u"])
-    asked = through(real["delay"], command)
-    applied = through(real["actuator"], asked)
-    error = real["error"]
-    if error is not None:
-        wiring += [["error.u", applied[0]]] + [
-            [f"error.{x}", f"plant.{x}"] for x in states]
-    wiring.append(["plant.u", "error.up" if error is not None
-                   else applied[0]])
-    return measured, command[0], asked[0], applied[0], wiring
+def _new_call(kind, model, front, learner, applied_u, params, plant,
+              plant_error, actuator, sensor, delay, dt, sampled, rate):
+    """The 0.2 call that builds what a 0.1 closed_loop call did, as text."""
+    design = [repr(kind)] + (["model"] if model is not paper_model() and
+                             model != paper_model() else [])
+    design += ["front=..."] * (front is not None) + \
+        ["learner=..."] * (learner is not None) + \
+        ["applied_u=True"] * applied_u + \
+        [f"params={params!r}"] * bool(params)
+    ctrl = f"controller({', '.join(design)})" if len(design) > 1 else \
+        repr(kind)
+    loop = [ctrl] + (["perturbed_plant(model, params={'eps_a': ..., "
+                      "'eps_b': ...})"] if plant_error is not None else
+                     ["plant"] if plant is not None else [])
+    loop += [f"actuator={actuator!r}"] * (actuator is not None)
+    loop += ["sensor=[measurement_noise(n), ...]"] * bool(sensor)
+    loop += [f"delay={delay!r}"] * (delay is not None)
+    text = f"closed_loop({', '.join(loop)})"
+    if dt and (sampled or rate is not None):
+        step = 1.0 if dt is True else dt
+        return f"sample({text}, {dt!r}, rate={rate or 1 / step!r})"
+    return f"sample({text}, {dt!r})" if dt else text
 
 
 def learner_loop(learner, *, noise=False, model=None, plant_model=None,
                  name="flc-sldo", **gains):
-    """FLC-SLDO (plant, SLDO (16), FLC-SLDO (53)) around any learner block.
-
-    ``closed_loop("flc-sldo", learner=learner, ...)``, the given learner
-    inside the SLDO in place of the T2NFS; with ``learner=t2nfs()`` it is
-    ``closed_loop("flc-sldo")``.  The paper's gains by default.
-    `closed_loop` takes the learner with all its other keywords (``dt``,
-    ``sampled``, ``params``, naming).
-
-    Parameters
-    ----------
-    learner : NonlinearIOSystem
-        A continuous learner block (inputs ``xi1``, ``xi2``, ``s``; outputs
-        `flc_blocks.t2nfs.LEARNER_OUTPUTS`), e.g. one of
-        `flc_blocks.learners`.
-    noise : bool
-        Add the inputs ``n1``, ``n2``, measurement noise (`sensor`).
-    model, plant_model : Model, optional
-        Design model and true plant; the paper's (55) by default.
-    name : str
-        The loop's name.
-    **gains
-        ``closed_loop``'s design parameters other than the learner's:
-        ``k1``, ``k2``, ``l1``, ``eta``, ``innovation``, ``derivative`` and
-        its tuning (`flc_blocks.sldo`).
-
-    Returns
-    -------
-    control.InterconnectedSystem
-        Inputs ``d`` (``n1``, ``n2``); the outputs of
-        ``closed_loop("flc-sldo")``.
-
-    Examples
-    --------
-    >>> from flc_blocks.learners import sign_integrator
-    >>> loop = learner_loop(sign_integrator(0.03))
-    >>> loop.output_labels[:5]
-    ['x1', 'x2', 'u', 'dhat', 'dhat_rate']
-    """
-    return closed_loop("flc-sldo", learner=learner, noise=noise, model=model,
-                       plant_model=plant_model, name=name, **gains)
+    """``closed_loop("flc-sldo", ...)`` around a learner (deprecated:
+    ``closed_loop(controller("flc-sldo", learner=learner))``)."""
+    deprecated("learner_loop(learner, ...)",
+               "closed_loop(controller('flc-sldo', model, learner=learner, "
+               "params=...), plant)")
+    ctrl = controller("flc-sldo", model, learner=learner,
+                      params=gains or None)
+    return closed_loop(ctrl, plant_model, name=name, sensor=[
+        measurement_noise(ctrl.model.n)] if noise else None)
 
 
-def initial_state(loop, x1=1.0, x2=1.0, *more):
-    """The full initial state of a closed loop (or any diagram of blocks).
+def initial_state(loop, *x, **named):
+    """The full initial state of a closed loop (or any diagram of blocks)
+    when the plant starts at x.
 
-    The plant starts at (x1, x2, ...), the paper's x(0) = [1, 1] by
-    default; an n-th order plant given fewer than n values starts at 0 in
-    the others (docs/nth_order.md).  Observers start with dhat(0) = 0
-    (docs/deviations.md, 'BNDO initial state'), the FLC-I integral at zero,
-    the learner at its documented initial values ('Learner initial
+    The plant starts at the values given (x1, x2, ...; by position or by
+    name), the others 0 (docs/nth_order.md).  Observers start with dhat(0)
+    = 0 (docs/deviations.md, 'BNDO initial state'), the FLC-I integral at
+    zero, the learner at its documented initial values ('Learner initial
     values').
 
     Parameters
     ----------
     loop : control.InputOutputSystem
         A closed loop, or any block or diagram of blocks.
-    x1, x2, *more : float
-        The plant's initial state.
+    *x, **named : float
+        The plant's initial state, at least one value.
 
     Returns
     -------
@@ -708,6 +819,11 @@ def initial_state(loop, x1=1.0, x2=1.0, *more):
     >>> initial_state(closed_loop("flc-bndo"), 1.0, 1.0).tolist()
     [1.0, 1.0, -5.0]
     """
-    values = [check_finite(f"x{i}", v) for i, v in
-              enumerate((x1, x2) + more, start=1)]
-    return _initial_state(loop, *values)
+    if not x and not named:
+        deprecated("initial_state(loop) without the plant's state",
+                   "initial_state(loop, 1.0, 1.0) (the paper's x(0))")
+        x = (1.0, 1.0)
+    if named:
+        x = x + tuple(named[f"x{i}"] for i in range(len(x) + 1,
+                                                   len(x) + 1 + len(named)))
+    return _initial_state(loop, *(x + (0.0,) * (2 - len(x))))

@@ -1,14 +1,15 @@
 """The plant `eq_nonlinearsystem` (1), of any order n (docs/nth_order.md),
-and the sensor that adds measurement noise."""
+and the measurement noise added to the states the designs see."""
 
 from functools import partial
 
 import numpy as np
 
 from .model import Model
-from .realization import Kernel, block, rename, singular_names
+from .realization import Kernel, block, naming
+from .validation import deprecated
 
-__all__ = ["plant", "sensor"]
+__all__ = ["plant", "measurement_noise", "sensor"]
 
 
 def _check_model(model):
@@ -112,9 +113,7 @@ def _plant_x0(n, *state):
     return _start(state[:-1], n)
 
 
-@singular_names
-def plant(model, *, inputs=None, outputs=None, states=None, name="plant",
-          params=None, dt=0):
+def plant(model, *, name="plant", params=None, **kwargs):
     """The plant with mismatched disturbances, (1) and its n-th order
     chain (docs/nth_order.md).
 
@@ -129,19 +128,19 @@ def plant(model, *, inputs=None, outputs=None, states=None, name="plant",
     ----------
     model : Model
         The true dynamics a(x), b(x), the order and the disturbed channels.
-    inputs, outputs, states : list of str, dict or int, optional
-        python-control's naming keywords: new names for the signals above,
-        in order (a list), some of them (a dict ``{old: new}``), or their
-        count (which keeps the names); `flc_blocks.realization.rename`.
     name : str
         The block's name in a diagram.
     params : dict, optional
-        python-control's parameter keyword (the plant has none, so only
-        ``{}``).
-    dt : float, True or None
-        python-control's time base: 0 or None continuous, h > 0 the RK4
-        realization with sample time h (`flc_blocks.discretize`), True the
-        same with a unit step (`flc_blocks.realization`).
+        python-control's parameter keyword: the model's physical
+        parameters (`Model` ``params``) by name.
+    **kwargs
+        python-control's naming keywords ``inputs``, ``outputs``,
+        ``states`` (new names for the signals above, in order (a list),
+        some of them (a dict ``{old: new}``), or their count;
+        `flc_blocks.realization.rename`) and its time base ``dt``: 0 or
+        None continuous, h > 0 the RK4 realization with sample time h
+        (`flc_blocks.discretize`), True the same with a unit step
+        (`flc_blocks.realization`).
 
     Returns
     -------
@@ -160,12 +159,11 @@ def plant(model, *, inputs=None, outputs=None, states=None, name="plant",
     model = _check_model(model)
     kernel = Kernel(partial(_plant_make, model), params=dict(model.params),
                     x0=partial(_plant_x0, model.n), feedthrough=False)
-    return block(kernel,
-                 inputs=rename("inputs", ["u", *model.names], inputs, name),
-                 outputs=rename("outputs", list(model.states), outputs,
-                                name),
-                 states=rename("states", list(model.states), states, name),
-                 name=name, params=params, dt=dt)
+    return block(kernel, **naming("plant", kwargs, name,
+                                  inputs=["u", *model.names],
+                                  outputs=list(model.states),
+                                  states=list(model.states)),
+                 name=name, params=params)
 
 
 def _sensor_make(n, jit):
@@ -178,9 +176,7 @@ def _sensor_make(n, jit):
     return None, output
 
 
-@singular_names
-def sensor(*, n=2, inputs=None, outputs=None, name="sensor", params=None,
-           dt=0):
+def measurement_noise(n=2, *, name="sensor", params=None, **kwargs):
     """Measured states: the true states plus measurement noise.
 
     .. math:: x_{im} = x_i + n_i, \\qquad i = 1, \\dots, n
@@ -195,14 +191,12 @@ def sensor(*, n=2, inputs=None, outputs=None, name="sensor", params=None,
     ----------
     n : int
         The plant's order, >= 2.
-    inputs, outputs : list of str, dict or int, optional
-        python-control's naming keywords (`plant`).
     name : str
         The block's name in a diagram.
     params : dict, optional
         python-control's parameter keyword (none here, so only ``{}``).
-    dt : float, True or None
-        python-control's time base, as for `plant`.
+    **kwargs
+        python-control's naming keywords and time base, as for `plant`.
 
     Returns
     -------
@@ -211,7 +205,7 @@ def sensor(*, n=2, inputs=None, outputs=None, name="sensor", params=None,
 
     Examples
     --------
-    >>> sensor().output(0, [], [1.0, 2.0, 0.1, -0.2]).round(12).tolist()
+    >>> measurement_noise().output(0, [], [1.0, 2.0, 0.1, -0.2]).round(12).tolist()
     [1.1, 1.8]
     """
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 2:
@@ -219,9 +213,13 @@ def sensor(*, n=2, inputs=None, outputs=None, name="sensor", params=None,
     n = int(n)
     states = [f"x{i}" for i in range(1, n + 1)]
     return block(Kernel(partial(_sensor_make, n)),
-                 inputs=rename("inputs", states + [f"n{i}" for i in
-                                                   range(1, n + 1)],
-                               inputs, name),
-                 outputs=rename("outputs", [s + "m" for s in states],
-                                outputs, name),
-                 name=name, params=params, dt=dt)
+                 **naming("measurement_noise", kwargs, name,
+                          inputs=states + [f"n{i}" for i in range(1, n + 1)],
+                          outputs=[s + "m" for s in states]),
+                 name=name, params=params)
+
+
+def sensor(*, n=2, name="sensor", params=None, **kwargs):
+    """`measurement_noise` under its 0.1 name (deprecated)."""
+    deprecated("fb.sensor(n=...)", "fb.measurement_noise(n)")
+    return measurement_noise(n, name=name, params=params, **kwargs)

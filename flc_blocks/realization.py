@@ -64,9 +64,13 @@ from typing import Callable
 import numpy as np
 import control as ct
 
-from .validation import check_dt, check_finite
+from .parameters import check
+from .validation import check_dt, check_finite, deprecated
 
-__all__ = ["Kernel", "block", "discretize", "initial_state", "no_jit",
+__all__ = ["Kernel", "Block", "block", "as_block", "discretize",
+           "initial_state", "naming", "naming_keywords", "moved_to_params",
+           "moved_to",
+           "NAMING", "no_jit",
            "rk4_step", "rename", "rename_params", "picklable",
            "rules_suspended", "scratch", "singular_names"]
 
@@ -187,8 +191,10 @@ class Kernel:
     validate : callable, optional
         ``validate(values)`` with ``values`` a dict of the parameters as
         floats; raises `ValueError` naming a parameter that breaks a rule
-        (e.g. ``k1 > 0``).  The factories' arguments and run-time ``params``
-        are checked by it alike (`check`).
+        that relates several (a Hurwitz polynomial of gains).  A parameter
+        the toolbox declares (`flc_blocks.parameters`) obeys its declared
+        rule without it.  Defaults, the factories' ``params`` and run-time
+        ``params`` are checked alike (`check`).
 
     Examples
     --------
@@ -254,10 +260,11 @@ class Kernel:
         TypeError
             A value that is not a real number, naming the parameter.
         ValueError
-            A non-finite value, or one breaking ``validate``'s rule, naming
-            the parameter.
+            A non-finite value, or one breaking its declared rule
+            (`flc_blocks.parameters`) or ``validate``'s, naming the
+            parameter.
         """
-        values = {k: check_finite(k, params.get(k, v) if params else v)
+        values = {k: check(k, params.get(k, v) if params else v)
                   for k, v in self.params.items()}
         if self.validate is not None:
             self.validate(values)
@@ -442,6 +449,161 @@ def singular_names(factory):
     return with_singular_names
 
 
+#: python-control's naming keywords and time base, which every factory of
+#: the toolbox takes through ``**kwargs`` (as `control.nlsys` does).
+NAMING = ("inputs", "outputs", "states", "dt")
+
+
+def naming_keywords(factory, kwargs):
+    """python-control's naming keywords and time base among a factory's
+    ``**kwargs``: ``inputs``, ``outputs``, ``states`` (the singular
+    ``input=``, ``output=``, ``state=`` too, as `control.nlsys` takes them)
+    and ``dt``; any other keyword is a TypeError naming the factory.
+
+    Parameters
+    ----------
+    factory : str
+        The factory's name, for errors.
+    kwargs : dict
+        What the factory got as ``**kwargs``.
+
+    Returns
+    -------
+    dict
+        ``inputs``, ``outputs``, ``states`` (None where not given) and
+        ``dt`` (0 where not given).
+
+    Examples
+    --------
+    >>> naming_keywords("gain", {"input": "w"})
+    {'inputs': 'w', 'outputs': None, 'states': None, 'dt': 0}
+    >>> naming_keywords("gain", {"gian": 2})
+    Traceback (most recent call last):
+    ...
+    TypeError: gain: unexpected keyword argument(s) ['gian']
+    """
+    kwargs = dict(kwargs)
+    for singular in ("input", "output", "state"):
+        if singular in kwargs:
+            if singular + "s" in kwargs:
+                raise TypeError(f"{factory}: conflicting keywords "
+                                f"'{singular}' and '{singular}s'")
+            kwargs[singular + "s"] = kwargs.pop(singular)
+    unknown = sorted(set(kwargs) - set(NAMING))
+    if unknown:
+        raise TypeError(f"{factory}: unexpected keyword argument(s) "
+                        f"{unknown}")
+    return {"inputs": kwargs.get("inputs"), "outputs": kwargs.get("outputs"),
+            "states": kwargs.get("states"), "dt": kwargs.get("dt", 0)}
+
+
+def naming(factory, kwargs, name, *, inputs, outputs, states=()):
+    """The signal names and time base of a block from its factory's
+    ``**kwargs`` (`naming_keywords`): the names given over the block's own
+    (`rename`).
+
+    Parameters
+    ----------
+    factory : str
+        The factory's name, for errors.
+    kwargs : dict
+        What the factory got as ``**kwargs``.
+    name : str
+        The block's name.
+    inputs, outputs, states : list of str
+        The block's own signal names.
+
+    Returns
+    -------
+    dict
+        ``inputs``, ``outputs``, ``states`` and ``dt``, for `block`.
+
+    Examples
+    --------
+    >>> naming("gain", {"input": "w", "dt": 0.1}, "g", inputs=["u"],
+    ...        outputs=["y"])
+    {'inputs': ['w'], 'outputs': ['y'], 'states': [], 'dt': 0.1}
+    """
+    given = naming_keywords(factory, kwargs)
+    return {"inputs": rename("inputs", inputs, given["inputs"], name),
+            "outputs": rename("outputs", outputs, given["outputs"], name),
+            "states": rename("states", list(states), given["states"], name),
+            "dt": given["dt"]}
+
+
+def moved_to_params(factory, kwargs, params, names, args=(), convert=None):
+    """Take the 0.1 spellings of a factory's parameters out of its
+    arguments into ``params``, with one DeprecationWarning naming the new
+    call.
+
+    Parameters
+    ----------
+    factory : str
+        The factory's name.
+    kwargs : dict
+        Its ``**kwargs``, from which the old keywords are removed.
+    params : dict or None
+        Its ``params=``; the old values join it (``params`` wins).
+    names : sequence of str
+        The old keywords, in the order they had as positional arguments.
+    args : tuple
+        The old positional arguments (its ``*args``).
+    convert : dict, optional
+        Old keyword -> function of its value giving parameters by name (for
+        the old ``gains=`` sequences and ``l=`` pairs).
+
+    Returns
+    -------
+    dict or None
+        The parameters.
+    """
+    if len(args) > len(names):
+        raise TypeError(f"{factory}: takes at most {len(names)} positional "
+                        f"parameter(s) after its required ones (deprecated: "
+                        f"give them in params=), got {len(args)}")
+    old = dict(zip(names, args))
+    for key in list(kwargs):
+        if key in names or key in (convert or {}):
+            if key in old:
+                raise TypeError(f"{factory}: got {key!r} twice")
+            old[key] = kwargs.pop(key)
+    old = {k: v for k, v in old.items() if v is not None}
+    if not old:
+        return params
+    new = {}
+    for key, value in old.items():
+        new |= convert[key](value) if convert and key in convert else \
+            {key: value}
+    shown = ", ".join(f"{k!r}: {v!r}" for k, v in new.items())
+    deprecated(f"{factory}({', '.join(f'{k}=' for k in old)}...)",
+               f"{factory}(..., params={{{shown}}})", stacklevel=4)
+    return new | dict(params or {})
+
+
+def moved_to(factory, kwargs, keyword, names, given):
+    """Take the 0.1 keywords ``names`` of a factory out of ``kwargs`` into
+    the dict of its keyword ``keyword`` (``initial=``, ``guards=``), with
+    one DeprecationWarning naming the new call.
+
+    Returns
+    -------
+    dict
+        ``given`` (or {}) with the old values under it.
+    """
+    old = {k: kwargs.pop(k) for k in names if k in kwargs}
+    old = {k: v for k, v in old.items() if v is not None}
+    if old:
+        deprecated(f"{factory}({', '.join(f'{k}=' for k in old)}...)",
+                   f"{factory}(..., {keyword}={{{', '.join(map(repr, old))}"
+                   f": ...}})", stacklevel=4)
+    given = dict(given or {})
+    unknown = sorted(set(given) - set(names))
+    if unknown:
+        raise ValueError(f"{keyword}: {factory} takes {list(names)}, got "
+                         f"{unknown}")
+    return old | given
+
+
 def _known(what, names, kernel, name):
     """Every name in ``names`` is a parameter of ``kernel``."""
     unknown = sorted(set(names) - set(kernel.params), key=str)
@@ -461,7 +623,7 @@ def _with_params(kernel, params, name):
                         f"{type(params).__name__}")
     _known("params", params, kernel, name)
     kernel = replace(kernel, params=kernel.params | {
-        k: check_finite(k, v) for k, v in params.items()})
+        k: check(k, v) for k, v in params.items()})
     kernel.check(kernel.params)
     return kernel
 
@@ -519,24 +681,28 @@ def block(kernel, *, inputs, outputs, states=(), name, params=None, dt=0):
     outfcn = _KernelCall(kernel, 1, name, "output", outputs)
     updfcn = None if update is None else \
         _KernelCall(kernel, 0, name, "derivative", states)
-    sys = ct.nlsys(updfcn, outfcn, inputs=list(inputs), outputs=list(outputs),
-                   states=states or None, name=name,
-                   params=dict(kernel.params), dt=0 if states else None)
-    sys.kernel = kernel
+    sys = as_block(ct.nlsys(updfcn, outfcn, inputs=list(inputs),
+                            outputs=list(outputs), states=states or None,
+                            name=name, params=dict(kernel.params),
+                            dt=0 if states else None), kernel)
     picklable(sys)
     return discretize(sys, dt) if dt else sys
 
 
-def _renamed_rule(validate, back, values):
-    """``validate`` of the old names, its error naming the new ones."""
-    try:
-        validate({back.get(k, k): v for k, v in values.items()})
-    except ValueError as err:
-        old, sep, rest = str(err).partition(":")
-        forward = {v: k for k, v in back.items()}
-        if sep and old in forward:
-            raise ValueError(f"{forward[old]}:{rest}") from None
-        raise
+class Block(ct.NonlinearIOSystem):
+    """A `control.NonlinearIOSystem` whose equations are a `Kernel`
+    (``kernel``): what `block` returns, and what the fast simulator fuses
+    without calling back into Python."""
+
+    kernel = None
+
+
+def as_block(sys, kernel):
+    """``sys``, a `control.NonlinearIOSystem` built from ``kernel``'s
+    functions, as a `Block` carrying it."""
+    sys.__class__ = Block
+    sys.kernel = kernel
+    return sys
 
 
 def _renamed_x0(x0, back, *state):
@@ -552,8 +718,10 @@ def rename_params(sys, mapping):
     namespaced), so two copies of a block with different values need
     different names: the SLDO of a second disturbed channel, for one
     (`flc_blocks.sldo`).  The kernel reads ``p`` by position, so only the
-    names change; its rules and initial state see the old names, and a
-    rule's error names the new one.
+    names change; the declared rules (`flc_blocks.parameters`) know the new
+    names, and the initial state sees the old ones.  A kernel's own
+    ``validate`` gets the new names: it must read only names that stay
+    (the observers' rows, named by their channel already).
 
     Parameters
     ----------
@@ -576,10 +744,10 @@ def rename_params(sys, mapping):
     >>> law.output(0, [], [1.0, 0.5], params={"eta_2": 2.0}).tolist()
     [2.0, 2.1]
     """
-    kernel = getattr(sys, "kernel", None)
-    if kernel is None or sys.isdtime(strict=True):
+    if not isinstance(sys, Block) or sys.isdtime(strict=True):
         raise TypeError(f"sys: rename_params needs a continuous block made "
                         f"by flc_blocks.block, got '{sys.name}'")
+    kernel = sys.kernel
     _known("mapping", mapping, kernel, sys.name)
     back = {mapping.get(k, k): k for k in kernel.params}
     if len(back) != len(kernel.params):
@@ -588,8 +756,6 @@ def rename_params(sys, mapping):
     renamed = replace(
         kernel, params={mapping.get(k, k): v for k, v in
                         kernel.params.items()},
-        validate=kernel.validate and partial(_renamed_rule, kernel.validate,
-                                             back),
         x0=kernel.x0 and partial(_renamed_x0, kernel.x0, back))
     return block(renamed, inputs=sys.input_labels, outputs=sys.output_labels,
                  states=sys.state_labels, name=sys.name)

@@ -20,22 +20,16 @@ from functools import partial
 
 import numpy as np
 
-from .controllers import _estimates, _inverse, check_gains
+from .controllers import _estimates, _inverse
+from .parameters import PARAMETERS, check, defaults
 from .plant import _check_model, _model_params
-from .realization import Kernel, block, rename, singular_names
-from .validation import check_positive, check_vector
+from .realization import Kernel, block, moved_to_params, naming
+from .validation import check_vector
 
-__all__ = ["smc_do", "SMC_DEFAULTS", "surface_gain_names"]
-
-#: Default gains of `smc_do`, under the loop parameter names: the surface's
-#: slope ``c_s``, the switching gain ``k_s`` and the boundary layer ``phi_s``.
-SMC_DEFAULTS = {"c_s": 1.0, "k_s": 4.0, "phi_s": 0.1}
+__all__ = ["smc_do", "surface_gain_names"]
 
 
-@singular_names
-def smc_do(model, c=SMC_DEFAULTS["c_s"], k=SMC_DEFAULTS["k_s"], *,
-           boundary=SMC_DEFAULTS["phi_s"], rate=False, inputs=None,
-           outputs=None, name="smc_do", params=None, dt=0):
+def smc_do(model, *args, rate=False, name="smc_do", params=None, **kwargs):
     """Sliding-mode controller with a disturbance-observer sliding surface.
 
     .. math::
@@ -118,39 +112,29 @@ def smc_do(model, c=SMC_DEFAULTS["c_s"], k=SMC_DEFAULTS["k_s"], *,
     ----------
     model : Model
         The design model a(x), b(x).
-    c : float or sequence of float
-        Slope of the sliding surface, > 0: the rate at which x1 decays on
-        it.  Parameter ``c_s``.  For an n-th order model the surface is
-        :math:`s = \\hat z_n + \\sum_{m<n} \\sigma_m \\hat z_m`
-        (:math:`\\hat z` the estimated output coordinates,
-        docs/nth_order.md), on which x1 obeys
-        :math:`\\sigma(D) x_1 = 0` up to the estimation errors,
-        :math:`\\sigma(s) = s^{n-1} + \\sigma_{n-1} s^{n-2} + \\dots +
-        \\sigma_1`; a float c gives :math:`\\sigma = (s + c)^{n-1}`, a
-        sequence :math:`(\\sigma_1, \\dots, \\sigma_{n-1})` (Hurwitz);
-        parameters `surface_gain_names`.  The law cancels a(x) and
-        :math:`\\sum_m \\sigma_m \\hat z_{m+1}`, so that
-        :math:`\\dot s = -k\\,\\mathrm{sat}(s/\\phi)` plus the estimation
-        errors, as for n = 2; its reaching condition for n >= 3 is not
-        derived here.
-    k : float
-        Switching gain, > 0.  Parameter ``k_s``.
-    boundary : float
-        Width :math:`\\phi` of the boundary layer, > 0.  Parameter
-        ``phi_s``.
     rate : bool
         Add the input ``dhat_rate`` and the term :math:`\\dot{\\hat d}`
         (for any n: each disturbance's rate where n - j >= 1, as
         `flc_blocks.flc_sldo`).
-    inputs, outputs : list of str, dict or int, optional
-        python-control's naming keywords (`flc_blocks.plant`).
     name : str
         The block's name in a diagram.
     params : dict, optional
-        python-control's parameter keyword: ``c_s``, ``k_s``, ``phi_s`` by
-        name, overriding the arguments.
-    dt : float, True or None
-        python-control's time base (`flc_blocks.plant`).
+        python-control's parameter keyword, by name: the surface's slope
+        ``c_s`` (> 0, the rate at which x1 decays on it; the peer's 1), the
+        switching gain ``k_s`` (> 0; 4) and the boundary layer's width
+        ``phi_s`` (> 0; 0.1).  For an n-th order model the surface is
+        :math:`s = \\hat z_n + \\sum_{m<n} \\sigma_m \\hat z_m`
+        (:math:`\\hat z` the estimated output coordinates,
+        docs/nth_order.md), on which x1 obeys :math:`\\sigma(D) x_1 = 0` up
+        to the estimation errors, :math:`\\sigma(s) = s^{n-1} +
+        \\sigma_{n-1} s^{n-2} + \\dots + \\sigma_1` Hurwitz, its
+        coefficients the parameters `surface_gain_names` (those of
+        :math:`(s + 1)^{n-1}` by default).  The law cancels a(x) and
+        :math:`\\sum_m \\sigma_m \\hat z_{m+1}`, so that :math:`\\dot s =
+        -k\\,\\mathrm{sat}(s/\\phi)` plus the estimation errors, as for n =
+        2 (its reaching condition for any n: docs/nth_order.md).
+    **kwargs
+        python-control's naming keywords and time base (`flc_blocks.plant`).
 
     Returns
     -------
@@ -178,28 +162,45 @@ def smc_do(model, c=SMC_DEFAULTS["c_s"], k=SMC_DEFAULTS["k_s"], *,
     model = _check_model(model)
     n = model.n
     names = surface_gain_names(n)
-    if np.ndim(c) == 0:
-        sigma = np.poly(-check_positive("c (c_s)", c) * np.ones(n - 1))[:0:-1]
-    else:
-        sigma = check_vector("c", c, n - 1)
-        if not np.all(np.roots(np.r_[1.0, sigma[::-1]]).real < 0):
-            raise ValueError(f"c: the surface's polynomial s^{n - 1} + ... "
-                             f"with {names} = {list(sigma)} must be Hurwitz")
-    gains = {k: float(v) for k, v in zip(names, sigma)} | {
-        "k_s": check_positive("k (k_s)", k),
-        "phi_s": check_positive("boundary (phi_s)", boundary)}
+    params = moved_to_params("smc_do", kwargs, params, ("c", "k", "boundary"),
+                             args, convert={
+                                 "c": partial(_surface, n),
+                                 "k": lambda v: {"k_s": v},
+                                 "boundary": lambda v: {"phi_s": v}})
     if not isinstance(rate, bool):
         raise TypeError(f"rate: expected True or False, got {rate!r}")
     estimates, slots = _estimates(
         model, (lambda j: min(1, n - j)) if rate else (lambda j: 0))
-    values, rule = _model_params(model, gains, check_gains)
+    gains = _surface(n, PARAMETERS["c_s"].default) | defaults("k_s", "phi_s")
+    values, _ = _model_params(model, gains)
     kernel = Kernel(partial(_make, model, slots), params=values,
-                    validate=rule)    # positive
-    return block(kernel,
-                 inputs=rename("inputs", list(model.states) + estimates,
-                               inputs, name),
-                 outputs=rename("outputs", ["u"], outputs, name), name=name,
-                 params=params, dt=dt)
+                    validate=partial(_check_surface, tuple(names)))
+    return block(kernel, **naming("smc_do", kwargs, name,
+                                  inputs=list(model.states) + estimates,
+                                  outputs=["u"]),
+                 name=name, params=params)
+
+
+def _surface(n, c):
+    """The surface's gains: ``c_s`` = c (n = 2), those of (s + c)^(n-1)
+    (n >= 3, a float c) or the coefficients sigma_1..sigma_{n-1} given."""
+    names = surface_gain_names(n)
+    if np.ndim(c) == 0:
+        sigma = np.poly(-check("c_s", c) * np.ones(n - 1))[:0:-1]
+    else:
+        sigma = check_vector("c", c, n - 1)
+    return {k: float(v) for k, v in zip(names, sigma)}
+
+
+def _check_surface(names, values):
+    """The surface's polynomial Hurwitz (the n >= 3 rule; for n = 2 c_s >
+    0 is the whole rule)."""
+    sigma = [values[k] for k in names]
+    if len(sigma) > 1 and not np.all(
+            np.roots(np.r_[1.0, sigma[::-1]]).real < 0):
+        raise ValueError(f"{', '.join(names)}: the surface's polynomial "
+                         f"s^{len(sigma)} + ... with {list(names)} = {sigma} "
+                         f"must be Hurwitz")
 
 
 def surface_gain_names(n):

@@ -69,17 +69,19 @@ from functools import partial
 
 import numpy as np
 
-from .realization import Kernel, block, rename, scratch, singular_names
+from .parameters import PARAMETERS, defaults
+from .realization import Kernel, block, moved_to, moved_to_params, naming, \
+    scratch
 from .validation import (check_count, check_in_range, check_pair,
                          check_positive, check_vector)
 
-__all__ = ["t2nfs", "sgn", "default_centres", "check_learning",
-           "normalize_memberships", "LEARNER_OUTPUTS"]
+__all__ = ["t2nfs", "sgn", "default_centres", "normalize_memberships",
+           "LEARNER_OUTPUTS", "INITIAL_KEYS", "GUARD_KEYS"]
 
 LEARNER_OUTPUTS = ["tau_n", "q", "guard", "guard_time"]
 
 
-def sgn(s, delta=0.05):
+def sgn(s, delta=PARAMETERS["sgn_delta"].default):
     """The smoothed sign (56), :math:`s / (|s| + \\delta)`.
 
     Parameters
@@ -135,18 +137,17 @@ def _state_labels(I, J, type2):
     return lab + (["q"] if type2 else []) + ["guard_time"]
 
 
-@singular_names
-def t2nfs(alpha=0.03, n_mf=(3, 3), *, type2=True, learn_q=True, q0=0.5,
-          centres=None, sigma_upper=None, sigma_lower=None, consequents=None,
-          sgn_delta=0.05, sigma_bounds=(1e-3, 10.0), N_min=0.05,
-          D_min=1e-3, inputs=None, outputs=None, states=None, name="t2nfs",
-          params=None, dt=0):
+#: The keys of `t2nfs`'s ``initial=`` and ``guards=``.
+INITIAL_KEYS = ("q0", "centres", "sigma_upper", "sigma_lower", "consequents")
+GUARD_KEYS = ("sigma_bounds", "N_min", "D_min")
+
+
+def t2nfs(*args, n_mf=(3, 3), type2=True, learn_q=True, initial=None,
+          guards=None, name="t2nfs", params=None, **kwargs):
     """The T2NFS learner block (18)-(34), guards as in the module notes.
 
     Parameters
     ----------
-    alpha : float
-        Learning rate, > 0 (the paper: 0.03).
     n_mf : (int, int)
         Membership functions per input, I and J (the paper: 3, 3).
     type2 : bool
@@ -154,89 +155,84 @@ def t2nfs(alpha=0.03, n_mf=(3, 3), *, type2=True, learn_q=True, q0=0.5,
         functions, no q).
     learn_q : bool
         Adapt q by (34); False holds it at q0.
-    q0 : float in [0, 1]
-        Initial q (the paper: 0.5).
-    centres : (array, array), optional
-        Initial centres of the two inputs; `default_centres` otherwise.
-    sigma_upper, sigma_lower : (array, array), optional
-        Initial spreads; the centre spacing and 0.8 of it otherwise.  For
-        type 1 only ``sigma_upper`` is used.
-    consequents : (I, J) array, optional
-        Initial f; zeros otherwise.
-    sgn_delta : float
-        The smoothing constant of (56).
-    sigma_bounds : (float, float)
-        The spreads' bounds, guard 2 of the module notes.
-    N_min, D_min : float
-        The thresholds of guards 1 and 3 of the module notes.
-    inputs, outputs, states : list of str, dict or int, optional
-        python-control's naming keywords (`flc_blocks.plant`).
+    initial : dict, optional
+        The initial values (module notes, 'Initial values'), any of:
+        ``q0`` (in [0, 1], the paper's 0.5); ``centres``, (array, array),
+        of the two inputs (`default_centres` otherwise); ``sigma_upper``,
+        ``sigma_lower``, (array, array), the spreads (the centre spacing
+        and 0.8 of it otherwise; type 1 uses only ``sigma_upper``);
+        ``consequents``, the (I, J) array f (zeros otherwise).
+    guards : dict, optional
+        The guards' bounds (module notes), any of: ``sigma_bounds``, the
+        spreads' (1e-3, 10) (guard 2); ``N_min`` (0.05) and ``D_min``
+        (1e-3), the thresholds of guards 1 and 3.
     name : str
         The block's name in a diagram.
     params : dict, optional
-        python-control's parameter keyword: ``alpha``, ``sgn_delta`` by
-        name, overriding the arguments.
-    dt : float, True or None
-        python-control's time base (`flc_blocks.plant`).
+        python-control's parameter keyword: the learning rate ``alpha``
+        (the paper's 0.03) and ``sgn_delta`` (0.05, delta of (56)), both
+        > 0, checked at run time too.
+    **kwargs
+        python-control's naming keywords and time base (`flc_blocks.plant`).
 
     Returns
     -------
     control.NonlinearIOSystem
         Inputs ``xi1``, ``xi2``, ``s``; outputs ``tau_n``, ``q``,
-        ``guard``, ``guard_time``; parameters (python-control ``params``,
-        checked at run time too) ``alpha``, ``sgn_delta``.
+        ``guard``, ``guard_time``; parameters ``alpha``, ``sgn_delta``.
 
     Examples
     --------
     >>> nf = t2nfs()
     >>> nf.input_labels, nf.output_labels
     (['xi1', 'xi2', 's'], ['tau_n', 'q', 'guard', 'guard_time'])
+    >>> t2nfs(type2=False, params={"alpha": 0.1}).params
+    {'alpha': 0.1, 'sgn_delta': 0.05}
     """
-    alpha = check_positive("alpha", alpha)
-    sgn_delta = check_positive("sgn_delta", sgn_delta)
+    if len(args) == 2 or (args and np.ndim(args[0]) == 0):
+        kwargs.setdefault("alpha", args[0])       # the 0.1 t2nfs(alpha, n_mf)
+        if len(args) == 2:
+            n_mf = args[1]
+        args = ()
+    params = moved_to_params("t2nfs", kwargs, params, ("alpha", "sgn_delta"),
+                             args)
+    initial = moved_to("t2nfs", kwargs, "initial", INITIAL_KEYS, initial)
+    guards = moved_to("t2nfs", kwargs, "guards", GUARD_KEYS, guards)
+    start = {"q0": 0.5, "centres": None, "sigma_upper": None,
+             "sigma_lower": None, "consequents": None} | initial
+    bounds = {"sigma_bounds": (1e-3, 10.0), "N_min": 0.05,
+              "D_min": 1e-3} | guards
     I, J = check_pair("n_mf", n_mf, "(I, J)")
     I, J = check_count("n_mf[0]", I), check_count("n_mf[1]", J)
-    q0 = check_in_range("q0", q0, 0.0, 1.0)
-    s_min, s_max = check_pair("sigma_bounds", sigma_bounds, "(min, max)")
+    q0 = check_in_range("q0", start["q0"], 0.0, 1.0)
+    s_min, s_max = check_pair("sigma_bounds", bounds["sigma_bounds"],
+                              "(min, max)")
     s_min = check_positive("sigma_bounds[0]", s_min)
     s_max = check_positive("sigma_bounds[1]", s_max)
     if s_min >= s_max:
         raise ValueError(f"sigma_bounds: min must be < max, got "
-                         f"{sigma_bounds!r}")
-    N_min, D_min = check_positive("N_min", N_min), check_positive("D_min", D_min)
+                         f"{bounds['sigma_bounds']!r}")
+    N_min = check_positive("N_min", bounds["N_min"])
+    D_min = check_positive("D_min", bounds["D_min"])
     type2, learn_q = bool(type2), bool(learn_q)
-    x0 = _initial(I, J, type2, q0, centres, sigma_upper, sigma_lower,
-                  consequents, s_min, s_max)
+    x0 = _initial(I, J, type2, q0, start["centres"], start["sigma_upper"],
+                  start["sigma_lower"], start["consequents"], s_min, s_max)
     nset, o_r1, o_r2, o_s1, o_s2, o_f, o_q, o_g, _ = _layout(I, J, type2)
-    own = {"alpha": alpha, "sgn_delta": sgn_delta}
     layout = (I, J, nset, o_r1, o_r2, o_s1, o_s2, o_f, o_q, o_g, s_min, s_max,
               N_min, D_min, learn_q, q0)
-    kernel = Kernel(partial(_t2nfs_make, layout), params=own,
-                    x0=partial(_t2nfs_x0, x0), validate=check_learning)
-    return block(kernel,
-                 inputs=rename("inputs", ["xi1", "xi2", "s"], inputs, name),
-                 outputs=rename("outputs", LEARNER_OUTPUTS, outputs, name),
-                 states=rename("states", _state_labels(I, J, type2), states,
-                               name),
-                 name=name, params=params, dt=dt)
+    kernel = Kernel(partial(_t2nfs_make, layout),
+                    params=defaults("alpha", "sgn_delta"),
+                    x0=partial(_t2nfs_x0, x0))
+    return block(kernel, **naming("t2nfs", kwargs, name,
+                                  inputs=["xi1", "xi2", "s"],
+                                  outputs=LEARNER_OUTPUTS,
+                                  states=_state_labels(I, J, type2)),
+                 name=name, params=params)
 
 
 def _t2nfs_x0(x0, *state):
     """The learner's initial state, whatever the plant's."""
     return x0.copy()
-
-
-def check_learning(p):
-    """The learner's run-time rule: ``alpha`` and ``sgn_delta`` positive.
-
-    Parameters
-    ----------
-    p : dict
-        Values of ``alpha`` and ``sgn_delta``.
-    """
-    for k in ("alpha", "sgn_delta"):
-        if not p[k] > 0:
-            raise ValueError(f"{k}: must be positive, got {p[k]}")
 
 
 def normalize_memberships(m, nset, I, J):

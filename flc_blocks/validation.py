@@ -1,12 +1,15 @@
 """Argument checks: each error names the parameter and the rule it breaks."""
 
 import numbers
+import warnings
 
 import numpy as np
 
+from .parameters import finite
+
 __all__ = ["FlcBlocksWarning", "check_dt", "check_positive",
            "check_finite", "check_vector", "check_in_range", "check_count",
-           "check_pair", "check_params"]
+           "check_pair", "check_params", "deprecated"]
 
 
 class FlcBlocksWarning(UserWarning):
@@ -21,15 +24,24 @@ class FlcBlocksWarning(UserWarning):
     """
 
 
-def check_finite(name, value):
-    """A finite real number, returned as float."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise TypeError(f"{name}: expected a real number, got "
-                        f"{type(value).__name__}")
-    value = float(value)
-    if not np.isfinite(value):
-        raise ValueError(f"{name}: must be finite, got {value}")
-    return value
+def deprecated(old, new, stacklevel=3):
+    """Warn that the spelling ``old`` is deprecated, naming the new call.
+
+    The old spellings of 0.1 keep working through 0.2 and go in 0.3
+    (docs/migration.md).
+
+    Parameters
+    ----------
+    old, new : str
+        The old call and the one to write instead.
+    stacklevel : int
+        The frame the warning points at (the caller's caller by default).
+    """
+    warnings.warn(f"{old} is deprecated and goes in flc_blocks 0.3; write "
+                  f"{new}", DeprecationWarning, stacklevel=stacklevel)
+
+
+check_finite = finite
 
 
 def check_positive(name, value):
@@ -50,8 +62,9 @@ def check_in_range(name, value, low, high):
 
 def check_count(name, value):
     """A positive integer."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) \
-            or value < 1:
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise TypeError(f"{name}: expected an integer, got {value!r}")
+    if value < 1:
         raise ValueError(f"{name}: must be a positive integer, got {value!r}")
     return int(value)
 
