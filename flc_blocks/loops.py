@@ -149,16 +149,25 @@ def _smc(model, rate):
     return smc_do(model, rate=rate, name="ctrl")
 
 
-def _sldo_observer(kind, model, disturbance, front, learner, wo):
+def _sldo(kind, model, disturbance, options, wo, params=None):
+    """The SLDO of one disturbance for a kind (``options``: its front,
+    learner and innovation; the kind "flc-sldo-hodo" on the observer of
+    bandwidth ``wo`` by default)."""
+    from .sldo import sldo
+    front = options["front"]
+    if kind == "flc-sldo-hodo" and front is None:
+        front = hodo(model, wo, disturbance=disturbance, name="front")
+    return sldo(model, front=front, learner=options["learner"],
+                innovation=options["innovation"], disturbance=disturbance,
+                name=_observer_name(model, disturbance), params=params)
+
+
+def _sldo_observer(kind, model, disturbance, options, wo):
     """The SLDO of one disturbance and its outputs as the loop names them:
     its estimate and rate by the estimate's name, the others with the
     disturbance's name when the model has several."""
-    from .sldo import sldo
     _, j, e = model.pick(disturbance)
-    if kind == "flc-sldo-hodo":
-        front = hodo(model, wo, disturbance=disturbance, name="front")
-    obs = sldo(model, front=front, learner=learner, disturbance=disturbance,
-               name=_observer_name(model, disturbance))
+    obs = _sldo(kind, model, disturbance, options, wo)
     several = len(model.names) > 1
     loop_name = {"dhat": e, "dhat_rate": derivative_name(e, 1),
                  "dhat_d2": derivative_name(e, 2)}
@@ -166,7 +175,7 @@ def _sldo_observer(kind, model, disturbance, front, learner, wo):
                   s) for s in obs.output_labels]
 
 
-def _design_blocks(kind, model, front, learner, applied_u, wo):
+def _design_blocks(kind, model, options, applied_u, wo):
     """The kind's observers, each with the outputs the loop passes on as
     pairs (the loop's name, the observer's), and its law ``ctrl``."""
     if kind == "flc":
@@ -186,7 +195,7 @@ def _design_blocks(kind, model, front, learner, applied_u, wo):
                                                               + 1)])
                 for d, j, e in map(model.pick, model.names)], \
             flc_sldo(model, orders="full", name="ctrl")
-    observers = [_sldo_observer(kind, model, d, front, learner, wo)
+    observers = [_sldo_observer(kind, model, d, options, wo)
                  for d in model.names]
     # a front end's estimates of d_j'' where the chain needs them (n - j
     # >= 2; docs/nth_order.md, 'The SLDO'); none at the paper's n = 2
@@ -196,7 +205,7 @@ def _design_blocks(kind, model, front, learner, applied_u, wo):
     return observers, law
 
 
-def _tuned_observer(obs, kind, model, params, d, front, learner, wo):
+def _tuned_observer(obs, kind, model, params, d, options, wo):
     """An observer with the values of ``params`` that name its parameters:
     a block tuned (`flc_blocks.diagram.tune`), an SLDO built again with
     them (its blocks take their own)."""
@@ -205,15 +214,12 @@ def _tuned_observer(obs, kind, model, params, d, front, learner, wo):
         return obs
     if kind not in _SLDO_KINDS:
         return tune(obs, own)
-    from .sldo import sldo
-    if kind == "flc-sldo-hodo":
-        front = hodo(model, wo, disturbance=d, name="front")
-    return sldo(model, front=front, learner=learner, disturbance=d,
-                name=obs.name, params=own)
+    return _sldo(kind, model, d, options, wo, own)
 
 
 def controller(kind, model=None, *, front=None, learner=None,
-               applied_u=False, name="controller", params=None):
+               innovation="sldo", applied_u=False, name="controller",
+               params=None):
     """The observers and the law of a design, as one system.
 
     Parameters
@@ -239,6 +245,11 @@ def controller(kind, model=None, *, front=None, learner=None,
         ``t2nfs(type2=False)``), e.g. `flc_blocks.learners.sign_integrator`
         or `flc_blocks.sldo.scaled_learner`; a continuous block with the
         learner's signals.
+    innovation : {"sldo", "bndo"}
+        The SLDO kinds: what the SLDO's inner BNDO subtracts in its
+        innovation, its own estimate (the default, under which the paper's
+        (43) holds) or the BNDO's (the literal reading, for comparison;
+        `flc_blocks.sldo`, docs/deviations.md).
     applied_u : bool
         The design sees the input the plant receives (input ``ua``; after
         delay, hold and actuator) instead of its own output (the paper's
@@ -286,22 +297,25 @@ def controller(kind, model=None, *, front=None, learner=None,
         raise TypeError(f"params: expected a dict, got "
                         f"{type(params).__name__}")
     params = dict(params or {})
-    if kind not in _SLDO_KINDS[:2] and front is not None:
-        raise TypeError(f"front: taken by {_SLDO_KINDS[:2]}, not {kind!r}"
-                        + (" (whose name fixes it)"
-                           if kind == "flc-sldo-hodo" else ""))
-    if kind not in _SLDO_KINDS and learner is not None:
-        raise TypeError(f"learner: taken by the SLDO kinds {_SLDO_KINDS}, "
-                        f"not {kind!r}")
+    if kind not in _SLDO_KINDS and (front, learner, innovation) != (
+            None, None, "sldo"):
+        raise TypeError(f"front, learner, innovation: taken by the SLDO "
+                        f"kinds {_SLDO_KINDS}, not {kind!r}")
+    if kind == "flc-sldo-hodo" and front is not None and \
+            "v" in front.input_labels:
+        raise TypeError("front: 'flc-sldo-hodo' is the SLDO on a front end "
+                        "(hodo(model, wo)); a derivative block is "
+                        "'flc-sldo''s")
     if kind not in _WO_KINDS and "wo" in params:
         raise ValueError(f"params: wo is a parameter of {_WO_KINDS}, not "
                          f"{kind!r}")
     wo = check("wo", params.pop("wo", PARAMETERS["wo"].default))
     check_gain_set(model.n, params, integral=kind == "flc-i")
-    observers, law = _design_blocks(kind, model, front, learner, applied_u,
-                                    wo)
-    observers = [(_tuned_observer(obs, kind, model, params, d, front,
-                                  learner, wo), passed)
+    sldo_options = {"front": front, "learner": learner,
+                    "innovation": innovation}
+    observers, law = _design_blocks(kind, model, sldo_options, applied_u, wo)
+    observers = [(_tuned_observer(obs, kind, model, params, d, sldo_options,
+                                  wo), passed)
                  for (obs, passed), d in zip(observers, model.names)]
     law = tune(law, params)
     known = set(law.params).union(*(o.params for o, _ in observers))
@@ -494,10 +508,10 @@ def _discretized(b, dt):
     return b
 
 
-def _wire(ctrl, plant, hw, dt=0, per_sample=None):
+def _wire(ctrl, plant, hw, dt=0, per_sample=None, sampled=False):
     """The loop of `closed_loop` (``dt`` 0) or its sampled-data form
-    (`sample`: every block with states discretized at ``dt``, holds of
-    ``per_sample`` steps)."""
+    (`sample`, ``sampled``: every block with states discretized at ``dt``,
+    holds of ``per_sample`` steps unless None, a delay exact)."""
     model = ctrl.model
     xs = list(model.states)
     n = model.n
@@ -538,29 +552,31 @@ def _wire(ctrl, plant, hw, dt=0, per_sample=None):
         connections.append(["zoh_u.u", command])
         command = "zoh_u.u_h"
     if isinstance(hw.delay, numbers.Real):
-        if per_sample is None:
+        if not sampled:
             delay = act.transport_delay(hw.delay)
         else:
-            samples = hw.delay / (per_sample * dt)
+            per = per_sample or 1
+            period = per * (1.0 if dt is True else dt)
+            samples = hw.delay / period
             if abs(samples - round(samples)) > 1e-9 * samples:
                 raise ValueError(f"delay: must be a whole number of samples "
-                                 f"({per_sample * dt:.6g} s) in a sampled "
-                                 f"loop, got {hw.delay} s")
-            delay = act.sample_hold(per_sample, n_delay=int(round(samples)),
+                                 f"({period:.6g} s) in a sampled loop, got "
+                                 f"{hw.delay} s")
+            delay = act.sample_hold(per, n_delay=int(round(samples)),
                                     name="delay", dt=dt)
     elif hw.delay is not None:
         delay = _single("delay", hw.delay)
     connections += [[dst, command] for dst in ctrl.feedback]
     asked = command
     if delay is not None:
-        delay = _discretized(delay, dt if per_sample is not None else 0)
+        delay = _discretized(delay, dt if sampled else 0)
         blocks.append(delay)
         connections.append([f"{delay.name}.{delay.input_labels[0]}", asked])
         asked = f"{delay.name}.{delay.output_labels[0]}"
     applied = asked
     if hw.actuator is not None:
         a = _discretized(_single("actuator", hw.actuator),
-                         dt if per_sample is not None else 0)
+                         dt if sampled else 0)
         blocks.append(a)
         connections.append([f"act.{a.input_labels[0]}", asked])
         applied = f"act.{a.output_labels[0]}"
@@ -615,7 +631,7 @@ def _set_params(loop, params):
     loop.params = loop.params | values
 
 
-def sample(sys, dt, *, rate=None):
+def sample(sys, dt, *, rate=None, per_block=False):
     """A system in discrete time: one RK4 step per sample, or a sampled-data
     loop.
 
@@ -636,6 +652,11 @@ def sample(sys, dt, *, rate=None):
         system is one discrete block (`flc_blocks.discretize`): the paper's
         diagram stepped at its sampling, the disturbance held over the
         step.
+    per_block : bool
+        Without ``rate``: every block of a `ClosedLoop` discretized on its
+        own at ``dt`` and no holds, a delay exact (the controller sampled at
+        every step; ``rate = 1/dt`` with its holds, which are then the
+        identity, gives the same numbers with more states).
 
     Returns
     -------
@@ -652,15 +673,17 @@ def sample(sys, dt, *, rate=None):
     >>> loop.params["n_hold"], loop.params["n_delay"]
     (10.0, 1.0)
     """
-    if rate is None:
+    if rate is None and not per_block:
         return discretize(sys, dt)
     if not isinstance(sys, ClosedLoop) or sys.isdtime(strict=True):
-        raise TypeError(f"rate: a sampled-data loop is built from a "
-                        f"continuous flc_blocks.ClosedLoop, got "
+        raise TypeError(f"rate, per_block: a sampled-data loop is built from "
+                        f"a continuous flc_blocks.ClosedLoop, got "
                         f"{type(sys).__name__}")
     dt = check_dt(dt)
     if not dt:
         raise ValueError("dt: sample needs a step dt > 0 or True")
+    if rate is None:
+        return _wire(sys.controller, sys.plant, sys.hardware, dt, None, True)
     step = 1.0 if dt is True else dt
     per_sample = 1.0 / (check_positive("rate", rate) * step)
     if abs(per_sample - round(per_sample)) > 1e-9 * per_sample:
@@ -668,7 +691,7 @@ def sample(sys, dt, *, rate=None):
                          f"steps, got {per_sample:.6g} (rate = {rate}, dt = "
                          f"{dt})")
     return _wire(sys.controller, sys.plant, sys.hardware, dt,
-                 int(round(per_sample)))
+                 int(round(per_sample)), True)
 
 
 # -- the 0.1 spellings --------------------------------------------------------
@@ -721,9 +744,6 @@ def _old_closed_loop(kind, plant, actuator, sensor, delay, name, params,
                          if k in ("n_mf", "type2", "learn_q")})
         learner = scaled_learner(inner) if scaled else inner
     innovation = structure.get("innovation", "sldo")
-    if innovation != "sldo":
-        raise TypeError("closed_loop: innovation='bndo' is sldo()'s; wire "
-                        "it with controller pieces")
     if isinstance(sensor, numbers.Real):
         sensor = act.quantizer(sensor, signals=list(model.states))
     chain = ([measurement_noise(model.n)] if noise else []) + (
@@ -731,7 +751,8 @@ def _old_closed_loop(kind, plant, actuator, sensor, delay, name, params,
             sensor, (list, tuple)) else [sensor])
     gains = kw | dict(params or {})
     ctrl = controller(kind, model, front=front, learner=learner,
-                      applied_u=applied_u, params=gains or None)
+                      innovation=innovation, applied_u=applied_u,
+                      params=gains or None)
     if plant_error is not None:
         eps_a, eps_b = plant_error
         plant_sys = act.perturbed_plant(
@@ -747,8 +768,7 @@ def _old_closed_loop(kind, plant, actuator, sensor, delay, name, params,
                        sensor=chain or None, delay=delay,
                        name=kind if name is None else name, **names)
     if dt and (sampled or rate is not None):
-        return sample(loop, dt, rate=1.0 / (1.0 if dt is True else dt)
-                      if rate is None else rate)
+        return sample(loop, dt, rate=rate, per_block=rate is None)
     if sampled:
         raise ValueError("sampled: needs a sample time dt > 0 (rate= makes "
                          "the loop sampled)")
@@ -773,9 +793,10 @@ def _new_call(kind, model, front, learner, applied_u, params, plant,
     loop += ["sensor=[measurement_noise(n), ...]"] * bool(sensor)
     loop += [f"delay={delay!r}"] * (delay is not None)
     text = f"closed_loop({', '.join(loop)})"
-    if dt and (sampled or rate is not None):
-        step = 1.0 if dt is True else dt
-        return f"sample({text}, {dt!r}, rate={rate or 1 / step!r})"
+    if dt and rate is not None:
+        return f"sample({text}, {dt!r}, rate={rate!r})"
+    if dt and sampled:
+        return f"sample({text}, {dt!r}, per_block=True)"
     return f"sample({text}, {dt!r})" if dt else text
 
 

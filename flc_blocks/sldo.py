@@ -591,9 +591,16 @@ def sldo(model, front=None, learner=None, *args, innovation="sldo",
     feed = innovation == "sldo"
     head, diff = _front_end(model, front, feed, disturbance)
     learner = _learner(t2nfs() if learner is None else learner)
-    blocks = [_for_channel(b, channel, model) for b in
-              (head, diff, conventional_law(), learner) if b is not None]
-    blocks = [tune(b, params) for b in blocks]
+    blocks = [b for b in (head, diff, conventional_law(), learner)
+              if b is not None]
+    own = set().union(*(b.params for b in blocks))
+    blocks = [tune(_for_channel(b, channel, model), params) for b in blocks]
+    renamed = own - set().union(*(b.params for b in blocks))
+    base = sorted(k for k in params or () if k in renamed)
+    if base:
+        raise ValueError(f"params: the SLDO of channel {channel} names its "
+                         f"parameters {[channel_param(k, channel) for k in base]},"
+                         f" got {base}")
     _unknown(params, blocks, f"the SLDO '{name}'")
     head, *rest = blocks
     diff, law, learner = (None, *rest) if diff is None else rest

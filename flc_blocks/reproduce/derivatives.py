@@ -435,10 +435,10 @@ def markdown(rows, study):
 def _toolbox_default():
     """The toolbox's default realization and tuning, as `choose_default`
     names them."""
-    from ..sldo import SLDO_DEFAULTS
-    kind = SLDO_DEFAULTS["derivative"]
+    from ..parameters import PARAMETERS
+    kind = "filter"                    # sldo's front by default
     key = REALIZATIONS[kind][0]
-    return f"{kind} {SLDO_DEFAULTS[key]:g}"
+    return f"{kind} {PARAMETERS[key].default:g}"
 
 
 def figure(rows, study=None, snr=SNR):

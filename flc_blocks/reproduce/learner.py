@@ -54,7 +54,7 @@ from .. import metrics as m
 from ..learners import (adaptive_integrator, consequent_learner,
                         sign_integrator)
 from ..loops import learner_loop
-from ..sldo import _TUNING
+from ..sldo_options import DERIVATIVES as _TUNING
 from ..t2nfs import t2nfs
 from .figures import legend_outside, subtitle
 from .progress import null_progress

@@ -275,8 +275,8 @@ def markdown(rows, study=None):
     str
         The text.
     """
-    from ..smc import SMC_DEFAULTS
-    c, k, phi = (SMC_DEFAULTS[n] for n in ("c_s", "k_s", "phi_s"))
+    from ..parameters import defaults
+    c, k, phi = defaults("c_s", "k_s", "phi_s").values()
     lam = k / phi
     clean = ["controller", "segment"] + list(_METRICS)
     parts = [f"# {TITLE}", "",

@@ -393,7 +393,7 @@ class Study:
         ['d']
         """
         from ..loops import closed_loop
-        from ..sldo import _TUNING, _TUNING_NAMES
+        _TUNING, _TUNING_NAMES = DERIVATIVES, TUNING_NAMES
         p = {k: v for k, v in (self.params | override).items()
              if kind in _TAKES[k]}
         if kind in _SLDO:              # only the realization's own tuning
