@@ -619,7 +619,7 @@ def _set_params(loop, params):
         return
     unknown = sorted(set(params) - set(loop.params), key=str)
     if unknown:
-        raise ValueError(f"params: no block of the loop '{loop.name}' has "
+        raise ValueError(f"params: the loop '{loop.name}' has no "
                          f"parameter(s) {unknown}; it has "
                          f"{sorted(loop.params, key=str)}")
     values = {k: check(k, v) for k, v in params.items()}

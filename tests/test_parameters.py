@@ -24,22 +24,31 @@ BLOCKS = [fb.plant(M), fb.bndo(M), fb.flc(M), fb.flc_i(M, anti_windup=True),
           higher_order_observer(M), fb.smc_do(M), sign_integrator(),
           adaptive_integrator(), consequent_learner(), fb.actuator(1.0),
           fb.actuator(1.0, rate_max=2.0), fb.transport_delay(0.1),
-          fb.sample_hold(2, n_delay=1, dt=True), fb.quantizer(0.1),
+          fb.sample_hold(1, n_delay=1, dt=True), fb.quantizer(0.1),
           fb.model_error(M)]
 LOOPS = [fb.closed_loop(k) for k in fb.KINDS + fb.DESIGN_KINDS
-         + fb.PEER_KINDS] + [fb.closed_loop(k, M3) for k in fb.KINDS]
+         + fb.PEER_KINDS]
+LOOPS3 = [fb.closed_loop(k, M3, name=f"{k}-3") for k in fb.KINDS]
 
 
-@pytest.mark.parametrize("sys", BLOCKS + LOOPS, ids=lambda s: s.name)
+@pytest.mark.parametrize("sys", BLOCKS + LOOPS + LOOPS3,
+                         ids=lambda s: s.name)
 def test_every_parameter_is_declared(sys):
     """Each name a block or loop carries resolves to a declaration, and a
     name with a default of its own carries that default (the paper's
-    values, Section 4)."""
+    values, Section 4), but the gains of n = 3 (those of (s + 2)^3)."""
     for name, value in sys.params.items():
         p = P.lookup(name)
         assert p is not None, name
-        if name in P.PARAMETERS and p.default is not None:
+        if name in P.PARAMETERS and p.default is not None and not (
+                sys in LOOPS3 and name in ("k1", "k2", "ki")):
             assert value == p.default, name
+
+
+def test_order_3_gains_are_s_plus_2_cubed():
+    """(s + 2)^3 = s^3 + 6 s^2 + 12 s + 8, by hand."""
+    assert {k: LOOPS3[0].params[k] for k in ("k1", "k2", "k3")} == {
+        "k1": 8.0, "k2": 12.0, "k3": 6.0}
 
 
 def test_the_papers_values():

@@ -9,8 +9,8 @@ inputs at zero).  Operating points are given as python-control gives them: an
 `OperatingPoint` (``control.OperatingPoint``), an array of states (inputs
 zero) or a pair ``(x, u)``.
 
-Discrete loops (``closed_loop(kind, dt=h)``, sampled or not, or any discrete
-diagram of blocks) are analysed in z: `linearize` returns the discrete
+Discrete loops (``sample(closed_loop(kind), h)``, sampled-data or not, or
+any discrete diagram of blocks) are analysed in z: `linearize` returns the discrete
 linearization (``dt = h``) of the step map, `poles` its eigenvalues z (stable
 iff ``|z| < 1``), `disturbance_tf` a transfer function in z, and
 `operating_point` solves :math:`x = F(x, u)`.  At an equilibrium of the

@@ -6,6 +6,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.signal
 
+from ..parameters import check, defaults
+from ..realization import moved_to_params
 from ..validation import check_finite
 from .linearization import linearize
 from .operating import _check_signal
@@ -121,18 +123,19 @@ def closed_loop_equation(loop, output="x1", *, input="d", op=None,
     return ClosedLoopEquation(den, num[0], output, input)
 
 
-def paper_equation(kind, *, k1=3.0, k2=5.0, ki=3.0, l1=5.0):
+def paper_equation(kind, params=None, **kwargs):
     """The paper's closed-loop equation from d to x1 for one kind of loop.
 
-    See the table of this module: (3), (5) corrected, (10) with (13).  The
-    defaults are the paper's gains (Section 4).
+    See the table of this module: (3), (5) corrected, (10) with (13).
 
     Parameters
     ----------
     kind : {"flc", "flc-i", "flc-bndo"}
         The loop.
-    k1, k2, ki, l1 : float
-        Gains; those a kind does not use are ignored.
+    params : dict, optional
+        The gains ``k1``, ``k2``, ``ki``, ``l1`` by name, the paper's
+        (Section 4, `flc_blocks.parameters`) by default; those a kind does
+        not use are ignored.
 
     Returns
     -------
@@ -144,8 +147,18 @@ def paper_equation(kind, *, k1=3.0, k2=5.0, ki=3.0, l1=5.0):
     >>> print(paper_equation("flc-bndo"))
     x1''' + 10 x1'' + 28 x1' + 15 x1 = d'' + 10 d'
     """
-    k1, k2 = check_finite("k1", k1), check_finite("k2", k2)
-    ki, l1 = check_finite("ki", ki), check_finite("l1", l1)
+    params = moved_to_params("paper_equation", kwargs, params,
+                             ("k1", "k2", "ki", "l1"))
+    if kwargs:
+        raise TypeError(f"paper_equation: unexpected keyword argument(s) "
+                        f"{sorted(kwargs)}")
+    values = defaults("k1", "k2", "ki", "l1")
+    unknown = sorted(set(params or ()) - set(values))
+    if unknown:
+        raise ValueError(f"params: the paper's equations have no parameter(s)"
+                         f" {unknown}; they take {list(values)}")
+    values |= {k: check(k, v) for k, v in (params or {}).items()}
+    k1, k2, ki, l1 = (values[k] for k in ("k1", "k2", "ki", "l1"))
     if kind == "flc":
         return ClosedLoopEquation([1.0, k2, k1], [1.0, k2])
     if kind == "flc-i":

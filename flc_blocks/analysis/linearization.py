@@ -7,7 +7,7 @@ import numpy as np
 import control as ct
 import scipy.linalg
 
-from ..validation import check_params, check_positive
+from ..validation import FlcBlocksWarning, check_params, check_positive
 from .operating import RESIDUAL_TOL, _parts, operating_point
 
 __all__ = ["linearize", "poles"]
@@ -81,8 +81,9 @@ def linearize(loop, op=None, u=None, *, params=None, eps=1e-5):
     the smoothed sign (56) at :math:`s = 0`, on which a plain central
     difference errs by :math:`h/\\delta` relative).  Where :math:`R_+` and
     :math:`R_-` differ (a guard or a clip switching at the point, a true
-    corner) the block has no derivative there: a `RuntimeWarning` names the
-    block and the coordinate, and the average is returned.
+    corner) the block has no derivative there: a
+    `flc_blocks.FlcBlocksWarning` names the block and the coordinate, and
+    the average is returned.
 
     A discretized block or diagram (`flc_blocks.discretize`) is linearized
     in z: where its continuous system is at rest (every state derivative
@@ -237,7 +238,7 @@ def _linear_block(sys, t, x, u, params, eps):
                       f"in {names[j]!r} at {v[j]:.6g}: d {rows[i]} / "
                       f"d {names[j]} is {J[i, j] + jump[i, j] / 2:.6g} to "
                       f"the right and {J[i, j] - jump[i, j] / 2:.6g} to the "
-                      f"left; the average is used", RuntimeWarning,
+                      f"left; the average is used", FlcBlocksWarning,
                       stacklevel=4)
     return J[:nx, :nx], J[:nx, nx:], J[nx:, :nx], J[nx:, nx:]
 
