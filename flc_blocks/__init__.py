@@ -1,16 +1,19 @@
 """flc_blocks: Kayacan & Fossen (2019) feedback linearization control with
 disturbance observers, as python-control blocks.
 
-Blocks (each returns a `control.NonlinearIOSystem` with named signals):
-`plant`, `sensor`, `bndo`, `t2nfs`, `sldo` (with `differentiator`,
-`conventional_law`), `flc`, `flc_i`, `flc_bndo`, `flc_sldo`, and the
-paper's cited peer `smc_do`; learners beyond the paper's (`sign_integrator`,
-`adaptive_integrator`, `consequent_learner`) and derivative realizations
-for the SLDO (`levant_differentiator`, `hodo`); the real loop's actuator
-limit, delay, hold, quantizer and model error (`actuator`,
-`transport_delay`, `sample_hold`, `quantizer`, `model_error`).
-Closed loops: `closed_loop` (the paper's `KINDS`, the designs beyond it
-`DESIGN_KINDS`, the peer's `PEER_KINDS`), `learner_loop`, `initial_state`.
+Blocks (each returns a `control.NonlinearIOSystem` with named signals,
+its parameters declared once in `flc_blocks.parameters`): `plant`,
+`measurement_noise`, `bndo`, `t2nfs`, `sldo` (with `differentiator`,
+`conventional_law`, `scaled_learner`), `flc`, `flc_i`, `flc_bndo`,
+`flc_sldo`, and the paper's cited peer `smc_do`; learners beyond the
+paper's (`sign_integrator`, `adaptive_integrator`, `consequent_learner`)
+and derivative realizations for the SLDO (`levant_differentiator`,
+`hodo`); the real loop's actuator limit, delay, hold, quantizer and model
+error (`actuator`, `transport_delay`, `sample_hold`, `quantizer`,
+`model_error`, `perturbed_plant`).
+Designs and loops, three verbs: `controller` (the paper's `KINDS`, the
+designs beyond it `DESIGN_KINDS`, the peer's `PEER_KINDS`), `closed_loop`
+and `sample`; `initial_state`.
 Scenario: `paper_time`, `paper_disturbance`, `step`, `multisine`.  Real
 plants from the literature in the chain form: `supply_vessel`, `dc_motor`
 (`RealPlant`).  Analysis: `linearize`, `poles`, `disturbance_tf`, ...
@@ -29,16 +32,19 @@ import types
 
 __all__ = [
     "Model", "paper_model", "Kernel", "block", "discretize",
-    "plant", "sensor", "bndo", "flc", "flc_i", "flc_bndo", "flc_sldo",
-    "pole_placement", "smc_do",
+    "plant", "measurement_noise", "sensor", "bndo", "flc", "flc_i",
+    "flc_bndo", "flc_sldo", "pole_placement", "smc_do",
     "t2nfs", "sgn", "sldo", "differentiator", "conventional_law",
+    "scaled_learner",
     "sign_integrator", "adaptive_integrator", "consequent_learner",
     "levant_differentiator", "hodo",
     "actuator", "transport_delay", "sample_hold", "quantizer", "model_error",
+    "perturbed_plant",
     "paper_time", "step", "multisine", "paper_disturbance",
     "RealPlant", "supply_vessel", "dc_motor",
-    "KINDS", "DESIGN_KINDS", "PEER_KINDS", "closed_loop", "learner_loop",
-    "initial_state",
+    "KINDS", "DESIGN_KINDS", "PEER_KINDS", "Controller", "ClosedLoop",
+    "controller", "closed_loop", "sample", "learner_loop", "initial_state",
+    "Block", "parameters",
     "simulate", "simulate_batch", "program_info", "Study", "reproduce",
     "held_states", "operating_point", "linearize", "poles",
     "disturbance_tf",
@@ -49,7 +55,7 @@ __all__ = [
 #: Public name -> the module that defines it.
 _WHERE = {
     "Model": "model", "paper_model": "model",
-    "Kernel": "realization", "block": "realization",
+    "Kernel": "realization", "block": "realization", "Block": "realization",
     "discretize": "realization",
     "plant": "plant", "sensor": "plant", "bndo": "bndo",
     "flc": "controllers", "flc_i": "controllers", "flc_bndo": "controllers",
