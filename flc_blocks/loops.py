@@ -76,7 +76,8 @@ from .plant import _check_model, measurement_noise, plant as plant_block
 from .realization import discretize, initial_state as _initial_state, \
     naming_keywords, picklable, rename
 from .smc import smc_do, surface_gain_names
-from .validation import check_dt, check_positive, deprecated
+from .validation import check_dt, check_params_dict, check_positive, \
+    deprecated
 
 __all__ = ["KINDS", "DESIGN_KINDS", "PEER_KINDS", "Controller", "ClosedLoop",
            "controller", "closed_loop", "sample", "learner_loop",
@@ -293,10 +294,7 @@ def controller(kind, model=None, *, front=None, learner=None,
     if not isinstance(applied_u, bool):
         raise TypeError(f"applied_u: expected True or False, got "
                         f"{applied_u!r}")
-    if params is not None and not isinstance(params, dict):
-        raise TypeError(f"params: expected a dict, got "
-                        f"{type(params).__name__}")
-    params = dict(params or {})
+    params = check_params_dict(params)
     if kind not in _SLDO_KINDS and (front, learner, innovation) != (
             None, None, "sldo"):
         raise TypeError(f"front, learner, innovation: taken by the SLDO "
@@ -479,9 +477,7 @@ def closed_loop(controller, plant=None, *, actuator=None, sensor=None,
     if not isinstance(controller, Controller):
         raise TypeError(f"controller: expected a flc_blocks.Controller or a "
                         f"kind, got {type(controller).__name__}")
-    if params is not None and not isinstance(params, dict):
-        raise TypeError(f"params: expected a dict, got "
-                        f"{type(params).__name__}")
+    params = check_params_dict(params)
     model = controller.model
     hardware = _Hardware(
         actuator=None if actuator is None else act.actuator(
@@ -491,7 +487,7 @@ def closed_loop(controller, plant=None, *, actuator=None, sensor=None,
         delay=None if delay is None else check_positive("delay", delay)
         if isinstance(delay, numbers.Real) else _check_block("delay", delay),
         name=controller.kind if name is None else name,
-        params=dict(params or {}),
+        params=params,
         names={k: names[k] for k in ("inputs", "outputs", "states")})
     check_gain_set(model.n, hardware.params,
                    integral=controller.kind == "flc-i")

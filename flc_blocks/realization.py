@@ -65,7 +65,8 @@ import numpy as np
 import control as ct
 
 from .parameters import check
-from .validation import check_dt, check_finite, deprecated
+from .validation import check_dt, check_finite, check_params_dict, \
+    deprecated
 
 __all__ = ["Kernel", "Block", "block", "as_block", "discretize",
            "initial_state", "naming", "naming_keywords", "moved_to_params",
@@ -615,12 +616,10 @@ def _known(what, names, kernel, name):
 def _with_params(kernel, params, name):
     """The kernel with ``params`` (python-control's keyword) over its own,
     checked by its rules."""
-    if params is None:
+    params = check_params_dict(params)
+    if not params:
         kernel.check(kernel.params)
         return kernel
-    if not isinstance(params, dict):
-        raise TypeError(f"params: expected a dict, got "
-                        f"{type(params).__name__}")
     _known("params", params, kernel, name)
     kernel = replace(kernel, params=kernel.params | {
         k: check(k, v) for k, v in params.items()})

@@ -9,7 +9,7 @@ from .parameters import finite
 
 __all__ = ["FlcBlocksWarning", "check_dt", "check_positive",
            "check_finite", "check_vector", "check_in_range", "check_count",
-           "check_pair", "check_params", "deprecated"]
+           "check_pair", "check_params", "check_params_dict", "deprecated"]
 
 
 class FlcBlocksWarning(UserWarning):
@@ -42,6 +42,20 @@ def deprecated(old, new, stacklevel=3):
 
 
 check_finite = finite
+
+
+def check_params_dict(params):
+    """``params=``: a dict of values by name, or None; returned as a dict.
+
+    Examples
+    --------
+    >>> check_params_dict(None), check_params_dict({"k1": 4.0})
+    ({}, {'k1': 4.0})
+    """
+    if params is not None and not isinstance(params, dict):
+        raise TypeError(f"params: expected a dict, got "
+                        f"{type(params).__name__}")
+    return dict(params or {})
 
 
 def check_positive(name, value):
