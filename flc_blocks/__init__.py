@@ -103,12 +103,17 @@ class _Package(types.ModuleType):
     public function (``flc_blocks.sldo``, ``.simulate``, ``.reproduce``,
     ...) does not replace the function, as an eager ``from .sldo import
     sldo`` would not.  The submodule stays importable by its full name
-    (``from flc_blocks.reproduce import claims``)."""
+    (``from flc_blocks.reproduce import claims``).  It pickles by name,
+    as pickle and cloudpickle pickle a plain module: an unpickled reference
+    is the package imported again."""
 
     def __setattr__(self, name, value):
         if name in _WHERE and isinstance(value, types.ModuleType):
             return
         super().__setattr__(name, value)
+
+    def __reduce__(self):
+        return importlib.import_module, (self.__name__,)
 
 
 sys.modules[__name__].__class__ = _Package
