@@ -14,6 +14,7 @@ numpy ufuncs on floats so that the fast simulator can compile them.
 """
 
 from dataclasses import dataclass, field
+import inspect
 from typing import Callable
 
 import numpy as np
@@ -68,6 +69,47 @@ def _channels(disturbances, n):
     return tuple(pairs)
 
 
+def _check_arity(key, f, names):
+    """``f`` callable with the positional arguments ``names``, by its
+    signature (one python cannot read, as numpy's ufuncs have, is taken)."""
+    expected = f"{key}({', '.join(names)})"
+    if not callable(f):
+        raise TypeError(f"{key}: must be a callable {expected}, got {f!r}")
+    try:
+        signature = inspect.signature(f)
+    except (TypeError, ValueError):
+        return
+    try:
+        signature.bind(*names)
+    except TypeError:
+        raise TypeError(f"{key}: must take the {len(names)} arguments "
+                        f"{expected} (the states, then the parameters), "
+                        f"positionally; it is {key}{signature}") from None
+
+
+def _b_at_origin(b, n, params):
+    """b(0, ..., 0) at the parameters, checked finite and nonzero."""
+    x = (0.0,) * n
+    try:
+        value = b(*x, *params.values())
+    except Exception as err:
+        raise ValueError(f"b: must be defined at the origin x = {x}, the "
+                         f"laws' regulation target; b{x} raised "
+                         f"{err!r}") from err
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise TypeError(f"b: must return a float; b{x} returned "
+                        f"{value!r}") from None
+    if not np.isfinite(value):
+        raise ValueError(f"b: not finite at the origin, b{x} = {value}")
+    if value == 0.0:
+        raise ValueError(f"b: vanishes at the origin x = {x}; the "
+                         "feedback-linearizing laws (2), (4), (12), (53) "
+                         "divide by b(x)")
+    return value
+
+
 @dataclass(frozen=True)
 class Model:
     """Nonlinear dynamics ``a(x)`` and input gain ``b(x)`` of the chain
@@ -78,7 +120,11 @@ class Model:
     a, b : callable
         Functions of the n states as floats, ``a(x1, ..., xn)``, returning a
         float.  ``b`` must not vanish: the feedback-linearizing laws divide
-        by it.
+        by it.  The model checks that both take the n states (and the
+        parameters) by their signatures, and evaluates ``b`` at the origin
+        alone, the laws' regulation target, where it must be finite and
+        nonzero (`b_ref`); ``a`` is evaluated where a run takes the state,
+        so a plant defined only near the origin is a model.
     name : str
         A label for reports.
     n : int
@@ -95,6 +141,12 @@ class Model:
         python-control parameters, so a change is a run-time ``params``
         value, not a new function (the fast simulator compiles nothing
         anew).
+
+    Attributes
+    ----------
+    b_ref : float
+        :math:`b(0)` at the model's parameters: the scale of the laws'
+        guard on b(x) (`flc_blocks.controllers`).
 
     Examples
     --------
@@ -142,25 +194,10 @@ class Model:
             if not np.isfinite(values[key]):
                 raise ValueError(f"{key}: must be finite, got {v!r}")
         object.__setattr__(self, "params", values)
-        p = tuple(values.values())
-        states = ", ".join(f"x{i}" for i in range(1, n + 1)) + "".join(
-            f", {key}" for key in values)
+        names = self.states + tuple(values)
         for key in ("a", "b"):
-            if not callable(getattr(self, key)):
-                raise TypeError(f"{key}: must be a callable of ({states})")
-        for x in ((0.0,) * n, (1.0,) * n):
-            try:
-                ab = float(self.a(*x, *p)), float(self.b(*x, *p))
-            except Exception as err:
-                raise TypeError(f"a, b: must take {n + len(p)} floats "
-                                f"({states}) and return a float; calling at "
-                                f"x = {x} raised {err!r}") from err
-            if not np.all(np.isfinite(ab)):
-                raise ValueError(f"a, b: non-finite value at x = {x}")
-            if ab[1] == 0.0 and not any(x):
-                raise ValueError(f"b: vanishes at the origin x = {x}; the "
-                                 "feedback-linearizing laws (2), (4), (12), "
-                                 "(53) divide by b(x)")
+            _check_arity(key, getattr(self, key), names)
+        object.__setattr__(self, "b_ref", _b_at_origin(self.b, n, values))
 
     def __hash__(self):
         return hash((self.a, self.b, self.name, self.n, self._pairs,
