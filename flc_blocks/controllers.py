@@ -34,9 +34,23 @@ n = 2 the paper's k1 = 3, k2 = 5 (ki = 3) are the defaults, for other n the
 gains of :math:`(s + 2)^n` (FLC-I: :math:`(s + 2)^{n+1}`);
 `pole_placement` gives those of any Hurwitz polynomial.
 
-Guard: where :math:`|b(x)| < 10^{-12}` the law is singular and the block raises
-`FloatingPointError` naming itself, the time and the state, instead of
-returning an infinite input.
+Guard: the law is singular where b(x) vanishes: on the way to the origin a
+trajectory along which b(x) changes sign crosses b = 0, where |u| grows
+without bound, and a simulation step may jump over that zero, where |b(x)|
+is never small.  So the guard is relative to the model's
+:math:`b_{ref} = b(0)` (`flc_blocks.Model.b_ref`, at the model's
+parameters when the block is built; the model requires it finite and
+nonzero) and catches the sign change: where
+
+.. math:: b(x) / b_{ref} < 10^{-6}
+
+(``B_MIN_RATIO``) the block raises `FloatingPointError` naming itself, the
+time and the state, instead of returning a huge or wrong-signed input.  A
+state on the other side of b = 0 from the origin raises at once.  The guard
+only compares: u is computed as in the equation above, bit for bit (the
+paper's b = 1 included).  A run-time ``params`` value that scales b(x)
+against the model's moves the threshold with it (by a factor 10^6 it would
+reach b = 0); build the model with such values instead.
 """
 
 from functools import partial
@@ -47,10 +61,11 @@ from .plant import _check_model, _model_functions, _model_params
 from .realization import Kernel, block, rename, singular_names
 from .validation import check_finite
 
-__all__ = ["flc", "flc_i", "flc_bndo", "flc_sldo", "B_MIN", "check_gains",
-           "pole_placement", "derivative_name", "DEFAULT_ROOT"]
+__all__ = ["flc", "flc_i", "flc_bndo", "flc_sldo", "B_MIN_RATIO",
+           "check_gains", "pole_placement", "derivative_name", "DEFAULT_ROOT"]
 
-B_MIN = 1e-12
+#: The guard's threshold on b(x) / b(0) (module notes).
+B_MIN_RATIO = 1e-6
 
 #: The root of the default polynomial for n != 2, (s + 2)^n.
 DEFAULT_ROOT = -2.0
@@ -61,14 +76,16 @@ def _inverse(model, jit, offset):
     law takes a vector whose first n entries are x1, ..., xn and the
     block's parameters, the model's from ``p[offset]`` on."""
     fa, fb = _model_functions(model, jit, offset)
+    scale = 1.0 / model.b_ref
+    message = (f"b(x) vanishes or changes sign (b(x)/b(0) < "
+               f"{B_MIN_RATIO:g}, b(0) = {model.b_ref:.6g}) in u = -(a(x) + "
+               f"nu)/b(x); x1, x2, b =")
 
     @jit
     def law(v, p, nu):
         bx = fb(v, p)
-        if not abs(bx) >= B_MIN:
-            raise FloatingPointError(
-                "b(x) vanishes (|b| < 1e-12) in u = -(a(x) + nu)/b(x); "
-                "x1, x2, b =", v[0], v[1], bx)
+        if not bx * scale >= B_MIN_RATIO:
+            raise FloatingPointError(message, v[0], v[1], bx)
         return -(fa(v, p) + nu) / bx
 
     return law
