@@ -14,8 +14,12 @@ from ..validation import check_finite, check_params
 __all__ = ["OperatingPoint", "operating_point", "held_states"]
 
 
-#: Largest |dx/dt| accepted at an operating point.
+#: Largest |dx/dt| accepted at an operating point, relative to the size
+#: of the terms of dx/dt where they exceed 1 (`operating_point`).
 RESIDUAL_TOL = 1e-9
+
+#: Relative step of the central differences that size the terms.
+_TERM_STEP = 1e-6
 
 
 def _check_signal(loop, name, kind, labels):
@@ -139,8 +143,29 @@ def operating_point(loop, d=0.0, *, input=None, fix=None, x0=None,
     Raises
     ------
     RuntimeError
-        If the solver fails or leaves :math:`\\max|f| > 10^{-9}` over the
-        states not fixed.
+        If the point the solver stops at leaves a state not fixed with
+        :math:`|f_i| > 10^{-9} \\max(1, S_i)` (below).
+
+    Notes
+    -----
+    The residual :math:`f_i` of each state is compared with the size of the
+    terms it is computed from, since it cannot be smaller than their
+    rounding: a DC motor's current equation carries terms of
+    :math:`10^{10}` that cancel at rest.  In each block of the diagram
+    (nested diagrams looked into) the terms of state i's rate are sized by
+    the block's own Jacobian at the point, over its states and inputs
+    :math:`v_j` there,
+
+    .. math:: S_i = \\sum_j \\Big|\\frac{\\partial f_i}{\\partial v_j}\\,
+              v_j\\Big|
+
+    (central differences; for a linear block the sum of its terms' sizes
+    exactly), and a point is an equilibrium when every state not fixed has
+    :math:`|f_i| \\le 10^{-9} \\max(1, S_i)`: absolute at the paper's unit
+    scale, relative beyond it.  A discrete loop's rate is :math:`F(x) - x`,
+    its terms those of :math:`F` (so :math:`x_i` among them).  The root
+    finder's own convergence flag is not required: where the terms are
+    large it stops at their rounding before its step criterion holds.
 
     Examples
     --------
@@ -192,15 +217,104 @@ def operating_point(loop, d=0.0, *, input=None, fix=None, x0=None,
     rate = loop.dynamics(0.0, op.states, u0, params)
     if loop.isdtime(strict=True):
         rate = rate - op.states
-    residual = np.max(np.abs(rate[free]), initial=0.0)
-    if not op.result.success or residual > RESIDUAL_TOL:
+    residual = np.abs(rate[free])
+    if not np.all(np.isfinite(residual)):
+        excess = np.where(np.isfinite(residual), 0.0, np.inf)
+    else:
+        scale = np.maximum(1.0, _term_sizes(loop, op.states, u0,
+                                            params or {})[free])
+        excess = residual / (RESIDUAL_TOL * scale)
+    if np.any(excess > 1.0):
+        k = int(np.argmax(excess))
         raise RuntimeError(f"operating_point: no equilibrium of "
-                           f"'{loop.name}' found at d = {d} "
-                           f"(max |dx/dt| = {residual:.3g}, solver: "
-                           f"{op.result.message}); fix states with a "
-                           f"continuum of equilibria, or try "
+                           f"'{loop.name}' found at d = {d} (|dx/dt| of "
+                           f"'{loop.state_labels[free[k]]}' = "
+                           f"{residual[k]:.3g}, {excess[k]:.3g} x its "
+                           f"tolerance; solver: {op.result.message}); fix "
+                           f"states with a continuum of equilibria, or try "
                            f"root_method='lm'")
     return OperatingPoint(loop, op.states, op.inputs, op.outputs, op.result)
+
+
+def _term_sizes(sys, x, u, params):
+    """:math:`S_i` of `operating_point`, for each state of ``sys``."""
+    return _magnitudes(sys, x, u, np.abs(x), np.abs(u), params, {})[0]
+
+
+def _magnitudes(sys, x, u, mx, mu, params, jacobians):
+    """``(S, M)``: the sizes of the terms of the state rates and of the
+    outputs of ``sys`` at ``(x, u)``, given the sizes ``mx``, ``mu`` of its
+    states and inputs; ``jacobians`` keeps each block's [f; g] Jacobian."""
+    if isinstance(sys, ct.InterconnectedSystem):
+        ub, parts = _signals(sys, x, u, params), list(_parts(sys))
+        Mc, Mi, Mo = (np.abs(m) for m in (sys.connect_map, sys.input_map,
+                                          sys.output_map))
+        mub = Mi @ mu
+        for _ in range(len(parts) + 1):
+            found = [_magnitudes(s, x[sx], ub[su], mx[sx], mub[su],
+                                 _block_params(sys, s, params), jacobians)
+                     for s, sx, su in parts]
+            my = np.concatenate([m for _, m in found])
+            new = Mc @ my + Mi @ mu
+            if np.array_equal(new, mub):
+                break
+            mub = new
+        sizes = np.concatenate([S for S, _ in found] or [np.zeros(0)])
+        return sizes, Mo @ np.concatenate([my, mub])
+    key = id(sys), x.tobytes(), u.tobytes()
+    if key not in jacobians:
+        jacobians[key] = _jacobian(sys, x, u, params)
+    sizes = np.abs(jacobians[key]) @ np.concatenate([mx, mu])
+    return sizes[:sys.nstates], sizes[sys.nstates:]
+
+
+def _jacobian(sys, x, u, params):
+    """The Jacobian of a block's ``[f; g]`` (rate, or next state, and
+    output) in ``[x; u]``, by central differences (a `control.StateSpace`
+    its matrices)."""
+    if isinstance(sys, ct.StateSpace):
+        return np.block([[sys.A, sys.B], [sys.C, sys.D]])
+    nx = sys.nstates
+
+    def f(v):
+        y = np.reshape(sys.output(0.0, v[:nx], v[nx:], params), -1)
+        if not nx:
+            return y
+        return np.concatenate([np.reshape(
+            sys.dynamics(0.0, v[:nx], v[nx:], params), -1), y])
+
+    v = np.concatenate([x, u])
+    columns = []
+    for j in range(v.size):
+        e = np.zeros(v.size)
+        e[j] = _TERM_STEP * max(1.0, abs(v[j]))
+        columns.append((f(v + e) - f(v - e)) / (2.0 * e[j]))
+    return np.column_stack(columns) if columns else np.zeros((nx, 0))
+
+
+def _block_params(diagram, sys, params):
+    """A block's parameters in a diagram: its own, the diagram's, then
+    those given."""
+    return sys.params | diagram.params | params
+
+
+def _signals(diagram, x, u, params):
+    """The blocks' inputs at (x, u): the fixed point of u_b = M_c y_b + M_i u
+    that python-control's interconnect iterates to."""
+    def output(sys, sx, su):
+        if isinstance(sys, ct.StateSpace):      # takes no parameters
+            return sys.C @ x[sx] + sys.D @ ub[su]
+        return np.reshape(sys.output(0.0, x[sx], ub[su],
+                                     _block_params(diagram, sys, params)), -1)
+
+    ub = diagram.input_map @ u
+    for _ in range(len(diagram.syslist) + 1):
+        yb = np.concatenate([output(*part) for part in _parts(diagram)])
+        new = diagram.connect_map @ yb + diagram.input_map @ u
+        if np.array_equal(new, ub):
+            return ub
+        ub = new
+    raise RuntimeError(f"loop: '{diagram.name}' has an algebraic loop")
 
 
 def held_states(loop):
