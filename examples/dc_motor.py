@@ -43,7 +43,7 @@ from flc_blocks.reproduce.plants import design, kinds, motor_load
 
 motor = dc_motor()
 model = motor.model()                # n = 3, disturbances d2, d3
-K, R = (motor.parameters[k][0] for k in ("K", "R"))
+K, R = (motor.params[k] for k in ("K_m", "R_m"))
 print(f"{motor.name}: channels of T_L {motor.disturbances}, "
       f"d_i = c_i T_L with c = {motor.channels}")
 

@@ -15,34 +15,78 @@ from flc_blocks.reproduce.plants import design, kinds, plant_study, \
 from flc_blocks.reproduce.study import Study
 
 # The sources' numbers, typed from them (module docstring of plants.py).
-FOSSEN_1996 = {"m": 6000e3, "L": 76.2, "g": 9.8, "M11bis": 1.1274,
+FOSSEN_1996 = {"m": 6000e3, "L": 76.2, "g": 9.81, "M11bis": 1.1274,
                "D11bis": 0.0358}
 CTMS = {"J": 3.2284e-6, "b": 3.5077e-6, "K": 0.0274, "R": 4.0, "L": 2.75e-6}
+#: The motor's parameter of each CTMS symbol.
+MOTOR_NAMES = {"J": "J_m", "b": "B_m", "K": "K_m", "R": "R_m", "L": "L_m"}
+#: The vessel's main propellers in MSS SIMsupply.m and PythonVehicleSimulator
+#: supply.py: thrust coefficient [N/rpm^2], top speed [rpm], time constant [s].
+PROPELLER = {"K": 31.2, "n_max": 160.0, "T_n": 1.0}
+
+
+def _design(kind, plant, bandwidth, scale, **loop):
+    """The plant study's parameters (flc_blocks.reproduce.plants.design,
+    whose rule scales every parameter of a loop built on the plant's model
+    without run-time parameters, `RealPlant.model`)."""
+    with pytest.warns(DeprecationWarning, match="model\\(\\) is deprecated"):
+        model = plant.model()
+    return design(kind, model, bandwidth, scale, **loop)
 
 
 def test_parameters_are_the_cited_ones():
     """Each number of each source appears in the module docstring beside
-    its source, and the plants hold exactly those numbers (the vessel's
+    its source, and the plants hold exactly those numbers as their
+    run-time parameters, each with a unit and a source (the vessel's
     through the bis scaling M11 = m M'', D11 = m sqrt(g/L) D'')."""
     doc = " ".join(plants.__doc__.split())
     for cite in ("Fossen, S. I. Sagatun", "Control Engineering Practice",
-                 "VESSELS/supply.m", "DC Motor Position: System Modeling",
+                 "CRAFT/SHIP/models/supply.m", "CRAFT/SHIP/SIMsupply.m",
+                 "vehicles/supply.py", "DC Motor Position: System Modeling",
                  "Handbook of Marine Craft"):
         assert cite in doc
     for text in ("1.1274", "0.0358", "76.2", "3.2284", "3.5077", "0.0274",
-                 "2.75"):
+                 "2.75", "31.2", "160"):
         assert text in doc
-    v = supply_vessel().parameters
+    v = supply_vessel()
     f = FOSSEN_1996
-    assert v["M11"][0] == f["m"] * f["M11bis"]
-    assert v["D11"][0] == pytest.approx(
+    assert v.params == {"M11": v.parameters["M11"].value,
+                        "D11": v.parameters["D11"].value}
+    assert v.params["M11"] == f["m"] * f["M11bis"]
+    assert v.params["D11"] == pytest.approx(
         f["m"] * np.sqrt(f["g"] / f["L"]) * f["D11bis"], rel=1e-15)
-    assert {k: v[k][0] for k in ("m", "L", "g")} == \
-        {k: f[k] for k in ("m", "L", "g")}
-    assert {k: val for k, (val, _) in dc_motor().parameters.items()} == CTMS
-    for p in (supply_vessel(), dc_motor()):
-        assert "u_max" in p.sources and "assumed" in p.sources["u_max"]
+    assert f"g = {f['g']} m/s^2" in v.parameters["D11"].source
+    m = dc_motor()
+    assert m.params == {MOTOR_NAMES[k]: c for k, c in CTMS.items()}
+    for p in (v, m):
+        assert list(p.parameters) == list(p.params)
+        assert all(q.unit and q.source for q in p.parameters.values())
         assert p.u_max > 0 and len(p.noise) == p.order
+    assert "assumed" in m.sources["u_max"]
+    assert "SIMsupply.m" in v.sources["u_max"] and \
+        "assumed" not in v.sources["u_max"]
+
+
+def test_vessel_thrust_and_lag_are_the_sources():
+    """The vessel's limit is its two main propellers' thrust at top speed,
+    2 K n_max^2 = 2 x 31.2 x 160^2 N (exactly), and its actuator the
+    first-order lag of the propellers' time constant: at any command u and
+    thrust u_a, u_a' = (sat(u) - u_a) / T_n, the block's rate limit never
+    acting (exact); the motor's actuator is the static 12 V limit."""
+    v = supply_vessel()
+    U = 2 * PROPELLER["K"] * PROPELLER["n_max"] ** 2
+    assert v.u_max == U == 1597440.0 and v.lag == PROPELLER["T_n"]
+    act = v.actuator()
+    assert (act.input_labels, act.output_labels, act.nstates) == \
+        (["u"], ["ua"], 1)
+    rng = np.random.default_rng(0)
+    for u, ua in zip(rng.uniform(-3 * U, 3 * U, 50),
+                     rng.uniform(-U, U, 50)):
+        want = (min(max(u, -U), U) - ua) / PROPELLER["T_n"]
+        assert act.dynamics(0.0, [ua], [u])[0] == want
+    assert act.output(0.0, [0.3 * U], [U])[0] == 0.3 * U
+    motor = dc_motor().actuator()
+    assert motor.nstates == 0 and motor(20.0) == 12.0 and motor(-3.0) == -3.0
 
 
 def _motor_physical(x, V, TL):
@@ -60,7 +104,8 @@ def _chain_rate(p, x, u, w):
     d = np.zeros(n)
     for i, di in p.chain_disturbances(w).items():
         d[i - 1] = di
-    return np.append(x[1:], p.a(*x) + p.b(*x) * u) + d
+    k = tuple(p.params.values())
+    return np.append(x[1:], p.a(*x, *k) + p.b(*x, *k) * u) + d
 
 
 def test_dc_motor_map_carries_the_physical_equations():
@@ -136,12 +181,12 @@ def test_dc_motor_open_loop_step_is_the_transfer_function(system):
 
 def test_dc_motor_plant_block_open_loop_step():
     """The same steps through the toolbox's own plant block, fb.plant of
-    the motor's chain-form Model (inputs u, d2, d3 fed V and c_i T_L),
+    the motor (a Model; inputs u, d2, d3 fed V and c_i T_L),
     simulated by fb.simulate (RK4) at 1 us, below the electrical pole's
     1/(R/L) = 0.69 us times RK4's stability bound 2.8: theta equals the
     analytic responses to 1e-10 of the peak."""
     p = dc_motor()
-    block = fb.plant(p.model())
+    block = fb.plant(p)
     assert block.input_labels == ["u", "d2", "d3"]
     T = fb.paper_time(0.2, 1e-6)
     for k, (num, size) in enumerate([([CTMS["K"]], 1.0),
@@ -167,7 +212,7 @@ def test_vessel_map_is_the_paper_form():
     tau / M11, the current in channel 1 only."""
     p = supply_vessel()
     A, B, E = p.linear()
-    M, D = p.parameters["M11"][0], p.parameters["D11"][0]
+    M, D = p.params["M11"], p.params["D11"]
     np.testing.assert_array_equal(E, [[1.0], [0.0]])
     np.testing.assert_allclose(A, [[0, 1], [0, -D / M]], rtol=1e-15)
     np.testing.assert_allclose(B, [[0], [1 / M]], rtol=1e-15)
@@ -178,13 +223,12 @@ def vessel_runs():
     """FLC, FLC-I, FLC-BNDO, FLC-HODO on the vessel under a constant 0.4 m/s current
     from rest, 800 s at 0.05 s, gains by the study's rule (omega = 0.1)."""
     p = supply_vessel()
-    model = p.model()
     T = fb.paper_time(800.0, 0.05)
     d = np.full(T.size, 0.4)
     out = {}
     for kind in ("flc", "flc-i", "flc-bndo", "flc-hodo"):
-        loop = fb.closed_loop(kind, model=model)
-        params = design(kind, model, 0.1, 0.5)
+        loop = fb.closed_loop(kind, model=p)
+        params = _design(kind, p, 0.1, 0.5)
         r = fb.simulate(loop, T, d, fb.initial_state(loop, 0.0, 0.0),
                         params=params)
         out[kind] = r, params
@@ -197,7 +241,7 @@ def test_vessel_flc_offset_is_k2_d_over_k1(vessel_runs):
     speed zero), thrust tau* = -D11 d; 1e-9 relative."""
     p, out = vessel_runs
     r, k = out["flc"]
-    d, D = 0.4, p.parameters["D11"][0]
+    d, D = 0.4, p.params["D11"]
     assert r.outputs["x1"][-1] == pytest.approx(k["k2"] * d / k["k1"],
                                                 rel=1e-9)
     assert r.outputs["x2"][-1] == pytest.approx(-d, rel=1e-9)
@@ -212,7 +256,7 @@ def test_vessel_integral_and_observers_remove_the_offset(vessel_runs, kind):
     r, _ = out[kind]
     assert abs(r.outputs["x1"][-1]) < 1e-9
     assert r.outputs["u"][-1] == pytest.approx(
-        -p.parameters["D11"][0] * 0.4, rel=1e-9)
+        -p.params["D11"] * 0.4, rel=1e-9)
     if kind != "flc-i":
         assert r.outputs["dhat"][-1] == pytest.approx(0.4, rel=1e-9)
 
@@ -221,15 +265,15 @@ def test_design_rule():
     """Poles at -omega: FLC's polynomial s^2 + k2 s + k1 = (s + 0.1)^2,
     FLC-I's s^3 + k2 s^2 + k1 s + ki = (s + 0.1)^3; the observer's l1 the
     paper's 5 times omega / sqrt(3), the SLDO's eta the paper's 10 over it."""
-    m = supply_vessel().model()
-    p = design("flc", m, 0.1, 0.5)
+    m = supply_vessel()
+    p = _design("flc", m, 0.1, 0.5)
     np.testing.assert_allclose([1, p["k2"], p["k1"]], np.poly([-0.1] * 2))
-    p = design("flc-i", m, 0.1, 0.5)
+    p = _design("flc-i", m, 0.1, 0.5)
     np.testing.assert_allclose([1, p["k2"], p["k1"], p["ki"]],
                                np.poly([-0.1] * 3))
     sigma = 0.1 / np.sqrt(3)
-    assert design("flc-bndo", m, 0.1, 0.5)["l1"] == pytest.approx(5 * sigma)
-    s = design("flc-sldo", m, 0.1, 1.0)
+    assert _design("flc-bndo", m, 0.1, 0.5)["l1"] == pytest.approx(5 * sigma)
+    s = _design("flc-sldo", m, 0.1, 1.0)
     assert s["eta"] == pytest.approx(10 / sigma)
     assert s["alpha"] == pytest.approx(0.03 * sigma ** 2 * 2.0)
 
@@ -273,7 +317,7 @@ def test_motor_study_rows(study_rows):
             if k[0] == "dc_motor" and not k[3]}
     assert {k for k, _ in rows} == {"flc", "flc-i", "flc-bndo", "flc-sldo",
                                     "flc-sldo-hodo", "flc-hodo"}
-    k = design("flc", p.model(), 250.0, 1.0)
+    k = _design("flc", p, 250.0, 1.0)
     d2, d3 = p.channels[2] * 0.02, p.channels[3] * 0.02
     offset = (k["k3"] * d2 + d3) / k["k1"]
     assert rows["flc", False]["x1_step_end"] == pytest.approx(offset,
@@ -306,13 +350,12 @@ def motor_runs():
     """FLC, FLC-I, FLC-BNDO, FLC-HODO on the motor under a constant 0.02 N m load
     from rest, 0.2 s at 10 us, gains by the study's rule (omega = 250)."""
     p = dc_motor()
-    model = p.model()
     T = fb.paper_time(0.2, 1e-5)
     signals = p.inputs(np.full(T.size, 0.02))
     out = {}
     for kind in ("flc", "flc-i", "flc-bndo", "flc-hodo"):
-        loop = fb.closed_loop(kind, model=model)
-        params = design(kind, model, 250.0, 0.02 / CTMS["J"])
+        loop = fb.closed_loop(kind, model=p)
+        params = _design(kind, p, 250.0, 0.02 / CTMS["J"])
         U = [signals[name] for name in loop.input_labels]
         r = fb.simulate(loop, T, U, fb.initial_state(loop, 0.0, 0.0, 0.0),
                         params=params)
@@ -378,12 +421,112 @@ def test_motor_flc_bndo_poles_are_the_designed_ones():
     electrical pole -R/L cancelled; coefficients to 1e-10 relative (a
     triple root itself moves by eps^(1/3))."""
     p = dc_motor()
-    model = p.model()
-    loop = fb.closed_loop("flc-bndo", model=model)
-    params = design("flc-bndo", model, 250.0, 0.02 / CTMS["J"])
+    loop = fb.closed_loop("flc-bndo", model=p)
+    params = _design("flc-bndo", p, 250.0, 0.02 / CTMS["J"])
     got = fb.poles(loop, fb.operating_point(loop, params=params),
                    params=params)
     l = 5 * 250.0 / np.sqrt(3)
     assert params["l2_2"] == params["l3_3"] == pytest.approx(l)
     want = np.poly([-250.0] * 3 + [-l] * 2)
     np.testing.assert_allclose(np.poly(got).real, want, rtol=1e-10)
+
+
+# -- the plants as models with run-time parameters -----------------------------
+
+@pytest.mark.parametrize("make", [supply_vessel, dc_motor])
+def test_real_plant_is_taken_wherever_a_model_is(make):
+    """A RealPlant is a flc_blocks.Model: the plant block, an observer, the
+    laws and every design's loop take it (as model and plant_model), and
+    the loop's parameters hold the plant's physical ones at their values."""
+    p = make()
+    assert isinstance(p, fb.Model)
+    name = p.names[0]
+    for sys in (fb.plant(p), fb.bndo(p, disturbance=name), fb.flc(p),
+                fb.flc_bndo(p), fb.smc_do(p)):
+        assert p.params.items() <= sys.params.items()
+    for kind in kinds(p):
+        for extra in ({}, {"plant_model": p}):
+            loop = fb.closed_loop(kind, model=p, **extra)
+            assert p.params.items() <= loop.params.items(), kind
+
+
+def test_motor_inertia_is_a_run_time_parameter():
+    """J doubled at run time (params={"J_m": 2 J}, the load's channels
+    computed for it) compiles nothing new and moves FLC's offset under
+    0.02 N m to (k3 d2 + d3) / k1 of the new d2 = -T_L / J, d3 = b T_L / J^2
+    (1e-9 relative), the holding voltage staying R T_L / K."""
+    from flc_blocks.simulation import cache
+    p = dc_motor()
+    loop = fb.closed_loop("flc", model=p, dt=1e-5)
+    T = fb.paper_time(0.2, 1e-5)
+    x0 = fb.initial_state(loop, 0.0)
+    k = fb.pole_placement([-250.0] * 3)
+    runs = {}
+    for J in (CTMS["J"], 2 * CTMS["J"]):
+        params = k | {"J_m": J}
+        signals = p.inputs(np.full(T.size, 0.02), params={"J_m": J})
+        U = [signals[s] for s in loop.input_labels]
+        runs[J] = fb.simulate(loop, T, U, x0, params=params).outputs
+        if J == CTMS["J"]:
+            compiled = dict(cache.PROGRAMS)
+    assert cache.PROGRAMS.keys() == compiled.keys()
+    for J, y in runs.items():
+        d2, d3 = -0.02 / J, CTMS["b"] * 0.02 / J ** 2
+        assert y[0, -1] == pytest.approx((k["k3"] * d2 + d3) / k["k1"],
+                                         rel=1e-9)
+        assert y[-1, -1] == pytest.approx(CTMS["R"] * 0.02 / CTMS["K"],
+                                          rel=1e-9)
+    assert runs[CTMS["J"]][0, -1] != runs[2 * CTMS["J"]][0, -1]
+
+
+def test_overrides_at_construction_and_the_channels_follow():
+    """dc_motor(params=...) sets values over the source's (marked given in
+    `parameters`), its channels follow them, d3 = -(b/J) d2 (1e-15); the
+    vessel's mass likewise, b = 1/M11; an unknown name is refused, naming
+    the plant's parameters."""
+    J = 2 * CTMS["J"]
+    heavy = dc_motor(params={"J_m": J})
+    assert heavy.params["J_m"] == J and heavy.params["K_m"] == CTMS["K"]
+    assert heavy.parameters["J_m"].source.startswith("given")
+    assert heavy.channels[2] == -1.0 / J
+    assert heavy.channels[3] == pytest.approx(-CTMS["b"] / J
+                                              * heavy.channels[2], rel=1e-15)
+    assert dc_motor().chain_disturbances(1.0, params={"J_m": J}) == \
+        heavy.chain_disturbances(1.0)
+    v = supply_vessel(params={"M11": 2 * supply_vessel().params["M11"]})
+    assert v.linear()[1][1, 0] == 1.0 / v.params["M11"]
+    for bad in ({"J": J}, {"M11": 1.0}):
+        with pytest.raises(ValueError, match="has no parameter .* its "
+                           "parameters are \\['J_m'"):
+            dc_motor(params=bad)
+
+
+def test_model_method_is_the_old_form_bit_for_bit():
+    """RealPlant.model() (flc_blocks 0.1) warns; its Model has no run-time
+    parameters (a, b at the sources' values) and its loop runs bit for bit
+    as the plant's; a plant of other values refuses it."""
+    p = dc_motor()
+    with pytest.warns(DeprecationWarning, match="pass it where a model"):
+        old = p.model()
+    assert old.params == {} and old.n == 3 and old.disturbances == \
+        p.disturbances
+    T = fb.paper_time(0.02, 1e-5)
+    signals = p.inputs(np.full(T.size, 0.02))
+    y = []
+    for model in (old, p):
+        loop = fb.closed_loop("flc-bndo", model=model)
+        U = [signals[s] for s in loop.input_labels]
+        y.append(fb.simulate(loop, T, U, fb.initial_state(loop, 0.0),
+                             params=fb.pole_placement([-250.0] * 3)).outputs)
+    np.testing.assert_array_equal(y[0], y[1])
+    with pytest.warns(DeprecationWarning), \
+            pytest.raises(ValueError, match="pass the plant itself"):
+        dc_motor(params={"R_m": 5.0}).model()
+
+
+def test_plants_pickle():
+    """A RealPlant pickles (its functions are module-level) and compares
+    equal after the round trip."""
+    import pickle
+    for p in (supply_vessel(), dc_motor(params={"J_m": 1e-5})):
+        assert pickle.loads(pickle.dumps(p)) == p
