@@ -61,7 +61,7 @@ from .plant import _check_model, plant, sensor as noise_sensor
 from .realization import discretize, initial_state as _initial_state, \
     picklable, rename, singular_names
 from .smc import smc_do, surface_gain_names
-from .validation import check_dt, check_finite, check_pair, check_positive
+from .validation import check_dt, check_pair, check_positive
 
 __all__ = ["KINDS", "DESIGN_KINDS", "PEER_KINDS", "closed_loop",
            "learner_loop", "initial_state"]
@@ -681,33 +681,7 @@ def learner_loop(learner, *, noise=False, model=None, plant_model=None,
                        plant_model=plant_model, name=name, **gains)
 
 
-def initial_state(loop, x1=1.0, x2=1.0, *more):
-    """The full initial state of a closed loop (or any diagram of blocks).
-
-    The plant starts at (x1, x2, ...), the paper's x(0) = [1, 1] by
-    default; an n-th order plant given fewer than n values starts at 0 in
-    the others (docs/nth_order.md).  Observers start with dhat(0) = 0
-    (docs/deviations.md, 'BNDO initial state'), the FLC-I integral at zero,
-    the learner at its documented initial values ('Learner initial
-    values').
-
-    Parameters
-    ----------
-    loop : control.InputOutputSystem
-        A closed loop, or any block or diagram of blocks.
-    x1, x2, *more : float
-        The plant's initial state.
-
-    Returns
-    -------
-    ndarray
-        The loop's state vector, in the order of ``loop.state_labels``.
-
-    Examples
-    --------
-    >>> initial_state(closed_loop("flc-bndo"), 1.0, 1.0).tolist()
-    [1.0, 1.0, -5.0]
-    """
-    values = [check_finite(f"x{i}", v) for i, v in
-              enumerate((x1, x2) + more, start=1)]
-    return _initial_state(loop, *values)
+#: The full initial state of a closed loop (or any diagram of blocks): the
+#: plant at the values given, its other states at 0
+#: (`flc_blocks.realization.initial_state`).
+initial_state = _initial_state

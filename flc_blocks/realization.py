@@ -58,8 +58,10 @@ functions (or partials of them), not lambdas or closures.
 from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
 from functools import partial, wraps
+import re
 import threading
 from typing import Callable
+import warnings
 
 import numpy as np
 import control as ct
@@ -301,6 +303,10 @@ class _KernelCall:
     NaN or inf flow on into the diagram and the response.  The array starts
     as NaN, so an entry the kernel forgets to write raises here too.
 
+    A scalar input is taken as a vector of one entry (python-control's own
+    calls of a static system, ``sys(3.0)`` and `control.describing_function`,
+    pass ``np.asarray(u)``, 0-d for a scalar).
+
     The kernel's Python functions are built on the first call and not
     pickled (they are closures); an unpickled call builds them again.
     """
@@ -328,6 +334,7 @@ class _KernelCall:
         if self._fn is None:
             self._fn = self.kernel.functions(no_jit)[self.index]
         value = np.full(len(self.labels), np.nan)
+        u = np.atleast_1d(u)
         try:
             self._fn(t, x, u, self._p, value)
         except FloatingPointError as err:
@@ -755,43 +762,100 @@ def picklable(sys):
     return sys
 
 
-def initial_state(sys, x1, x2, *more):
-    """Initial state of a block or diagram when the plant starts at
-    (x1, x2, ...).
+def initial_state(sys, *values, **states):
+    """Initial state of a block or diagram when the plant starts at the
+    values given, its other states at 0.
 
-    Each block places its own states (the BNDO so that dhat(0) = 0,
-    docs/deviations.md, 'BNDO initial state'; the learner at its documented
-    initial values, 'Learner initial values'); interconnects concatenate
-    their blocks' states in python-control's order.  A block of an n-th
-    order model given fewer than n values takes the others as 0
-    (docs/nth_order.md).
+    The plant's initial state is given by position, ``initial_state(loop,
+    1.0, 1.0)`` for :math:`(x_1, x_2)`, by name, ``initial_state(loop,
+    x3=0.2)``, or both, ``initial_state(loop, 0.5, x3=0.2)``; every state
+    not given starts at 0 ("from rest" in docs/nth_order.md), so at least
+    one value is required.  Each block places its own states from them (the
+    BNDO so that dhat(0) = 0, docs/deviations.md, 'BNDO initial state'; the
+    learner at its documented initial values, 'Learner initial values');
+    interconnects concatenate their blocks' states in python-control's
+    order.
 
     Parameters
     ----------
     sys : control.InputOutputSystem
-        A block or a diagram of blocks.
-    x1, x2, *more : float
-        The plant's initial state.
+        A block or a diagram of blocks (a closed loop).
+    *values : float
+        :math:`x_1, x_2, \\dots` of the plant, at most its n.
+    **states : float
+        ``x<i>=value``: a state by name (one not also given by position).
 
     Returns
     -------
     ndarray
         The state vector, in the order of ``sys.state_labels``.
 
+    Raises
+    ------
+    ValueError
+        A state given twice, a value not finite, or more values than the
+        plant has states.
+    TypeError
+        A keyword that is not a state ``x<i>``, or a value that is not a
+        real number.
+
+    Warns
+    -----
+    DeprecationWarning
+        With no value: the plant starts at the paper's :math:`x(0) = (1, 1)`
+        (the others at 0), as flc_blocks 0.1 did.
+
     Examples
     --------
-    >>> from flc_blocks import bndo, paper_model
+    >>> from flc_blocks import bndo, closed_loop, dc_motor, paper_model
     >>> initial_state(bndo(paper_model()), 1.0, 1.0).tolist()   # -l1 x1
     [-5.0]
+    >>> initial_state(closed_loop("flc-bndo"), 1.0, 1.0).tolist()
+    [1.0, 1.0, -5.0]
+    >>> initial_state(closed_loop("flc", model=dc_motor()), 0.1).tolist()
+    [0.1, 0.0, 0.0]
+    >>> initial_state(closed_loop("flc", model=dc_motor()), x3=2.0).tolist()
+    [0.0, 0.0, 2.0]
     """
-    x = (x1, x2) + more
+    return _initial(sys, _plant_start(values, states))
+
+
+def _plant_start(values, states):
+    """The plant's initial values x1, ..., xk (k the highest given), those
+    not given 0, by `initial_state`'s rule."""
+    given = dict(enumerate(values, start=1))
+    for key, value in states.items():
+        match = re.fullmatch(r"x([1-9][0-9]*)", key)
+        if match is None:
+            raise TypeError(f"initial_state: unexpected keyword {key!r}; "
+                            "the plant's states are given by position or "
+                            "as x1=..., x2=..., ...")
+        i = int(match[1])
+        if i in given:
+            raise ValueError(f"initial_state: x{i} is given twice, by "
+                             f"position and as x{i}=...; give each state "
+                             "once (those not given start at 0)")
+        given[i] = value
+    if not given:
+        warnings.warn("initial_state(loop) with no value is deprecated; "
+                      "give the plant's initial state, initial_state(loop, "
+                      "1.0, 1.0) for the paper's x(0) = (1, 1) (the states "
+                      "not given start at 0)", DeprecationWarning,
+                      stacklevel=3)
+        given = {1: 1.0, 2: 1.0}
+    return tuple(check_finite(f"x{i}", given.get(i, 0.0))
+                 for i in range(1, max(given) + 1))
+
+
+def _initial(sys, x):
+    """`initial_state` of ``sys`` for the plant's values ``x``."""
     if hasattr(sys, "continuous"):
-        return initial_state(sys.continuous, *x)
+        return _initial(sys.continuous, x)
     if hasattr(sys, "kernel"):
         if sys.kernel.x0 is None:
             return np.zeros(sys.nstates)
         return np.asarray(sys.kernel.x0(*x, sys.params), dtype=float)
     if isinstance(sys, ct.InterconnectedSystem):
-        parts = [initial_state(s, *x) for s in sys.syslist]
+        parts = [_initial(s, x) for s in sys.syslist]
         return np.concatenate(parts) if parts else np.zeros(0)
     return np.zeros(sys.nstates)
