@@ -82,7 +82,7 @@ def _check_arity(key, f, names):
     try:
         signature.bind(*names)
     except TypeError:
-        raise TypeError(f"{key}: must take the {len(names)} arguments "
+        raise TypeError(f"{key}: must take {len(names)} floats, "
                         f"{expected} (the states, then the parameters), "
                         f"positionally; it is {key}{signature}") from None
 

@@ -14,9 +14,13 @@ from ..validation import check_finite, check_params
 __all__ = ["OperatingPoint", "operating_point", "held_states"]
 
 
-#: Largest |dx/dt| accepted at an operating point, relative to the size
-#: of the terms of dx/dt where they exceed 1 (`operating_point`).
+#: Largest |dx/dt| accepted at an operating point, beside its rounding
+#: (`operating_point`).
 RESIDUAL_TOL = 1e-9
+
+#: The rounding of dx/dt accepted at an operating point, relative to the
+#: size of its terms (about 450 units in the last place).
+ROUNDING_TOL = 1e-13
 
 #: Relative step of the central differences that size the terms.
 _TERM_STEP = 1e-6
@@ -144,28 +148,38 @@ def operating_point(loop, d=0.0, *, input=None, fix=None, x0=None,
     ------
     RuntimeError
         If the point the solver stops at leaves a state not fixed with
-        :math:`|f_i| > 10^{-9} \\max(1, S_i)` (below).
+        :math:`|f_i| > 10^{-9} + 10^{-13} S_i` (below).
 
     Notes
     -----
-    The residual :math:`f_i` of each state is compared with the size of the
-    terms it is computed from, since it cannot be smaller than their
-    rounding: a DC motor's current equation carries terms of
-    :math:`10^{10}` that cancel at rest.  In each block of the diagram
-    (nested diagrams looked into) the terms of state i's rate are sized by
-    the block's own Jacobian at the point, over its states and inputs
-    :math:`v_j` there,
+    A residual cannot be smaller than the rounding of the terms it is
+    computed from: a DC motor's current equation carries terms of
+    :math:`10^{10}` that cancel at rest to about :math:`10^{-6}`.  So each
+    state's residual :math:`f_i` is compared with the size :math:`S_i` of
+    its terms.  In each block of the diagram (nested diagrams looked into),
+    over the block's states and inputs :math:`v_j` at the point,
 
-    .. math:: S_i = \\sum_j \\Big|\\frac{\\partial f_i}{\\partial v_j}\\,
-              v_j\\Big|
+    .. math:: S_i = \\sum_j \\Big|\\frac{\\partial f_i}{\\partial v_j}\\Big|
+              M_j, \\qquad M_k^{out} = \\sum_j \\Big|\\frac{\\partial g_k}
+              {\\partial v_j}\\Big| M_j
 
-    (central differences; for a linear block the sum of its terms' sizes
-    exactly), and a point is an equilibrium when every state not fixed has
-    :math:`|f_i| \\le 10^{-9} \\max(1, S_i)`: absolute at the paper's unit
-    scale, relative beyond it.  A discrete loop's rate is :math:`F(x) - x`,
-    its terms those of :math:`F` (so :math:`x_i` among them).  The root
-    finder's own convergence flag is not required: where the terms are
-    large it stops at their rounding before its step criterion holds.
+    by central differences, with :math:`M_j = |v_j|` for a state and for
+    a loop input, and an input of a block the size :math:`M^{out}` of the
+    output it is connected to: the sizes of the terms, through the diagram
+    (for linear blocks exactly the sum of the terms' magnitudes).  A point
+    is an equilibrium when every state not fixed has
+
+    .. math:: |f_i| \\le 10^{-9} + 10^{-13} S_i
+
+    (``RESIDUAL_TOL``, ``ROUNDING_TOL``): :math:`10^{-9}` at the paper's
+    unit scale, and beyond it the rounding of the terms, about 450 units in
+    their last place (the motor's loops stop within one or two).  The point
+    is then the equilibrium to the resolution of :math:`f` itself, about
+    :math:`\\epsilon S_i` over the loop's gain.  A discrete loop's rate is
+    :math:`F(x) - x`, its terms those of :math:`F` (so :math:`x_i` among
+    them).  The root finder's own convergence flag is not required: where
+    the terms are large it stops at their rounding before its step
+    criterion holds.
 
     Examples
     --------
@@ -221,9 +235,8 @@ def operating_point(loop, d=0.0, *, input=None, fix=None, x0=None,
     if not np.all(np.isfinite(residual)):
         excess = np.where(np.isfinite(residual), 0.0, np.inf)
     else:
-        scale = np.maximum(1.0, _term_sizes(loop, op.states, u0,
-                                            params or {})[free])
-        excess = residual / (RESIDUAL_TOL * scale)
+        sizes = _term_sizes(loop, op.states, u0, params or {})[free]
+        excess = residual / (RESIDUAL_TOL + ROUNDING_TOL * sizes)
     if np.any(excess > 1.0):
         k = int(np.argmax(excess))
         raise RuntimeError(f"operating_point: no equilibrium of "
