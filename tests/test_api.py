@@ -67,9 +67,9 @@ def test_factories_take_python_control_keywords(fn):
 
 
 #: Public functions with their own keyword tests (tests/test_simulate.py,
-#: tests/test_reproduce.py, tests/test_learners.py).
+#: tests/test_reproduce.py, tests/test_learners.py, tests/test_own_plant.py).
 _OWN_TESTS = ("simulate", "simulate_batch", "program_info", "reproduce",
-              "learner_loop")
+              "learner_loop", "initial_state")
 
 
 @pytest.mark.parametrize("fn", PUBLIC, ids=lambda f: f.__name__)

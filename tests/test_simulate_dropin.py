@@ -131,7 +131,8 @@ def test_the_toolboxs_own_diagrams_do_not_warn(kind):
     T = fb.paper_time(0.2, DT)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        simulate(loop, T, fb.step(T, 0.1, 0.5), fb.initial_state(loop))
+        simulate(loop, T, fb.step(T, 0.1, 0.5),
+                 fb.initial_state(loop, 1.0, 1.0))
 
 
 # --------------------------------------------- 5. a list of systems
