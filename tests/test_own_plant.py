@@ -94,7 +94,7 @@ def test_initial_state_without_values_is_deprecated(n):
     assert loops.initial_state is realization.initial_state
 
 
-# -- 2. a model defined only near the origin -----------------------------------
+# -- 2. a model defined only near the origin ----------------------------------
 
 def test_model_defined_near_the_origin_builds_and_runs():
     """a = -x1 - x2 + log(0.5 - x1) - log(0.5) is defined for x1 < 0.5
@@ -145,7 +145,7 @@ def test_model_checks_signatures_not_values():
     assert m.b_ref == 2.5
 
 
-# -- 3. b(x) crossing zero during a run ----------------------------------------
+# -- 3. b(x) crossing zero during a run ---------------------------------------
 
 def _crossing_model():
     return fb.Model(a=_paper_a, b=lambda x1, x2: x1 - 0.3, name="crossing")
@@ -216,7 +216,7 @@ def test_state_across_b_zero_raises_at_once():
         -(_paper_a(0.2, 0.0) + 3.0 * 0.2) / (0.2 - 0.3), rel=1e-15)
 
 
-# -- 4. an operating point of a plant with large terms -------------------------
+# -- 4. an operating point of a plant with large terms ------------------------
 
 @pytest.mark.parametrize("kind", ["flc", "flc-i", "flc-bndo", "flc-hodo",
                                   "flc-sldo"])
@@ -250,7 +250,7 @@ def test_operating_point_is_scale_free(kind, scale):
     assert op.states[:2] == pytest.approx([x1, -0.5], abs=tol)
 
 
-# -- 5. a static block called with a scalar ------------------------------------
+# -- 5. a static block called with a scalar -----------------------------------
 
 def test_static_block_takes_a_scalar_as_python_control_does():
     """fb.actuator(2.0)(3.0) is what python-control's own static system
@@ -272,7 +272,7 @@ def test_static_block_takes_a_scalar_as_python_control_does():
     np.testing.assert_allclose(got.real, analytic, atol=1e-3)
 
 
-# -- 6. fb shipped by cloudpickle ----------------------------------------------
+# -- 6. fb shipped by cloudpickle ---------------------------------------------
 
 def test_fb_pickles_by_name():
     """The package pickles as a module does: by name."""

@@ -431,7 +431,7 @@ def test_motor_flc_bndo_poles_are_the_designed_ones():
     np.testing.assert_allclose(np.poly(got).real, want, rtol=1e-10)
 
 
-# -- the plants as models with run-time parameters -----------------------------
+# -- the plants as models with run-time parameters ----------------------------
 
 @pytest.mark.parametrize("make", [supply_vessel, dc_motor])
 def test_real_plant_is_taken_wherever_a_model_is(make):
