@@ -809,38 +809,7 @@ def learner_loop(learner, *, noise=False, model=None, plant_model=None,
         measurement_noise(ctrl.model.n)] if noise else None)
 
 
-def initial_state(loop, *x, **named):
-    """The full initial state of a closed loop (or any diagram of blocks)
-    when the plant starts at x.
-
-    The plant starts at the values given (x1, x2, ...; by position or by
-    name), the others 0 (docs/nth_order.md).  Observers start with dhat(0)
-    = 0 (docs/deviations.md, 'BNDO initial state'), the FLC-I integral at
-    zero, the learner at its documented initial values ('Learner initial
-    values').
-
-    Parameters
-    ----------
-    loop : control.InputOutputSystem
-        A closed loop, or any block or diagram of blocks.
-    *x, **named : float
-        The plant's initial state, at least one value.
-
-    Returns
-    -------
-    ndarray
-        The loop's state vector, in the order of ``loop.state_labels``.
-
-    Examples
-    --------
-    >>> initial_state(closed_loop("flc-bndo"), 1.0, 1.0).tolist()
-    [1.0, 1.0, -5.0]
-    """
-    if not x and not named:
-        deprecated("initial_state(loop) without the plant's state",
-                   "initial_state(loop, 1.0, 1.0) (the paper's x(0))")
-        x = (1.0, 1.0)
-    if named:
-        x = x + tuple(named[f"x{i}"] for i in range(len(x) + 1,
-                                                   len(x) + 1 + len(named)))
-    return _initial_state(loop, *(x + (0.0,) * (2 - len(x))))
+#: The full initial state of a closed loop (or any diagram of blocks): the
+#: plant at the values given, its other states at 0
+#: (`flc_blocks.realization.initial_state`).
+initial_state = _initial_state
