@@ -517,6 +517,7 @@ def _wire(ctrl, plant, hw, dt=0, per_sample=None, sampled=False):
         b = [_discretized(p, dt) for p in parts(b)]
         blocks.extend(b)
 
+    _shared_values(plant, ctrl)
     add(plant)
     connections += links(plant)
     inplist = [ins(plant, d) for d in model.names]
@@ -606,6 +607,20 @@ def _wire(ctrl, plant, hw, dt=0, per_sample=None, sampled=False):
     loop.controller, loop.plant, loop.hardware = ctrl, plant, hw
     _set_params(loop, hw.params)
     return picklable(loop)
+
+
+def _shared_values(plant, ctrl):
+    """A plant and a design that share a parameter name share its value:
+    python-control's parameters are not namespaced, so a loop would run
+    both with one of them."""
+    for name in sorted(set(plant.params) & set(ctrl.params)):
+        if plant.params[name] != ctrl.params[name]:
+            raise ValueError(
+                f"plant: its parameter {name} = {plant.params[name]!r} "
+                f"differs from the design's {ctrl.params[name]!r}; a loop "
+                f"has one value per name (python-control's parameters are "
+                f"not namespaced): give the plant a model whose parameters "
+                f"have names of their own")
 
 
 def _set_params(loop, params):

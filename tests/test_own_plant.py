@@ -296,3 +296,14 @@ def test_cloudpickle_ships_a_function_that_uses_fb():
         input=blob, capture_output=True, check=True, timeout=300)
     assert float(run.stdout) == space["work"](4.0) == pytest.approx(
         5.0 * 0.5 / 4.0, rel=1e-12)
+
+
+def test_plant_and_design_sharing_a_name_share_its_value():
+    """A mismatched plant whose physical parameter has the design's name
+    but another value is refused: the loop would run both with one."""
+    design = fb.dc_motor()
+    heavier = fb.dc_motor(params={"J_m": 2 * design.params["J_m"]})
+    with pytest.raises(ValueError, match="plant: its parameter J_m"):
+        fb.closed_loop(fb.controller("flc-bndo", design), heavier)
+    loop = fb.closed_loop(fb.controller("flc-bndo", design), fb.dc_motor())
+    assert loop.params["J_m"] == design.params["J_m"]
