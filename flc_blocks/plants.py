@@ -346,7 +346,8 @@ class RealPlant(Model):
         if self.lag is None:
             return _actuator_block(self.u_max, name=name)
         return _actuator_block(self.u_max, rate_max=2.0 * self.u_max
-                               / self.lag, w_act=1.0 / self.lag, name=name)
+                               / self.lag, params={"w_act": 1.0 / self.lag},
+                               name=name)
 
     def inputs(self, w, noise=None, params=None):
         """A closed loop's input signals by name, for the disturbance w.

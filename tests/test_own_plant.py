@@ -45,7 +45,7 @@ def test_initial_state_gives_the_values_and_zeros(n):
     other states at 0; the BNDO's state is -l x so that dhat(0) = 0 (the
     loop's output dhat at the initial state is 0, to rounding)."""
     model = fb.paper_model() if n == 2 else _cubic()
-    loop = fb.closed_loop("flc-bndo", model=model)
+    loop = fb.closed_loop("flc-bndo", model)
     plant = [loop.state_labels.index(f"plant_x{i}") for i in range(1, n + 1)]
     cases = [((0.1,), {}, [0.1] + [0.0] * (n - 1)),
              ((), {"x2": 0.4}, [0.0, 0.4] + [0.0] * (n - 2)),
@@ -66,7 +66,7 @@ def test_initial_state_refuses_a_state_twice_or_too_many(n):
     """A state given twice, more values than the plant has states, an
     unknown keyword: each refused, naming the rule."""
     model = fb.paper_model() if n == 2 else _cubic()
-    loop = fb.closed_loop("flc", model=model)
+    loop = fb.closed_loop("flc", model)
     with pytest.raises(ValueError, match="x1 is given twice.*each state "
                        "once"):
         fb.initial_state(loop, 0.1, x1=0.2)
@@ -84,7 +84,7 @@ def test_initial_state_without_values_is_deprecated(n):
     """initial_state(loop) warns and keeps the paper's x(0) = (1, 1), the
     other states 0; both public spellings are the one function."""
     model = fb.paper_model() if n == 2 else _cubic()
-    loop = fb.closed_loop("flc-bndo", model=model)
+    loop = fb.closed_loop("flc-bndo", model)
     with pytest.warns(DeprecationWarning, match="initial_state.*1.0, 1.0"):
         x0 = fb.initial_state(loop)
     np.testing.assert_array_equal(
@@ -110,7 +110,7 @@ def test_model_defined_near_the_origin_builds_and_runs():
 
     model = fb.Model(a=a, b=lambda x1, x2: 1.0 + x1)
     assert calls == []                                # not probed
-    loop = fb.closed_loop("flc", model=model, dt=DT)
+    loop = fb.sample(fb.closed_loop("flc", model), DT)
     T = np.arange(0, 2001) * DT
     r = fb.simulate(loop, T, 0.05, fb.initial_state(loop, 0.0, 0.0),
                     compile=False)
@@ -171,7 +171,7 @@ def test_b_changing_sign_raises_in_simulate(compile):
     raises FloatingPointError naming the loop, the step where a stage's
     b(x)/b(0) fell below 1e-6 (within one step before the exact crossing
     of x1 = 0.3 - 0.3e-6) and the state there."""
-    loop = fb.closed_loop("flc", model=_crossing_model(), dt=DT)
+    loop = fb.sample(fb.closed_loop("flc", _crossing_model()), DT)
     T = np.arange(0, 2001) * DT
     with pytest.raises(FloatingPointError) as err:
         fb.simulate(loop, T, 0.5, fb.initial_state(loop, 0.0, 0.0),
@@ -190,7 +190,7 @@ def test_b_changing_sign_raises_in_python_control():
     """The same through ct.input_output_response of the continuous loop:
     the block 'ctrl' named, the time within RK45's step (max_step 0.01 s)
     after the crossing."""
-    loop = fb.closed_loop("flc", model=_crossing_model())
+    loop = fb.closed_loop("flc", _crossing_model())
     T = np.arange(0, 2001) * DT
     with pytest.raises(FloatingPointError,
                        match="block 'ctrl' at t = .*b\\(x\\) vanishes or "
@@ -225,7 +225,7 @@ def test_motor_operating_point_is_the_holding_voltage(kind):
     the loop's equilibrium holds the voltage u* = R T_L / K (at rest the
     current carries the load), to 1e-6 relative."""
     p = fb.dc_motor()
-    loop = fb.closed_loop(kind, model=p)
+    loop = fb.closed_loop(kind, p)
     d = {f"d{i}": c for i, c in p.chain_disturbances(0.02).items()}
     op = fb.operating_point(loop, d)
     u = dict(zip(loop.output_labels, op.outputs))["u"]
@@ -243,7 +243,7 @@ def test_operating_point_is_scale_free(kind, scale):
     (3e-6 at 1e10); tolerance 4 times that, 1e-12 at least."""
     m = fb.Model(a=lambda x1, x2: scale * _paper_a(x1, x2),
                  b=lambda x1, x2: scale * 1.0)
-    op = fb.operating_point(fb.closed_loop(kind, model=m), d=0.5)
+    op = fb.operating_point(fb.closed_loop(kind, m), d=0.5)
     x1 = 5.0 * 0.5 / 3.0 if kind == "flc" else 0.0
     size = 2 * scale * abs(_paper_a(x1, -0.5))
     tol = max(1e-12, 4 * np.finfo(float).eps * size / 3.0)

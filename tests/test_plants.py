@@ -227,7 +227,7 @@ def vessel_runs():
     d = np.full(T.size, 0.4)
     out = {}
     for kind in ("flc", "flc-i", "flc-bndo", "flc-hodo"):
-        loop = fb.closed_loop(kind, model=p)
+        loop = fb.closed_loop(kind, p)
         params = _design(kind, p, 0.1, 0.5)
         r = fb.simulate(loop, T, d, fb.initial_state(loop, 0.0, 0.0),
                         params=params)
@@ -354,7 +354,7 @@ def motor_runs():
     signals = p.inputs(np.full(T.size, 0.02))
     out = {}
     for kind in ("flc", "flc-i", "flc-bndo", "flc-hodo"):
-        loop = fb.closed_loop(kind, model=p)
+        loop = fb.closed_loop(kind, p)
         params = _design(kind, p, 250.0, 0.02 / CTMS["J"])
         U = [signals[name] for name in loop.input_labels]
         r = fb.simulate(loop, T, U, fb.initial_state(loop, 0.0, 0.0, 0.0),
@@ -421,7 +421,7 @@ def test_motor_flc_bndo_poles_are_the_designed_ones():
     electrical pole -R/L cancelled; coefficients to 1e-10 relative (a
     triple root itself moves by eps^(1/3))."""
     p = dc_motor()
-    loop = fb.closed_loop("flc-bndo", model=p)
+    loop = fb.closed_loop("flc-bndo", p)
     params = _design("flc-bndo", p, 250.0, 0.02 / CTMS["J"])
     got = fb.poles(loop, fb.operating_point(loop, params=params),
                    params=params)
@@ -445,8 +445,8 @@ def test_real_plant_is_taken_wherever_a_model_is(make):
                 fb.flc_bndo(p), fb.smc_do(p)):
         assert p.params.items() <= sys.params.items()
     for kind in kinds(p):
-        for extra in ({}, {"plant_model": p}):
-            loop = fb.closed_loop(kind, model=p, **extra)
+        for loop in (fb.closed_loop(kind, p),
+                     fb.closed_loop(fb.controller(kind, p), p)):
             assert p.params.items() <= loop.params.items(), kind
 
 
@@ -457,7 +457,7 @@ def test_motor_inertia_is_a_run_time_parameter():
     (1e-9 relative), the holding voltage staying R T_L / K."""
     from flc_blocks.simulation import cache
     p = dc_motor()
-    loop = fb.closed_loop("flc", model=p, dt=1e-5)
+    loop = fb.sample(fb.closed_loop("flc", p), 1e-5)
     T = fb.paper_time(0.2, 1e-5)
     x0 = fb.initial_state(loop, 0.0)
     k = fb.pole_placement([-250.0] * 3)
@@ -514,7 +514,7 @@ def test_model_method_is_the_old_form_bit_for_bit():
     signals = p.inputs(np.full(T.size, 0.02))
     y = []
     for model in (old, p):
-        loop = fb.closed_loop("flc-bndo", model=model)
+        loop = fb.closed_loop("flc-bndo", model)
         U = [signals[s] for s in loop.input_labels]
         y.append(fb.simulate(loop, T, U, fb.initial_state(loop, 0.0),
                              params=fb.pole_placement([-250.0] * 3)).outputs)
