@@ -240,6 +240,11 @@ def _parser():
     rep.add_argument("--seed", type=_count("--seed"), default=0,
                      help="base of the random streams (default 0, "
                           f"{_span('--seed')})")
+    rep.add_argument("--full-run", metavar="FOLDER",
+                     help="a full run's folder whose claims.csv a shorter "
+                          "run's REPORT.md compares its verdicts with "
+                          "(default: the committed full run, installed "
+                          "with the package)")
     bar = rep.add_mutually_exclusive_group()
     bar.add_argument("--progress", dest="progress", action="store_const",
                      const="bar", default=None,
@@ -294,6 +299,14 @@ def _study(args):
     if args.controllers is not None:
         kw["controllers"] = args.controllers
     return Study.quick(**kw) if args.quick else Study(**kw)
+
+
+def _check_full_run(folder):
+    """--full-run: a folder with a claims.csv."""
+    from pathlib import Path
+    if not (Path(folder) / "claims.csv").is_file():
+        raise ValueError(f"--full-run: {folder} has no claims.csv (the "
+                         f"folder of a full reproduction)")
 
 
 def _clean(path):
@@ -420,6 +433,8 @@ def _main(argv):
         try:
             study = _study(args)
             check_out(args.out)
+            if args.full_run is not None:
+                _check_full_run(args.full_run)
         except (ValueError, TypeError) as err:
             raise _BadArgument(f"{PROG} reproduce: error: {err}") from None
         try:                            # the factories' own checks
@@ -438,14 +453,14 @@ def _main(argv):
     runs, start = planned_runs(study), time.time()
     if args.progress != "off":
         seconds = estimate(study, runs)
-        print(f"{PROG} reproduce: up to {runs} runs of {study.t_end:g} s; "
+        print(f"{PROG} reproduce: {runs} runs of {study.t_end:g} s; "
               + (f"about {duration(seconds)} at this machine's last pace"
                  if seconds is not None else
                  "no earlier run timed on this machine to tell how long"),
               file=sys.stderr)
     try:
         result = reproduce(args.out, study, progress=args.progress,
-                           command=given)
+                           command=given, full_run=args.full_run)
     except OSError as err:
         print(f"{PROG} reproduce: error: {err}", file=sys.stderr)
         return 1

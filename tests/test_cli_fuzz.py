@@ -97,7 +97,7 @@ def _snapshot(root):
             for p in sorted(root.rglob("*"))}
 
 
-def _short(out, study, progress=None, command=None):
+def _short(out, study, progress=None, command=None, full_run=None):
     """The reproduction, short: each loop 60 steps, a file per loop."""
     T = fb.paper_time(60 * study.step, study.step)
     with staged(Path(out)) as tmp:

@@ -141,7 +141,7 @@ def test_a_real_run_killed_half_way(tmp_path, sig, code):
     before = _snapshot(tmp_path)
     seen, rest, rc = _kill_at(_start(out, tmp_path), "FLC-SLDO grid", sig)
     assert rc == code, rest
-    assert seen[0].startswith("flc-blocks reproduce: up to ") and \
+    assert seen[0].startswith("flc-blocks reproduce: ") and \
         " runs of 3 s; " in seen[0]           # before the first run
     assert rest.strip().splitlines()[-1] == \
         "flc-blocks: interrupted; nothing written"

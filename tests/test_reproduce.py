@@ -1,11 +1,13 @@
 """`flc-blocks reproduce`: every file written, every number finite, the same
-files twice; half-open segments; figures that agree with the tables; each
-claim's criterion shown to flip; the input hold."""
+files twice, the runs counted before the first the runs made; the full run
+the committed one; half-open segments; figures that agree with the tables;
+each claim's criterion shown to flip; the input hold."""
 
 import csv
 import math
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,11 +16,16 @@ import flc_blocks as fb
 from flc_blocks import cli
 from flc_blocks.reproduce import claims as C
 from flc_blocks.reproduce import figures as F
-from flc_blocks.reproduce import simulation as S
+from flc_blocks.reproduce import runner as R
 from flc_blocks.reproduce import study as St
+from flc_blocks.reproduce import pipeline
 from flc_blocks.reproduce import (OUTPUT_FILES, Study, judge,
                                   run_controllers, segment_metrics,
                                   signal_extremes)
+from flc_blocks.reproduce.summary import full_run_verdicts
+
+ROOT = Path(__file__).resolve().parents[1]
+COMMITTED = ROOT / "docs" / "reproduction"
 
 FIGURES = sorted(F.FIGURES)
 #: The side studies' figures (learner, peers, derivatives, real plants,
@@ -51,12 +58,57 @@ def _numbers(path):
     return rows, values
 
 
+#: What the quick fixture's `reproduce` returned.
+_QUICK = {}
+
+
 @pytest.fixture(scope="module")
 def quick(tmp_path_factory):
     out = tmp_path_factory.mktemp("quick") / "results"
-    assert cli.main(["reproduce", "--quick", "--out", str(out),
-                     "--input-hold", "linear", "--no-progress"]) == 0
+    real = pipeline.reproduce
+
+    def keep(*args, **kw):
+        _QUICK["result"] = real(*args, **kw)
+        return _QUICK["result"]
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(pipeline, "reproduce", keep)
+        assert cli.main(["reproduce", "--quick", "--out", str(out),
+                         "--input-hold", "linear", "--no-progress"]) == 0
     return out
+
+
+def test_quick_runs_planned_are_the_runs_made(quick):
+    """The quick selection: the runs counted before the first
+    (`planned_runs`, from the plan the runner is given) are the runs made,
+    none skipped; the count is not clamped, so one more would show."""
+    runs = _QUICK["result"]["runs"]
+    assert runs == {"planned": pipeline.planned_runs(Study.quick(**LINEAR)),
+                    "made": runs["planned"], "skipped": 0}
+
+
+@pytest.mark.slow
+def test_full_run_is_the_committed_one(tmp_path):
+    """The full run (`flc-blocks reproduce --out docs/reproduction`'s
+    settings): its runs counted before the first are the runs made, and
+    every table it writes is docs/reproduction's, byte for byte (the
+    manifest aside, which records the command and the commit)."""
+    res = fb.reproduce(tmp_path / "full", Study(), progress=False)
+    assert res["runs"] == {"planned": pipeline.planned_runs(Study()),
+                           "made": res["runs"]["planned"], "skipped": 0}
+    for name in OUTPUT_FILES:
+        if name != "manifest.json":
+            assert (tmp_path / "full" / name).read_bytes() == \
+                (COMMITTED / name).read_bytes(), name
+
+
+def test_packaged_verdicts_are_the_committed_runs():
+    """The verdicts a shorter run compares with, installed with the
+    package, are docs/reproduction/claims.csv's (refresh
+    flc_blocks/reproduce/full_run_claims.csv from it after a full run)."""
+    with open(COMMITTED / "claims.csv", newline="") as f:
+        want = {(r["name"], r["claim"]): r["holds"]
+                for r in csv.DictReader(f)}
+    assert full_run_verdicts() == want == full_run_verdicts(COMMITTED)
 
 
 @pytest.fixture(scope="module")
@@ -294,7 +346,7 @@ def test_figures_agree_with_the_tables(paper):
     tables within 1 % of the signal's range: time series against
     extremes.csv (from every sample), phase portraits' x1 against the
     segment's peak |x1| in metrics.csv; the clipped panels say so and
-    carry the true peak."""
+    carry the true peak in a note beside them, which covers no data."""
     figs = F.draw_figures(paper.study, paper.responses)
     assert sorted(figs) == FIGURES
     ext = {(r["controller"], r["signal"]): r
@@ -336,9 +388,10 @@ def test_figures_agree_with_the_tables(paper):
                        ln.get_xdata()[np.argmax(np.abs(ln.get_ydata()))])
                       for ln in lines)
         assert top.get_ylim()[1] < 0.5 * peak             # clipped ...
-        text = " ".join(t_.get_text() for t_ in top.texts)
+        text = " ".join(" ".join(t_.get_text() for t_ in top.texts).split())
         assert "true peak" in text and f"{t:.3f}" in text  # ... and said
         assert f"{peak:.4g}" in text.replace("-", "")
+        assert F.legend_overlaps(figs[name]) == []
     title = figs["fig_phase_b.png"].axes[0].get_title()
     assert "[20, 40)" in title and "start" in title
 
@@ -548,10 +601,10 @@ def test_zoh_is_the_default_and_equals_the_held_discrete_loop():
 def test_linear_hold_passes_no_keyword():
     """"linear" is fb.simulate's own default: the reproduction passes no
     keyword for it, and the discrete loops none at all."""
-    s, loop = Study(**LINEAR), fb.closed_loop("flc")
-    assert S._hold(s, loop) == {}
-    assert S._hold(Study(), loop) == {"input_hold": "zoh"}
-    assert S._hold(Study(dt=1e-3), fb.closed_loop("flc", dt=1e-3)) == {}
+    loop = fb.closed_loop("flc")
+    assert R._hold(loop, Study(**LINEAR).input_hold) == {}
+    assert R._hold(loop, Study().input_hold) == {"input_hold": "zoh"}
+    assert R._hold(fb.closed_loop("flc", dt=1e-3), "zoh") == {}
 
 
 def test_progress_modes():

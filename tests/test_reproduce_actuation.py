@@ -7,9 +7,10 @@ import pytest
 import flc_blocks as fb
 from flc_blocks.reproduce import Study
 from flc_blocks.reproduce import actuation as A
+from flc_blocks.reproduce.runner import run_part
 from flc_blocks.reproduce.simulation import scenario
 
-PLANT_ROWS = A.plant_rows          # before the reduced study patches it
+PLANTS = A.PLANTS                   # before the reduced study patches it
 
 
 def test_verdict_finds_sustained_oscillations_only():
@@ -58,9 +59,9 @@ def reduced():
                         ("RESOLUTIONS", (1e-3, 5e-2)),
                         ("MODEL_ERRORS", (0.0, 0.5))):
         patch.setattr(A, name, value)
-    patch.setattr(A, "plant_rows", lambda study, progress=None: [])
+    patch.setattr(A, "PLANTS", ())
     study = Study.quick()
-    rows = A.actuation_study(study)
+    rows = run_part(A.PART, study)
     yield study, rows
     patch.undo()
 
@@ -107,31 +108,40 @@ def test_reduced_study_writes_its_tables_and_figure(reduced):
         assert head in text
     assert "Best stable design" in A.summary(rows, study)
     fig = A.figure(rows, study)["fig_actuation.png"]
+    from flc_blocks.reproduce.figures import legend_overlaps
+    assert legend_overlaps(fig) == []
     lines = [ln.get_gid() for ax in fig.axes for ln in ax.lines
              if ln.get_gid()]
     assert lines == ["flc-bndo:limit", "flc-bndo:rate", "flc-bndo:delay"]
 
 
-def test_real_plant_rows_unlimited_are_the_plant_study():
-    """The plant sweep's unlimited row is the plant study's noise-free run
-    (its own loop without blocks): the same late max |x1|, bit for bit;
-    at u_max / 2 the limit acts."""
+def test_real_plant_rows_unlimited_are_the_plant_study(monkeypatch):
+    """The plant sweep's unlimited row is the plant's loop without blocks
+    simulated directly with the plant study's parameters: the same late max
+    |x1|, bit for bit; at u_max / 2 the limit acts."""
     from flc_blocks.reproduce import plants as P
+    for name in ("DESIGNS", "WINDUP"):
+        monkeypatch.setattr(A, name, ())
+    monkeypatch.setattr(A, "PLANTS", PLANTS)
     study = Study.quick()
-    rows = PLANT_ROWS(study)
-    setup = P._setups()["supply_vessel"]
+    rows = run_part(A.PART, study)
+    setup = P.setups()["supply_vessel"]
     plant = setup.make()
     assert len(rows) == sum(3 * len(P.kinds(s.make()))
-                            for s in P._setups().values()) + \
+                            for s in P.setups().values()) + \
         len(A.PLANT_RATES["supply_vessel"]) * len(P.kinds(plant))
-    T, w = P._horizon(study, setup)
-    ref = P._row(plant, setup, "flc-bndo", False, False, T,
-                 P._run(plant, setup, "flc-bndo", T, w))
+    T, w = P.horizon(study, setup)
+    loop = P.plant_loop("flc-bndo", plant)
+    U = [plant.inputs(w)[n] for n in loop.input_labels]
+    x1 = fb.simulate(loop, T, U, fb.initial_state(loop, 0.0, 0.0),
+                     params=P.params("flc-bndo", plant, setup)
+                     ).outputs["x1"]
+    late = T >= setup.late * T[-1] / setup.t_end
     mine = [r for r in rows if r["plant"] == "supply_vessel"
             and r["design"] == "flc-bndo"]
     assert mine[0]["value"] == np.inf
-    assert mine[0]["late_max_x1"] == ref["max_x1_late"]
+    assert mine[0]["late_max_x1"] == np.max(np.abs(x1[late]))
     half = mine[2]
     assert half["value"] == plant.u_max / 2 and half["peak_ua"] == \
         plant.u_max / 2 and half["at_limit_pct"] > 0
-    assert {r["plant"] for r in rows} == set(P._setups())
+    assert {r["plant"] for r in rows} == set(P.setups())

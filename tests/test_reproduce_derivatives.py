@@ -6,7 +6,8 @@ import pytest
 
 import flc_blocks as fb
 from flc_blocks.reproduce import Study, derivatives as ds, scenario
-from flc_blocks.reproduce.simulation import interval, monte_carlo, noise_free
+from flc_blocks.reproduce.runner import run_cases
+from flc_blocks.reproduce.simulation import interval, normal, sigma
 from flc_blocks.simulate import simulate
 
 GRID = {"filter": ("wf", (20.0, 50.0)), "hodo": ("wo", (20.0,)),
@@ -20,8 +21,7 @@ def study():
 
 @pytest.fixture(scope="module")
 def rows(study):
-    return ds.derivative_study(study, realizations=GRID,
-                               divergence_snr=(0.0, 120.0))
+    return ds.rows(study, run_cases(study, ds.cases(study, GRID)))
 
 
 def test_filter_loop_is_closed_loops(study):
@@ -39,20 +39,28 @@ def test_filter_loop_is_closed_loops(study):
 
 
 def test_rows_are_the_monte_carlo_of_reproduce(rows, study):
-    """The filter's 20 dB cell equals reproduce's Monte Carlo run on
-    closed_loop('flc-sldo') with the same seeds (same noise definition and
-    realizations), to rounding; its paired improvement is the interval of
-    the per-seed differences of the type-1 and type-2 loops."""
+    """The filter's 20 dB cell equals direct simulations of
+    closed_loop('flc-sldo') with the noise of the convention (seed i's
+    standard normals, sigma from the loop's own noise-free powers), to
+    rounding; its paired improvement is the interval of the per-seed
+    differences of the type-1 and type-2 loops."""
     T, d = scenario(study)
     res = {}
     for type2 in (True, False):
         loop = fb.closed_loop("flc-sldo", noise=True, derivative="filter",
                               wf=50.0, type2=type2)
-        power, mse0, _ = noise_free(study, loop, T, d)
-        res[type2] = [r[0] for r in monte_carlo(
-            study, loop, T, d, power, 20.0, study.study_seeds)]
+        x0 = fb.initial_state(loop, 1.0, 1.0)
+        y = simulate(loop, T, [d, 0 * d, 0 * d], x0,
+                     input_hold="zoh").outputs
+        s1, s2 = sigma((np.mean(y["x1"] ** 2), np.mean(y["x2"] ** 2)), 20.0)
+        res[type2] = []
+        for i in range(study.study_seeds):
+            z = normal(study, i, T.size)
+            yi = simulate(loop, T, [d, s1 * z[0], s2 * z[1]], x0,
+                          input_hold="zoh").outputs
+            res[type2].append(np.mean((yi["dhat"] - d) ** 2))
         if type2:
-            floor = mse0
+            floor = np.mean((y["dhat"] - d) ** 2)
     row = next(r for r in rows if r["kind"] == "filter" and r["value"] == 50)
     assert row["mse_floor"] == pytest.approx(floor, rel=1e-12)
     assert row["mse_20_type2"] == pytest.approx(np.mean(res[True]),
@@ -61,8 +69,8 @@ def test_rows_are_the_monte_carlo_of_reproduce(rows, study):
     base = np.mean(res[False])
     assert row["improvement_20"] == pytest.approx(100 * diff / base,
                                                   rel=1e-9)
-    assert row["improvement_20_low"] == pytest.approx(100 * lo / base,
-                                                      rel=1e-9)
+    assert row["improvement_20_ci_low"] == pytest.approx(100 * lo / base,
+                                                         rel=1e-9)
 
 
 def test_rows_complete(rows, study):
@@ -73,7 +81,7 @@ def test_rows_complete(rows, study):
         for s in (20, 40):
             for tag in ("type1", "type2"):
                 lo, mid, hi = (r[f"mse_{s}_{tag}{x}"]
-                               for x in ("_low", "", "_high"))
+                               for x in ("_ci_low", "", "_ci_high"))
                 assert lo <= mid <= hi
         # the filter's own points lie on its curve
         if r["kind"] == "filter":
@@ -118,6 +126,8 @@ def test_markdown_and_figure(rows, study, tmp_path):
     assert md.count("\n") == len(rows) + 1 and "| hodo | wo = 20 |" in md
     assert md in ds.markdown(rows, study)
     (name, fig), = ds.figure(rows, study).items()
+    from flc_blocks.reproduce.figures import legend_overlaps
+    assert legend_overlaps(fig) == []
     path = tmp_path / name
     fig.savefig(path, dpi=110)
     assert path.stat().st_size > 1000

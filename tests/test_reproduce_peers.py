@@ -10,17 +10,25 @@ import pytest
 
 import flc_blocks as fb
 from flc_blocks.reproduce import Study, scenario
+from flc_blocks.reproduce import peers
+from flc_blocks.reproduce.figures import legend_overlaps
 from flc_blocks.reproduce.peers import (CONTROLLERS, SNR, figure, markdown,
-                                        peer_metrics, peer_study,
+                                        peer_metrics,
                                         smc_do_against_flc_sldo)
+from flc_blocks.reproduce.runner import run_cases
 
 STUDY = Study.quick(t_end=0.6)               # segments of 0.2 s, 2 seeds
 HOLD = STUDY.input_hold                      # how the study holds d, noise
 
 
 @pytest.fixture(scope="module")
-def rows():
-    return peer_study(STUDY)
+def results():
+    return run_cases(STUDY, peers.cases(STUDY))
+
+
+@pytest.fixture(scope="module")
+def rows(results):
+    return peers.rows(STUDY, results)
 
 
 def _row(rows, controller, segment):
@@ -140,16 +148,23 @@ def test_markdown_verdicts_follow_the_rows(rows):
     assert "| SMC-DO | [0.2, 0.4) |" in md
 
 
-def test_claim_and_figure(rows):
+def test_claim_and_figure(rows, results):
     """The claim holds exactly when the markdown lists no win of SMC-DO;
-    the figure draws x1 of every controller, from every sample."""
+    the figure draws |x1| of every controller in a panel of its own, from
+    every sample (floored at 1e-6 on its log scale), no legend on data."""
     claim = smc_do_against_flc_sldo(rows)
     wins = markdown(rows).split("### Where SMC-DO beats FLC-SLDO")[1].split(
         "###")[0]
     assert (claim["holds"] == "yes") == ("- nowhere" in wins)
-    (name, fig), = figure(rows, STUDY).items()
+    (name, fig), = figure(rows, STUDY, results).items()
     assert name == "fig_peers_x1.png"
-    lines = {l.get_gid(): l for l in fig.axes[0].lines if l.get_gid()}
+    lines = {l.get_gid(): l for ax in fig.axes for l in ax.lines
+             if l.get_gid()}
     assert sorted(lines) == sorted(f"{c[0]}:x1" for c in CONTROLLERS)
-    x1 = rows.responses["SMC-DO"].outputs["x1"]
-    np.testing.assert_array_equal(lines["SMC-DO:x1"].get_ydata(), x1)
+    T, d = scenario(STUDY)
+    loop = fb.closed_loop("smc-do")
+    x1 = fb.simulate(loop, T, d, fb.initial_state(loop, 1.0, 1.0),
+                     input_hold=HOLD).outputs["x1"]
+    np.testing.assert_array_equal(lines["SMC-DO:x1"].get_ydata(),
+                                  np.maximum(np.abs(x1), 1e-6))
+    assert legend_overlaps(fig) == []

@@ -1,45 +1,27 @@
 """The ablation study: which block produces FLC-SLDO's numbers.
 
 The paper credits the SLDO and its T2NFS learner with FLC-SLDO's results.
-This study takes the design apart, each row a loop of its own on the
-paper's scenario (`scenario`), the paper's parameters unless the row says:
-
-====================================  ======================================
-design                                loop
-====================================  ======================================
-FLC-BNDO                              ``"flc-bndo"``: the BNDO (7) in (12)
-FLC-SLDO (paper)                      ``"flc-sldo"``: the BNDO, the filter of
-                                      its estimate, (17), the T2NFS, (53)
-FLC-SLDO, learner off                 the same at alpha = 1e-9: tau_n' =
-                                      -2 alpha sgn(s) moves tau_n by at most
-                                      1.2e-7 over 60 s
-FLC-SLDO on the observer              ``"flc-sldo-hodo"``: the SLDO on the
-                                      higher-order observer (beyond the
-                                      paper)
-FLC-HODO                              ``"flc-hodo"``: the observer's d, d'
-                                      in (53); no SLDO, no learner
-SMC-DO                                ``"smc-do"``: the paper's cited peer
-====================================  ======================================
-
-Each noise-free and at `SNR` (white noise on the measured x1, x2,
-`monte_carlo`, ``study.study_seeds`` seeds, the same seeds for every
-design), measured by `ablation_metrics`: step peak |x1| over the step's
-segment, late max |x1| over `Study.late`, peak |u| and effort (integral of
-u^2) from the step on (before it every FLC design is FLC's nominal
-response), and the MSE of dhat against d over the run.  Under noise each
-is the mean over the seeds with its 95 % Student-t interval (`interval`).
+This study takes the design apart (`DESIGNS`: FLC-BNDO; the paper's
+FLC-SLDO; the same with the learner off, alpha = `OFF`, which moves tau_n
+by at most 1.2e-7 over 60 s; the SLDO on the higher-order observer;
+FLC-HODO, the observer's d, d' in (53) with no SLDO and no learner; the
+peer SMC-DO), each noise-free and at `SNR` over ``study.study_seeds``
+seeds, measured by `ablation_metrics`; under noise the mean over the seeds
+with its 95 % Student-t interval.
 """
+
+from functools import partial
 
 import numpy as np
 
 from .. import metrics as m
-from .progress import null_progress
-from .report import configuration, markdown_table
+from .report import cell, ci_text, configuration, markdown_table
+from .runner import Case, Part
 from .segments import segment_mask
-from .simulation import interval, monte_carlo, noise_free, scenario
+from .simulation import ci, scenario
 
-__all__ = ["DESIGNS", "SNR", "METRICS", "NAME", "TITLE", "ablation_study",
-           "ablation_metrics", "markdown", "figure", "runs", "attribution"]
+__all__ = ["PART", "DESIGNS", "SNR", "METRICS", "NAME", "TITLE", "OFF",
+           "ablation_metrics", "attribution"]
 
 NAME = "ablation"
 TITLE = "Ablation: which block produces FLC-SLDO's numbers"
@@ -69,7 +51,10 @@ METRICS = {"peak_x1_step": "step peak abs x1",
 
 
 def ablation_metrics(T, r, d, study):
-    """The metrics of one response (module notes).
+    """The metrics of one response: step peak |x1| over the step's segment,
+    late max |x1| over `Study.late`, peak |u| and effort (integral of u^2)
+    from the step on (before it every FLC design is FLC's nominal
+    response), the MSE of dhat against d over the run.
 
     Parameters
     ----------
@@ -110,79 +95,39 @@ def ablation_metrics(T, r, d, study):
             "mse_dhat": m.mse(r.outputs["dhat"], d)}
 
 
-def runs(study):
-    """Simulation runs `ablation_study` makes.
-
-    Examples
-    --------
-    >>> from flc_blocks.reproduce import Study
-    >>> runs(Study())                       # 6 x (1 + 2 x 5)
-    66
-    """
-    return len(DESIGNS) * (1 + len(SNR) * study.study_seeds)
-
-
-def ablation_study(study, progress=None):
-    """Every design of `DESIGNS`, noise-free and at each of `SNR`.
-
-    Parameters
-    ----------
-    study : Study
-        Horizon, realization, ``study_seeds``, ``input_hold`` and the
-        parameter overrides (each design takes those it has).
-    progress : Progress, optional
-        Where to report runs and stages; silent by default.
-
-    Returns
-    -------
-    list of dict
-        One row per design and noise level: ``design``, ``kind``, ``snr_db``
-        (inf: noise-free), ``seeds``, ``diverged``, and per metric its value
-        (noise-free) or ``<metric>_mean``, ``_ci_low``, ``_ci_high``.
-
-    Examples
-    --------
-    >>> from flc_blocks.reproduce import Study
-    >>> rows = ablation_study(Study.quick())               # doctest: +SKIP
-    """
-    progress = progress or null_progress()
+def cases(study):
+    """Each design's noise loop: noise-free, then the seeds at `SNR`."""
     T, d = scenario(study)
-    rows = []
-    for label, kind, override in DESIGNS:
-        progress.stage(f"ablation, {label}")
-        loop = study.loop(kind, noise=True, **override)
-        power, _, r = noise_free(study, loop, T, d, progress=progress)
-        progress.advance(1)
-        base = {"design": label, "kind": kind}
-        rows.append(base | {"snr_db": np.inf, "seeds": 1, "diverged": 0}
-                    | ablation_metrics(T, r, d, study))
+    return [Case({"design": label, "kind": kind},
+                 partial(study.loop, kind, noise=True, **override),
+                 snr=SNR, seeds=study.study_seeds,
+                 measure=lambda r, _: ablation_metrics(T, r, d, study),
+                 stage=f"ablation, {label}")
+            for label, kind, override in DESIGNS]
+
+
+def rows(study, results):
+    """One row per design and noise level: ``snr_db`` (inf: noise-free),
+    ``seeds``, ``diverged``, each metric's value (noise-free) or
+    ``<metric>_mean``, ``_ci_low``, ``_ci_high``."""
+    out = []
+    for res in results:
+        base = dict(res.labels)
+        out.append(base | {"snr_db": np.inf, "seeds": 1, "diverged": 0}
+                   | res.free)
         for snr in SNR:
-            res = monte_carlo(study, loop, T, d, power, snr,
-                              study.study_seeds, progress,
-                              measure=lambda r: ablation_metrics(T, r, d,
-                                                                 study))
-            ok = [o for o in res if o is not None]
-            row = base | {"snr_db": snr, "seeds": len(res),
-                          "diverged": len(res) - len(ok)}
+            got = res.noisy.get(snr, [])
+            ok = [o for o in got if o is not None]
+            row = base | {"snr_db": snr, "seeds": len(got),
+                          "diverged": len(got) - len(ok)}
             for key in METRICS:
-                mean, lo, hi = interval([o[key] for o in ok])
-                row |= {f"{key}_mean": mean, f"{key}_ci_low": lo,
-                        f"{key}_ci_high": hi}
-            rows.append(row)
-    return rows
+                row |= ci(key, [o[key] for o in ok])
+            out.append(row)
+    return out
 
 
 def _value(r, key):
     return r[key] if key in r else r[f"{key}_mean"]
-
-
-def _cell(r, key):
-    if key in r:
-        return f"{r[key]:.3g}"
-    if not np.isfinite(r[f"{key}_mean"]):
-        return "diverged"
-    return (f"{r[key + '_mean']:.3g} ({r[key + '_ci_low']:.3g} to "
-            f"{r[key + '_ci_high']:.3g})")
 
 
 def _find(rows, design, snr=np.inf):
@@ -192,20 +137,19 @@ def _find(rows, design, snr=np.inf):
 
 def attribution(rows):
     """What produces FLC-SLDO's result, from the noise-free rows: each
-    sentence with its numbers.
+    sentence with its numbers (empty if a design is missing).
 
     Parameters
     ----------
     rows : list of dict
-        As `ablation_study` returns them.
+        The study's rows.
 
     Returns
     -------
     list of str
-        The sentences (empty if a design is missing).
+        The sentences.
     """
-    need = [label for label, _, _ in DESIGNS]
-    got = {label: _find(rows, label) for label in need}
+    got = {label: _find(rows, label) for label, _, _ in DESIGNS}
     if any(v is None for v in got.values()):
         return []
     late = {k: v["late_max_x1"] for k, v in got.items()}
@@ -237,24 +181,12 @@ def attribution(rows):
 
 
 def markdown(rows, study):
-    """The file ablation.md.
-
-    Parameters
-    ----------
-    rows : list of dict
-        As `ablation_study` returns them.
-    study : Study
-        The reproduction's settings.
-
-    Returns
-    -------
-    str
-        The text.
-    """
+    """The file ablation.md."""
     table = [{"design": r["design"], "noise": "noise-free" if not
               np.isfinite(r["snr_db"]) else f"{r['snr_db']:g} dB "
               f"({r['seeds'] - r['diverged']} of {r['seeds']} seeds)"}
-             | {h: _cell(r, k) for k, h in METRICS.items()} for r in rows]
+             | {h: cell(r[k], 3) if k in r else ci_text(r, k, 3)
+                for k, h in METRICS.items()} for r in rows]
     t1, t2 = study.switches
     la, lb = study.late
     return "\n".join([
@@ -271,51 +203,39 @@ def markdown(rows, study):
         *[f"- {s}" for s in attribution(rows)], ""])
 
 
-def figure(rows, study):
+def figure(rows, study, results=None):
     """Late max |x1| and the MSE of dhat per design and noise level (log
-    scales), the legend outside the axes.
-
-    Parameters
-    ----------
-    rows : list of dict
-        As `ablation_study` returns them.
-    study : Study
-        The reproduction's settings.
-
-    Returns
-    -------
-    dict
-        ``{"fig_ablation.png": matplotlib.figure.Figure}``.
-    """
-    import matplotlib
-    matplotlib.use("Agg")
+    scales): ``{"fig_ablation.png": fig}``."""
     import matplotlib.pyplot as plt
+    from .figures import subtitle
     designs = [label for label, _, _ in DESIGNS]
     levels = [np.inf] + list(SNR)
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.6))
+    fig, axes = plt.subplots(1, 2, figsize=(12, 5.4))
     width = 0.8 / len(levels)
     x = np.arange(len(designs))
     for j, snr in enumerate(levels):
         name = "noise-free" if not np.isfinite(snr) else f"{snr:g} dB"
         for ax, key in zip(axes, ("late_max_x1", "mse_dhat")):
-            vals = []
-            for dsg in designs:
-                r = _find(rows, dsg, snr)
-                vals.append(np.nan if r is None else _value(r, key))
+            vals = [np.nan if r is None else _value(r, key) for r in
+                    (_find(rows, dsg, snr) for dsg in designs)]
             ax.bar(x + (j - (len(levels) - 1) / 2) * width, vals, width,
-                   label=name)
+                   label=name, color=("0.35", "C0", "C1")[j])
     la, lb = study.late
     axes[0].set_ylabel(f"max |x1| over {la:g}-{lb:g} s")
     axes[1].set_ylabel("MSE of dhat over the run")
     for ax in axes:
         ax.set_yscale("log")
         ax.set_xticks(x)
-        ax.set_xticklabels(designs, rotation=30, ha="right", fontsize=8)
+        ax.set_xticklabels(designs, rotation=30, ha="right", fontsize=9)
+        ax.get_xticklabels()[1].set_fontweight("bold")    # the paper's
         ax.grid(True, axis="y", which="both", alpha=0.3)
     axes[1].legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0),
                    title="noise", title_fontsize=8)
-    fig.suptitle("Ablation: " + configuration(
-        study, [k for _, k, _ in DESIGNS])[len("Configuration: "):],
-        fontsize=7, wrap=True)
+    fig.suptitle("Ablation: which block produces FLC-SLDO's numbers\n"
+                 + subtitle(study, [k for _, k, _ in DESIGNS], 170),
+                 fontsize=9)
     fig.tight_layout()
     return {"fig_ablation.png": fig}
+
+
+PART = Part(NAME, cases, rows, markdown, figure, title=TITLE)

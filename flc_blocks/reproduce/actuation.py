@@ -1,54 +1,38 @@
 """The designs in a buildable loop: actuator limit, sampling with delay,
 pure delay, sensor resolution and model error (`flc_blocks.actuators`).
 
-The paper's scenario (`flc_blocks.reproduce.simulation.scenario`) and
-parameters (`flc_blocks.closed_loop`'s defaults, the paper's), the designs
-of `DESIGNS` that `flc_blocks.closed_loop` builds, each seeing the applied
-input (``applied_u=True``) unless said otherwise.  Five sweeps, each one
-program per design and its values as run-time parameters
-(`flc_blocks.simulate_batch` with a per-run reduction, `reduce_run`):
-
-* ``limit``: :math:`|u| \\le U_{max}` at `LIMITS`, one grid for all
-  designs from well below to above every design's unlimited peak |u| (the
-  study's realization: continuous, RK4 at 1 ms, by default); and FLC-I
-  (`WINDUP`) with its back-calculation anti-windup (``applied_u=True``)
-  and without (``applied_u=False``, the paper's (4));
-* ``rate``: the controller sampled at `RATES` Hz with one sample of delay
-  (sample-and-hold on the measured states and the output, plant at 1 ms);
-* ``delay``: a pure delay of `DELAYS` samples at 1 kHz;
-* ``resolution``: the measured states rounded to `RESOLUTIONS`;
-* ``model``: relative errors of a(x) and b(x) on the grid `MODEL_ERRORS`
-  squared;
-* ``plant``: each real plant of `flc_blocks.reproduce.plants` (its
-  designs, profile and horizon) with no limit, at its actuator limit
-  ``u_max`` and at half of it, and (the vessel) sampled at `PLANT_RATES`
-  steps a sample with one sample of delay and the limit.
-
-Per run: late max |x1| (the multi-sine's window, `Study.late`), the step's
-peak |x1| (the step segment), effort (RMS of the applied input), peak
-|u_a|, the time at the limit (% of the run where the actuator changes u),
-and the verdict (`verdict`): ``diverged`` (a non-finite state or |x1| >
-`X_BOUND`), ``limit cycle`` (a sustained oscillation of x1 under a constant
-d, amplitude given), or ``stable``.
+The paper's scenario and parameters, the designs of `DESIGNS`, each seeing
+the applied input (``applied_u=True``) unless said otherwise.  Each sweep is
+one loop per design with its values as run-time parameters: ``limit``
+(:math:`|u| \\le U_{max}` at `LIMITS`; FLC-I also without anti-windup,
+`WINDUP`), ``rate`` (the controller sampled at `RATES` Hz, one sample of
+delay), ``delay`` (`DELAYS` samples at 1 kHz), ``resolution`` (the measured
+states rounded to `RESOLUTIONS`), ``model`` (relative errors of a(x) and
+b(x) on `MODEL_ERRORS` squared), and ``plant``: each real plant of
+`flc_blocks.reproduce.plants` without limit, at its ``u_max`` and at half
+of it, and sampled at `PLANT_RATES`.  Per run (`reduce_run`): late max
+|x1|, the step's peak |x1|, effort (RMS of the applied input), peak |u_a|,
+the time at the limit, and the verdict: ``diverged`` (a non-finite state or
+|x1| > `X_BOUND`), ``limit cycle`` (a sustained oscillation of x1 under a
+constant d, `verdict`) or ``stable``.
 """
+
+from functools import partial
 
 import numpy as np
 
 from .. import metrics as m
-from ..loops import closed_loop, initial_state
-from ..simulate import simulate_batch
-from .progress import null_progress
-from .figures import legend_outside, subtitle
+from .figures import design_style, legend_outside, subtitle
 from .report import configuration, markdown_table
+from .runner import Case, Part, run_part
 from .segments import segment_mask
-from .simulation import _hold, scenario
+from .simulation import scenario
+from .study import build_loop
 
-__all__ = ["NAME", "TITLE", "DESIGNS", "LIMITS", "RATES", "DELAYS",
+__all__ = ["PART", "NAME", "TITLE", "DESIGNS", "LIMITS", "RATES", "DELAYS",
            "RESOLUTIONS", "MODEL_ERRORS", "X_BOUND", "LC_TOL",
-           "QUICK_HORIZON", "kinds",
-           "runs", "reduce_run", "verdict", "actuation_study", "markdown",
-           "figure", "thresholds", "best", "summary", "plant_rows",
-           "PLANT_RATES"]
+           "QUICK_HORIZON", "PLANT_RATES", "PLANTS", "kinds", "reduce_run", "verdict",
+           "actuation_study", "thresholds", "best", "summary"]
 
 NAME = "actuation"
 TITLE = ("The designs in a buildable loop: actuator limit, sampling, "
@@ -86,6 +70,8 @@ LC_TOL = 1e-3
 #: plant study's whole-loop RK4 is stable because the law cancels that
 #: pole inside each step.
 PLANT_RATES = {"supply_vessel": (1, 10, 100)}
+#: The real plants of the ``plant`` sweep (`flc_blocks.reproduce.plants`).
+PLANTS = ("supply_vessel", "dc_motor")
 #: Horizons [s] below this (the quick study's 3 s) thin the sweeps.
 QUICK_HORIZON = 10.0
 #: An actuator limit no run reaches: the loop equals the ideal one.
@@ -122,40 +108,6 @@ def _grids(study):
     return {"limit": thin(LIMITS), "rate": thin(rates),
             "delay": thin(DELAYS), "resolution": thin(RESOLUTIONS),
             "model": thin(MODEL_ERRORS)}
-
-
-def _counts(study):
-    g = _grids(study)
-    return {"limit": 1 + len(g["limit"]), "rate": len(g["rate"]),
-            "delay": len(g["delay"]), "resolution": len(g["resolution"]),
-            "model": len(g["model"]) ** 2}
-
-
-def runs(study):
-    """Simulation runs `actuation_study` makes.
-
-    Parameters
-    ----------
-    study : Study
-        The reproduction's settings.
-
-    Returns
-    -------
-    int
-        The number.
-
-    Examples
-    --------
-    >>> from flc_blocks.reproduce import Study
-    >>> runs(Study()) - runs(Study.quick())
-    154
-    """
-    from . import plants
-    real = sum(len(plants.kinds(s.make())) for s in plants._setups().values())
-    return len(kinds()) * sum(_counts(study).values()) + \
-        len(WINDUP) * 2 * (1 + len(_grids(study)["limit"])) + \
-        real * 3 + sum(len(plants.kinds(s.make())) * len(PLANT_RATES.get(n, ()))
-                       for n, s in plants._setups().items())
 
 
 def _windows(study, T):
@@ -239,182 +191,165 @@ def reduce_run(windows, limited, limit=None):
     return reduce
 
 
-def _batch(study, loop, T, d, params, windows):
-    limited = "act" in [s.name for s in getattr(loop, "syslist", ())]
-    table = simulate_batch(loop, T, [d] * len(params), study.x0(loop),
-                           params, reduce=reduce_run(windows, limited),
-                           ignore_errors=True, **_hold(study, loop))
-    rows = []
-    for i in range(len(params)):
-        row = {k: table[k][i] for k in table
-               if k not in ("run", "success", "beyond_bound")}
-        far = not table["success"][i] or table["beyond_bound"][i]
-        rows.append(row | {"verdict": "diverged" if far else "limit cycle"
-                           if row["cycle_amplitude"] else "stable"})
-    return rows
+def _measure(windows, limited, limit=None):
+    """The per-run measure of a case: `reduce_run` (``limit``: the run's
+    U_max is its label ``value``), NaN and the message for a run that
+    stopped."""
+    def measure(r, labels):
+        got = reduce_run(windows, limited,
+                         labels["value"] if limit else None)(r)
+        return {k: float(v) for k, v in got.items()} | {"message": None}
+
+    def failed(r, _):
+        return {"message": r.message}
+    return measure, failed
 
 
-def _clean(row):
-    return {k: (v.item() if isinstance(v, np.generic) else v)
-            for k, v in row.items()}
-
-
-def actuation_study(study, progress=None):
-    """Every design through the five sweeps of the module.
-
-    Parameters
-    ----------
-    study : Study
-        The reproduction's settings (horizon, realization, initial state;
-        its parameter overrides do not reach this study, which runs the
-        paper's).
-    progress : Progress, optional
-        Where to report runs and stages; silent by default.
-
-    Returns
-    -------
-    list of dict
-        Rows: design, sweep, the swept value (``value``, its meaning in
-        ``unit``; the model sweep's in ``eps_a``, ``eps_b``), ``applied_u``,
-        the metrics of `reduce_run`, and ``peak_u_free`` (the design's
-        unlimited peak |u|).
-
-    Examples
-    --------
-    About 300 runs of 60 s at the paper's settings (a minute or two with
-    the programs cached); the quick study is a pipeline check:
-
-    >>> from flc_blocks.reproduce import Study
-    >>> rows = actuation_study(Study.quick())  # doctest: +SKIP
-    """
-    progress = progress or null_progress()
-    T, d = scenario(study)
-    windows = _windows(study, T)
-    h = study.step
-    rows = []
-
-    def add(kind, sweep, unit, values, loop, params, applied=True,
-            extra=None):
-        got = _batch(study, loop, T, d, params, windows)
-        progress.advance(len(params))
-        for v, r in zip(values, got):
-            rows.append(_clean({"design": kind, "sweep": sweep, "value": v,
-                                "unit": unit, "applied_u": applied} | r
-                               | (extra or {})))
-        return got
-
+def cases(study):
+    """Every design through the sweeps, then the real plants, then FLC-I
+    with and without anti-windup (module notes)."""
+    from . import plants
+    T, _ = scenario(study)
+    windows, h, grids = _windows(study, T), study.step, _grids(study)
     real = {"dt": study.dt, "sampled": study.sampled}
-    grids = _grids(study)
+    limited, plain = _measure(windows, True), _measure(windows, False)
+    out = []
+
+    def add(kind, sweep, unit, loop, entries, how, applied=True,
+            stage=None, **extra):
+        out.append(Case({"design": kind, "sweep": sweep, "unit": unit,
+                         "applied_u": applied} | extra, loop, free=False,
+                        sweep=tuple(entries), measure=how[0],
+                        failed=how[1], stage=stage))
+
+    def limits(kind, applied, stage, **errors):
+        loop = partial(build_loop, kind, actuator=_UNLIMITED,
+                       applied_u=applied, **errors, **real)
+        add(kind, "limit", "U_max", loop, [({"value": np.inf},
+                                            {"u_max": _UNLIMITED})],
+            limited, applied, stage, unlimited=True)
+        add(kind, "limit", "U_max", loop, [({"value": u}, {"u_max": u})
+                                           for u in grids["limit"]],
+            limited, applied)
+        return loop
+
     for kind in kinds():
-        progress.stage(f"actuation, {kind}")
-        loop = closed_loop(kind, actuator=_UNLIMITED, applied_u=True,
-                           plant_error=(0.0, 0.0), **real)
-        free = add(kind, "limit", "U_max", [np.inf], loop,
-                   [{"u_max": _UNLIMITED}])[0]
-        limits = grids["limit"]
-        own = {"peak_u_free": free["peak_ua"]}
-        add(kind, "limit", "U_max", limits, loop,
-            [{"u_max": u} for u in limits], extra=own)
-        grid = [{"eps_a": a, "eps_b": b} for a in grids["model"]
-                for b in grids["model"]]
-        add(kind, "model", "-", [None] * len(grid), loop, grid)
-        for row, errors in zip(rows[-len(grid):], grid):
-            row |= errors
-        quantized = closed_loop(kind, sensor=RESOLUTIONS[0], applied_u=True,
-                                **real)
-        add(kind, "resolution", "q", grids["resolution"], quantized,
-            [{"q_step": q} for q in grids["resolution"]])
+        loop = limits(kind, True, f"actuation, {kind}",
+                      plant_error=(0.0, 0.0))
+        add(kind, "model", "-", loop,
+            [({"value": None, "eps_a": a, "eps_b": b},
+              {"eps_a": a, "eps_b": b})
+             for a in grids["model"] for b in grids["model"]], limited)
+        add(kind, "resolution", "q", partial(
+            build_loop, kind, sensor=RESOLUTIONS[0], applied_u=True, **real),
+            [({"value": q}, {"q_step": q}) for q in grids["resolution"]],
+            plain)
         # one program for both: the hold's period and the register's
         # length are run-time parameters
-        sampled = closed_loop(kind, dt=h, rate=1 / h,
-                              delay=max(grids["delay"]) * h, applied_u=True)
-        add(kind, "rate", "Hz", grids["rate"], sampled,
-            [{"n_hold": float(round(1 / (r * h))), "n_delay": 1.0}
-             for r in grids["rate"]])
-        add(kind, "delay", "ms", [k * h * 1e3 for k in grids["delay"]],
-            sampled, [{"n_hold": 1.0, "n_delay": float(k)}
-                      for k in grids["delay"]])
-    rows += plant_rows(study, progress)
-    for kind in WINDUP:
-        progress.stage(f"actuation, {kind} with and without anti-windup")
-        for applied in (True, False):
-            loop = closed_loop(kind, actuator=_UNLIMITED, applied_u=applied,
-                               **real)
-            free = add(kind, "limit", "U_max", [np.inf], loop,
-                       [{"u_max": _UNLIMITED}], applied=applied)[0]
-            add(kind, "limit", "U_max", grids["limit"], loop,
-                [{"u_max": u} for u in grids["limit"]], applied=applied,
-                extra={"peak_u_free": free["peak_ua"]})
-    return rows
-
-
-def plant_rows(study, progress=None):
-    """The ``plant`` sweep: every real plant's designs (as the plant study
-    tunes them) without limit, at ``u_max``, at ``u_max / 2``, and sampled
-    at `PLANT_RATES` with one sample of delay and the limit ``u_max``.
-
-    Parameters
-    ----------
-    study : Study
-        The reproduction's settings (its horizon shortens the plants').
-    progress : Progress, optional
-        Where to report runs and stages; silent by default.
-
-    Returns
-    -------
-    list of dict
-        Rows as `actuation_study`'s, with ``plant``; ``value`` is U_max
-        (``inf`` for none) and ``rate_hz`` the controller's rate (``inf``
-        for the continuous loop, as the plant study runs it); the verdict
-        only ``finite`` or ``diverged`` (the plants' profiles have no long
-        constant stretch to tell a limit cycle by).
-    """
-    from . import plants
-    progress = progress or null_progress()
-    rows = []
-    for name, setup in plants._setups().items():
+        held = partial(build_loop, kind, dt=h, rate=1 / h,
+                       delay=max(grids["delay"]) * h, applied_u=True)
+        add(kind, "rate", "Hz", held,
+            [({"value": r}, {"n_hold": float(round(1 / (r * h))),
+                             "n_delay": 1.0}) for r in grids["rate"]], plain)
+        add(kind, "delay", "ms", held,
+            [({"value": k * h * 1e3}, {"n_hold": 1.0, "n_delay": float(k)})
+             for k in grids["delay"]], plain)
+    for name in PLANTS:
+        setup = plants.setups()[name]
         plant = setup.make()
-        model = plant.model()
-        T, w = plants._horizon(study, setup)
+        T, w = plants.horizon(study, setup)
         f = T[-1] / setup.t_end
         windows = {"late": T >= setup.late * f,
                    "step": T <= setup.step_end * f, "still": []}
-        progress.stage(f"actuation, real plant: {name}")
-        U = plant.inputs(w)
-        limits = [np.inf, plant.u_max, plant.u_max / 2]
-        for kind in plants.kinds(plant):
-            p = plants.design(kind, model, setup.bandwidth,
-                              plants._scales(plant, setup))
-            runs = []
-            loop = closed_loop(kind, model=model, actuator=_UNLIMITED,
-                               applied_u=True)
-            runs += [(loop, u, np.inf, p | {"u_max": min(
-                u, _UNLIMITED)}) for u in limits]
+        how = _measure(windows, True, limit=True)
+        sc = plants.scenario(plant, T, w)
+        for i, kind in enumerate(plants.kinds(plant)):
+            p = plants.params(kind, plant, setup)
+            runs = [(partial(plants.plant_loop, kind, plant,
+                             actuator=_UNLIMITED, applied_u=True),
+                     [({"value": u, "rate_hz": np.inf},
+                       p | {"u_max": min(u, _UNLIMITED)})
+                      for u in (np.inf, plant.u_max, plant.u_max / 2)])]
             if name in PLANT_RATES:
-                sampled = closed_loop(kind, model=model, dt=setup.dt,
-                                      rate=1 / setup.dt, delay=setup.dt,
-                                      actuator=plant.u_max, applied_u=True)
-                runs += [(sampled, plant.u_max, 1 / (n * setup.dt),
-                          p | {"n_hold": float(n)})
-                         for n in PLANT_RATES[name]]
-            for loop, u, rate, params in runs:
-                d = np.vstack([U[s] for s in loop.input_labels])
-                table = simulate_batch(
-                    loop, T, [d], initial_state(loop, *np.zeros(plant.order)),
-                    [params], reduce=reduce_run(windows, True, u),
-                    ignore_errors=True)
-                row = {k: table[k][0] for k in table
-                       if k not in ("run", "success", "beyond_bound",
-                                    "cycle_amplitude")}
-                far = not table["success"][0]
-                rows.append(_clean({"design": kind, "sweep": "plant",
-                                    "value": u, "unit": "U_max",
-                                    "applied_u": True, "plant": name,
-                                    "rate_hz": rate} | row
-                                   | {"verdict": "diverged" if far
-                                      else "finite"}))
-                progress.advance(1)
-    return rows
+                runs.append((partial(
+                    plants.plant_loop, kind, plant, dt=setup.dt,
+                    rate=1 / setup.dt, delay=setup.dt, actuator=plant.u_max,
+                    applied_u=True),
+                    [({"value": plant.u_max, "rate_hz": 1 / (n * setup.dt)},
+                      p | {"n_hold": float(n)}) for n in PLANT_RATES[name]]))
+            for loop, entries in runs:
+                out.append(Case(
+                    {"design": kind, "sweep": "plant", "unit": "U_max",
+                     "applied_u": True, "plant": name}, loop, free=False,
+                    sweep=tuple(entries), measure=how[0], failed=how[1],
+                    scenario=sc, stage=f"actuation, real plant: {name}"
+                    if i == 0 and loop is runs[0][0] else None))
+    for kind in WINDUP:
+        for applied in (True, False):
+            limits(kind, applied, f"actuation, {kind} with and without "
+                   "anti-windup" if applied else None)
+    return out
+
+
+def rows(study, results):
+    """Rows: design, sweep, the swept value (``value``, its meaning in
+    ``unit``; the model sweep's in ``eps_a``, ``eps_b``), ``applied_u``,
+    the metrics of `reduce_run`, the verdict, ``peak_u_free`` (the
+    design's unlimited peak |u|) on the limit rows; the plant rows with
+    ``plant`` and ``rate_hz``."""
+    out, free = [], {}
+    for res in results:
+        lab = dict(res.labels)
+        own = lab.pop("unlimited", False)
+        plant = lab.get("sweep") == "plant"
+        for (entry, _), got in zip(res.case.sweep, res.sweep):
+            head = {k: lab[k] for k in ("design", "sweep")} | {
+                "value": entry["value"], "unit": lab["unit"],
+                "applied_u": lab["applied_u"]}
+            if plant:
+                head |= {"plant": lab["plant"], "rate_hz": entry["rate_hz"]}
+            failed = "late_max_x1" not in got
+            far = failed or got.pop("beyond_bound") > 0
+            if plant:
+                got.pop("cycle_amplitude", None)
+                verdict = "diverged" if failed else "finite"
+            else:
+                verdict = "diverged" if far else "limit cycle" \
+                    if got["cycle_amplitude"] else "stable"
+            row = head | got | {"verdict": verdict}
+            if lab["sweep"] == "model":
+                row |= {"eps_a": entry["eps_a"], "eps_b": entry["eps_b"]}
+            key = (lab["design"], lab["applied_u"])
+            if own:
+                free[key] = row["peak_ua"] if not failed else np.nan
+            elif lab["sweep"] == "limit":
+                row["peak_u_free"] = free[key]
+            out.append(row)
+    return out
+
+
+def actuation_study(study, progress=None):
+    """The actuation study's rows (`rows`) for a study's settings.
+
+    Parameters
+    ----------
+    study : Study
+        The settings (horizon, realization, initial state; its parameter
+        overrides do not reach this study, which runs the paper's).
+    progress : Progress, optional
+        Where to report runs and stages; silent by default.
+
+    Returns
+    -------
+    list of dict
+        The rows.
+
+    Examples
+    --------
+    >>> from flc_blocks.reproduce import Study
+    >>> rows = actuation_study(Study.quick())  # doctest: +SKIP
+    """
+    return run_part(PART, study, progress)
 
 
 def thresholds(rows):
@@ -443,7 +378,7 @@ def thresholds(rows):
                           r["applied_u"] == applied and
                           np.isfinite(r["value"])),
                          key=lambda r: r["value"], reverse=order == "down")
-            last, beyond = None, "-"
+            last, beyond = None, None
             for r in got:
                 if r["verdict"] != "stable":
                     beyond = r["verdict"]
@@ -602,66 +537,69 @@ def markdown(rows, study):
     return "\n".join(parts) + "\n"
 
 
-def figure(rows, study):
+def figure(rows, study, results=None):
     """Each design's late max |x1| against U_max, the sample period (one
-    sample of delay) and the pure delay; one line per design, a cross
-    where it is not stable.
-
-    Parameters
-    ----------
-    rows : list of dict
-        As `actuation_study` returns them.
-    study : Study
-        The reproduction's settings.
-
-    Returns
-    -------
-    dict
-        ``{"fig_actuation.png": matplotlib.figure.Figure}``.
-    """
-    import matplotlib
-    matplotlib.use("Agg")
+    sample of delay) and the pure delay, one line per design; the runs that
+    are not stable marked in a strip of their own above each panel, off
+    the value axis: ``{"fig_actuation.png": fig}``."""
     import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(1, 3, figsize=(12, 4), sharey=True)
+    fig, grid = plt.subplots(2, 3, figsize=(13, 5.6), sharex="col",
+                             gridspec_kw={"height_ratios": [1, 4]})
     panels = [("limit", "actuator limit U_max", False),
               ("rate", "sample period [ms] (one sample of delay)", True),
               ("delay", "pure delay [ms] at 1 kHz", False)]
-    top = X_BOUND
-    for ax, (sweep, label, period) in zip(axes, panels):
-        lines = [(kind, applied) for kind in
-                 dict.fromkeys(r["design"] for r in rows
-                               if r["sweep"] != "plant")
-                 for applied in (True, False)]
-        for kind, applied in lines:
-            got = [r for r in rows if r["design"] == kind and
-                   r["sweep"] == sweep and r["applied_u"] == applied and
-                   np.isfinite(r["value"])]
+    lines = [(kind, applied) for kind in dict.fromkeys(
+        r["design"] for r in rows if r["sweep"] != "plant")
+        for applied in (True, False)]
+    lines = [ln for ln in lines if any(
+        r["design"] == ln[0] and r["applied_u"] == ln[1] for r in rows)]
+    for col, (sweep, label, period) in enumerate(panels):
+        strip, ax = grid[0, col], grid[1, col]
+        for i, (kind, applied) in enumerate(lines):
+            got = sorted((r for r in rows if r["design"] == kind and
+                          r["sweep"] == sweep and r["applied_u"] == applied
+                          and np.isfinite(r["value"])),
+                         key=lambda r: r["value"])
             if not got:
                 continue
-            got.sort(key=lambda r: r["value"])
             x = np.array([1e3 / r["value"] if period else r["value"]
                           for r in got])
             y = np.array([r["late_max_x1"] if r["verdict"] == "stable"
                           else np.nan for r in got], dtype=float)
             name = kind if applied else f"{kind}, no anti-windup"
-            line, = ax.plot(x, y, "o-" if applied else "s--", ms=3, lw=1.2,
-                            label=name, gid=f"{name}:{sweep}")
-            bad = [xx for xx, r in zip(x, got) if r["verdict"] != "stable"]
-            ax.plot(bad, [top] * len(bad), "x", color=line.get_color(),
-                    ms=6)
-        ax.set_xscale("log")
+            style = design_style(i, headline=kind == "flc-sldo") | (
+                {} if applied else {"ls": "--", "marker": "s"})
+            ax.plot(x, y, label=name, gid=f"{name}:{sweep}", **style)
+            bad = [(xx, r["verdict"]) for xx, r in zip(x, got)
+                   if r["verdict"] != "stable"]
+            strip.plot([b[0] for b in bad], [i] * len(bad), ls="",
+                       marker="x", color=style["color"], ms=6)
+        for a in (strip, ax):
+            a.set_xscale("log")
+            a.grid(True, which="both", lw=0.3)
         ax.set_yscale("log")
         ax.set_xlabel(label)
-        ax.grid(True, which="both", lw=0.3)
-    axes[0].set_ylabel(f"late max |x1| ({study.late[0]:g}-"
-                       f"{study.late[1]:g} s); x: not stable")
+        strip.set_ylim(-0.7, len(lines) - 0.3)
+        strip.set_yticks([])
+        strip.set_title(label.split(" (")[0], fontsize=9)
+    grid[0, 0].set_ylabel("not stable", fontsize=8)
+    grid[1, 0].set_ylabel(f"late max |x1| ({study.late[0]:g}-"
+                          f"{study.late[1]:g} s), stable runs")
+    for col in (1, 2):
+        grid[1, col].sharey(grid[1, 0])
     labelled = {}                      # every panel's designs, once
-    for ax in axes:
+    for ax in grid[1]:
         for h, lab in zip(*ax.get_legend_handles_labels()):
             labelled.setdefault(lab, h)
-    legend_outside(axes[-1], fontsize=7, handles=list(labelled.values()),
+    legend_outside(grid[1, -1], fontsize=8, handles=list(labelled.values()),
                    labels=list(labelled))
-    fig.suptitle("The paper's scenario in a buildable loop\n"
-                 + subtitle(study, DESIGNS, 160), fontsize=8)
+    fig.suptitle("The paper's scenario in a buildable loop (x in the strip "
+                 "above a panel: a run that diverged or settles in a limit "
+                 "cycle, at its value)\n" + subtitle(study, DESIGNS, 170),
+                 fontsize=9)
     fig.tight_layout()
     return {"fig_actuation.png": fig}
+
+
+PART = Part(NAME, cases, rows, markdown, figure, title=TITLE,
+            summary=summary)

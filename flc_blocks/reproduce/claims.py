@@ -26,7 +26,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import metrics as m
-from .simulation import run_controllers, scenario
+from .runner import run_controllers
+from .simulation import scenario
 from .grid import GRID_DERIVATIVE
 from .report import claim_row, tuning_text
 from .segments import find_row, segment_mask, segment_metrics

@@ -1,25 +1,24 @@
-"""The paper's panels (a)-(f) and the three phase portraits.
+"""The paper's panels (a)-(f), the three phase portraits, and the rules
+every figure of the reproduction follows.
 
 Every line is drawn from every sample of the run, so a figure reaches the
 same extremes as the tables (`flc_blocks.reproduce.signal_extremes`; a test
 compares them).  The control signals (c) and the estimation signals (e)
-spike at the switches (|u| reaches about 21 a few ms after the step for
-FLC-SLDO, the paper's design with the filter, about 21 with the
-higher-order observer, against about 2 in between): their main view is clipped to the
-signals' ordinary range, the true peak is written on it, and a second panel
-shows the same lines at full scale; (e) adds tau_n on its own scale.  Phase
+spike at the switches: their main view is clipped to the signals' ordinary
+range, a note beside it gives the true peak, and a second panel shows the
+same lines at full scale; (e) adds tau_n on its own scale.  Phase
 portraits show one segment each, [a, b) as the metrics (the last segment
-[a, t_end]), with the time range in the title and a circle where each
-trajectory starts.
+[a, t_end]), with a circle where each trajectory starts.
 
 Each line's ``gid`` is ``"<controller>:<signal>"`` (``"-:d"`` for the
-disturbance), so a test can match it to its table row.  Every figure names
-its configuration (`flc_blocks.reproduce.report.configuration`) under its
-title; every legend sits outside its axes (`legend_outside`), so none
-covers a line (`legend_overlaps` counts the plotted points under a
-legend's box; a test runs it over every figure the reproduction saves).
-Lines that coincide (FLC, FLC-BNDO and FLC-SLDO before the step) are drawn
-with their own widths and dashes (`STYLE`) so each stays visible.
+disturbance), so a test can match it to its table row.  Each design has a
+colour and a weight of its own (`STYLE`, `design_style`); the paper's
+FLC-SLDO is solid and drawn on top, never the faintest line.  Every
+figure names its configuration under its title; legends and notes sit
+outside the axes (`legend_outside`, `note_outside`), so none covers data
+(`legend_overlaps` counts the plotted points under a legend's or a note's
+box; a test runs it over every figure the reproduction and the examples
+save).
 """
 
 import textwrap
@@ -34,16 +33,76 @@ from .study import LABEL
 __all__ = ["FIGURES", "draw_figures", "save_figures", "clip_limit",
            "legend_outside", "legend_overlaps", "subtitle", "STYLE"]
 
-#: Line style of each loop: width and dashes, so that identical lines stay
-#: distinguishable (the widest drawn first).
-STYLE = {"flc": {"lw": 2.6, "ls": "-"}, "flc-i": {"lw": 1.4, "ls": "-"},
-         "flc-bndo": {"lw": 1.6, "ls": (0, (5, 2))},
-         "flc-sldo": {"lw": 1.0, "ls": (0, (1, 1.5))}}
+#: Line style of each of the paper's loops: its colour, width and dashes,
+#: so that lines that coincide (FLC, FLC-BNDO and FLC-SLDO before the
+#: step) stay distinguishable, the widest below; FLC-SLDO on top.
+STYLE = {"flc": {"color": "C0", "lw": 4.2, "ls": "-", "zorder": 2},
+         "flc-i": {"color": "C1", "lw": 1.4, "ls": "-", "zorder": 3},
+         "flc-bndo": {"color": "C2", "lw": 3.0, "ls": (0, (4, 2)),
+                      "zorder": 4},
+         "flc-sldo": {"color": "C3", "lw": 2.0, "ls": "-", "zorder": 5}}
+
+#: Colours of the designs of a study's figure, in order (tab10 without the
+#: red of the headline design).
+_PALETTE = ("C0", "C1", "C2", "C4", "C5", "C6", "C7", "C8", "C9", "k")
+
+
+def design_style(i, headline=False):
+    """The line style of a study's i-th design: a colour of its own, the
+    headline design (the paper's FLC-SLDO) red, wider and on top.
+
+    Examples
+    --------
+    >>> design_style(0)["color"], design_style(3, headline=True)["lw"]
+    ('C0', 2.6)
+    """
+    if headline:
+        return {"color": "C3", "lw": 2.6, "zorder": 5, "marker": "o",
+                "ms": 4}
+    return {"color": _PALETTE[i % len(_PALETTE)], "lw": 1.3, "zorder": 3,
+            "marker": "os^vD<>ph*"[i % 10], "ms": 3.5,
+            "ls": ("-", "--", "-.", ":")[i // len(_PALETTE) % 4]}
 
 
 #: The estimation signals' names with their equations, for legends (an
 #: axis label "tau_c (17)" could be read as a value).
 _NAMES = {"tau_c": "tau_c, eq (17)", "tau_n": "tau_n, eq (24)"}
+_SIGNAL_COLOR = {"tau_c": "C0", "tau_n": "C1"}
+
+
+def small_multiples(n, ncols, size, **kw):
+    """A grid of ``n`` panels, ``ncols`` a row, each ``size`` inches (x
+    shared): one design a panel instead of many lines on one axes.
+
+    Returns
+    -------
+    fig, list of Axes
+        The figure and its ``n`` panels in reading order; x tick labels on
+        the last panel of each column.
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> import matplotlib.pyplot as plt
+    >>> fig, axes = small_multiples(3, 2, (3, 2))
+    >>> len(axes), len(fig.axes)
+    (3, 4)
+    >>> plt.close(fig)
+    """
+    import matplotlib.pyplot as plt
+    nrows = -(-n // ncols)
+    fig, grid = plt.subplots(nrows, ncols, squeeze=False, sharex=True,
+                             figsize=(size[0] * ncols,
+                                      size[1] * nrows + 1.4), **kw)
+    flat = list(grid.ravel())
+    for ax in flat[n:]:
+        ax.set_visible(False)
+    for col in range(ncols):
+        shown = [ax for ax in flat[col:n:ncols]]
+        if shown:
+            shown[-1].xaxis.set_tick_params(labelbottom=True)
+    return fig, flat[:n]
 
 
 def legend_outside(ax, **kw):
@@ -64,8 +123,28 @@ def legend_outside(ax, **kw):
                      borderaxespad=0.0, fontsize=kw.pop("fontsize", 8), **kw)
 
 
+def note_outside(ax, text, width=30):
+    """A note right of the axes, at their bottom (below a legend outside
+    them), wrapped to ``width`` characters: no data crosses it.
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> import matplotlib.pyplot as plt
+    >>> fig, ax = plt.subplots()
+    >>> note_outside(ax, "clipped").get_text()
+    'clipped'
+    >>> plt.close(fig)
+    """
+    return ax.annotate("\n".join(textwrap.wrap(text, width)), (1.01, 0.0),
+                       xycoords="axes fraction", ha="left", va="bottom",
+                       fontsize=8)
+
+
 def legend_overlaps(fig):
-    """The plotted points that a legend's box covers, per axes and line.
+    """The plotted points that a legend's or a note's box covers, per axes
+    and line.
 
     Lines count by their samples, bars by their rectangles, markers and
     scatter points by their offsets; only what lies inside the axes (what
@@ -80,7 +159,7 @@ def legend_overlaps(fig):
     -------
     list of (str, str, int)
         (axes' label or index, the artist's label, how many of its points
-        the box covers); empty when no legend covers data.
+        the box covers); empty when no legend or note covers data.
 
     Examples
     --------
@@ -101,7 +180,8 @@ def legend_overlaps(fig):
     out = []
     for i, ax in enumerate(fig.axes):
         boxes = [lg.get_window_extent() for lg in
-                 [ax.get_legend()] + list(fig.legends) if lg is not None]
+                 [ax.get_legend()] + list(fig.legends) + ax.texts
+                 if lg is not None and lg.get_visible()]
         if not boxes:
             continue
         frame = ax.get_window_extent()
@@ -190,16 +270,12 @@ def clip_limit(signals, quantile=99.0, margin=1.5):
 
 
 def _peak_text(ax, T, lines, lim):
-    """Write the true peak of the lines on a clipped axes."""
-    best = max(lines, key=lambda l: np.max(np.abs(l[1])))
-    name, y = best
+    """Note the true peak of the lines beside a clipped axes."""
+    name, y = max(lines, key=lambda l: np.max(np.abs(l[1])))
     i = int(np.argmax(np.abs(y)))
-    if abs(y[i]) <= lim:
-        return
-    ax.text(0.01, 0.97, f"clipped: true peak {y[i]:.4g} at t = {T[i]:.3f} s "
-            f"({name}); full scale below", transform=ax.transAxes,
-            va="top", fontsize=8,
-            bbox={"facecolor": "white", "alpha": 0.8, "lw": 0})
+    if abs(y[i]) > lim:
+        note_outside(ax, f"clipped at ±{lim:.3g}: true peak {y[i]:.4g} at "
+                     f"t = {T[i]:.3f} s ({name}); full scale below", 26)
 
 
 def draw_figures(study, responses):
@@ -242,59 +318,59 @@ def draw_figures(study, responses):
         ax.grid(True, lw=0.5)
         if switches:
             for ts in study.switches:
-                ax.axvline(ts, color="0.6", lw=0.8)
+                ax.axvline(ts, color="0.6", lw=0.8, zorder=1)
 
     note = subtitle(study, [k for k in responses
-                            if k in ("flc-bndo", "flc-sldo")], 95)
+                            if k in ("flc-bndo", "flc-sldo")], 105)
 
-    def finish(name, fig, ax_top, ax_bottom):
-        ax_bottom.set_xlabel("time [s]")
+    def finish(name, fig, ax_top, ax_bottom, title=note, xlabel="time [s]"):
+        ax_bottom.set_xlabel(xlabel)
         for ax in fig.axes:
             if ax.get_legend_handles_labels()[0]:
                 legend_outside(ax)
-        ax_top.set_title(FIGURES[name] + "\n" + note, fontsize=7)
+        fig.suptitle(FIGURES[name], fontsize=11, fontweight="bold")
+        ax_top.set_title(title, fontsize=8.5)
         fig.tight_layout()
         figs[name] = fig
 
-    def plot(ax, kind, signal, y, **kw):
-        label = kw.pop("label", LABEL.get(kind, kind))
-        style = STYLE.get(kind, {"lw": 1.0, "ls": "-"})
-        ax.plot(T, y, lw=kw.pop("lw", style["lw"]),
-                ls=kw.pop("ls", style["ls"]), label=label,
-                gid=f"{LABEL.get(kind, kind)}:{signal}", **kw)
+    def plot(ax, kind, signal, y, x=None, **kw):
+        style = STYLE.get(kind, {"lw": 1.2, "ls": "-"}) | kw
+        style.setdefault("label", LABEL.get(kind, kind))
+        return ax.plot(T if x is None else x, y,
+                       gid=f"{LABEL.get(kind, kind)}:{signal}", **style)
 
     for name, sig in (("fig_a_x1.png", "x1"), ("fig_b_x2.png", "x2"),
                       ("fig_f_q.png", "q")):
         kinds = [k for k in responses if sig in responses[k].output_labels]
         if not kinds:
             continue
-        fig, ax = plt.subplots(figsize=(8.2, 3.8))
+        fig, ax = plt.subplots(figsize=(9, 4.4))
         for kind in kinds:
             plot(ax, kind, sig, responses[kind].outputs[sig])
         decorate(ax, sig)
         finish(name, fig, ax, ax)
 
     def spiky(name, lines, ylabel, extra=None):
-        """Clipped main view, the true peak on it, full scale below."""
+        """Clipped main view, the true peak beside it, full scale below."""
         rows = [3, 1.4] + ([1.6] if extra else [])
         fig, axes = plt.subplots(len(rows), 1, sharex=True,
-                                 figsize=(8.2, 2.2 + 1.5 * len(rows)),
+                                 figsize=(9, 2.8 + 1.5 * len(rows)),
                                  gridspec_kw={"height_ratios": rows})
         lim = clip_limit([y for _, y, _ in lines])
         for ax in axes[:2]:
             for kind, y, sig in lines:
-                plot(ax, kind, sig, y, label=(
-                    f"{_NAMES.get(sig, sig)}, {LABEL[kind]}"
-                    if extra or len(lines) > 4 else LABEL[kind]),
-                    **({"ls": "-", "lw": 1.0} if extra else {}))
+                own = {"color": _SIGNAL_COLOR[sig], "ls": "-", "lw": 1.2,
+                       "label": f"{_NAMES[sig]}, {LABEL[kind]}"} \
+                    if extra else {}
+                plot(ax, kind, sig, y, **own)
         axes[0].set_ylim(-1.1 * lim, 1.1 * lim)
         _peak_text(axes[0], T, [(LABEL[k], y) for k, y, _ in lines], lim)
         decorate(axes[0], ylabel + " (clipped)")
         decorate(axes[1], "full scale")
         if extra:
             kind, y, sig = extra
-            plot(axes[2], kind, sig, y, label=f"{_NAMES.get(sig, sig)} alone",
-                 color="C1")
+            plot(axes[2], kind, sig, y, label=f"{_NAMES[sig]} alone",
+                 color=_SIGNAL_COLOR[sig], ls="-", lw=1.2)
             decorate(axes[2], f"{sig}, own scale")
         finish(name, fig, axes[0], axes[-1])
 
@@ -303,8 +379,8 @@ def draw_figures(study, responses):
 
     obs = [k for k in ("flc-bndo", "flc-sldo") if k in responses]
     if obs:
-        fig, ax = plt.subplots(figsize=(8.2, 3.8))
-        plot(ax, "-", "d", d, label="d", color="k", lw=2)
+        fig, ax = plt.subplots(figsize=(9, 4.4))
+        plot(ax, "-", "d", d, label="d", color="k", lw=3.0, zorder=1)
         for kind in obs:
             plot(ax, kind, "dhat", responses[kind].outputs["dhat"],
                  label=f"dhat, {kind[4:].upper()} ({LABEL[kind]})")
@@ -313,38 +389,30 @@ def draw_figures(study, responses):
 
     if "flc-sldo" in responses:
         y = responses["flc-sldo"].outputs
-        fig_lines = [("flc-sldo", y["tau_c"], "tau_c"),
-                     ("flc-sldo", y["tau_n"], "tau_n")]
-        spiky("fig_e_estimation.png", fig_lines, "estimation signal",
-              extra=("flc-sldo", y["tau_n"], "tau_n"))
+        spiky("fig_e_estimation.png", [("flc-sldo", y["tau_c"], "tau_c"),
+                                       ("flc-sldo", y["tau_n"], "tau_n")],
+              "estimation signal", extra=("flc-sldo", y["tau_n"], "tau_n"))
 
     for k, (name, (a, b)) in enumerate(zip(
             ("fig_phase_a.png", "fig_phase_b.png", "fig_phase_c.png"),
             study.segments)):
         last = k == 2
         on = segment_mask(T, a, b, last=last)
-        fig, ax = plt.subplots(figsize=(6.4, 4.4))
-        for i, (kind, r) in enumerate(responses.items()):
+        fig, ax = plt.subplots(figsize=(7.4, 5.4))
+        for kind, r in responses.items():
             x1 = r.outputs["x1"][on]
             rate = r.outputs["x2"][on] + d[on]          # dx1/dt = x2 + d
-            style = STYLE.get(kind, {"lw": 1.0, "ls": "-"})
-            ax.plot(x1, rate, color=f"C{i}", label=LABEL[kind],
-                    gid=f"{LABEL[kind]}:x1", **style)
-            ax.plot(x1[:1], rate[:1], "o", color=f"C{i}", ms=5,
-                    mfc="none")
-        ax.plot(0, 0, "k+", ms=10)
-        ax.set_xlabel("x1")
+            line, = plot(ax, kind, "x1", rate, x=x1)
+            ax.plot(x1[:1], rate[:1], "o", color=line.get_color(), ms=6,
+                    mfc="none", zorder=6)
+        ax.plot(0, 0, "k+", ms=10, zorder=6)
         ax.set_ylabel("dx1/dt = x2 + d")
         ax.grid(True, lw=0.5)
-        legend_outside(ax)
-        same = " (FLC, FLC-BNDO, FLC-SLDO coincide: widths and dashes " \
-               "tell them apart)" if k == 0 else ""
-        ax.set_title(f"{FIGURES[name]}, t in [{a:g}, {b:g}"
-                     f"{']' if last else ')'} s;\no = start, + = origin"
-                     f"{same}\n{subtitle(study, list(responses), 70)}",
-                     fontsize=7)
-        fig.tight_layout()
-        figs[name] = fig
+        same = "; FLC, FLC-BNDO and FLC-SLDO coincide: widths and dashes " \
+               "tell them apart" if k == 0 else ""
+        finish(name, fig, ax, ax, f"t in [{a:g}, {b:g}{']' if last else ')'}"
+               f" s; o = start, + = origin{same}\n"
+               + subtitle(study, list(responses), 80), "x1")
     return figs
 
 

@@ -6,23 +6,24 @@ alpha = 0.4 is above Theorem 2's bound d''* = 0.375 (docs/deviations.md,
 """
 
 from dataclasses import replace
+from functools import partial
 
 from .. import metrics as m
-from .progress import null_progress
 from .report import configuration, markdown_table, tuning_text
-from .simulation import run, scenario
+from .runner import Case, Part, find
 from .segments import segment_mask
+from .simulation import scenario
 from .study import OTHER_TUNING, PAPER_PARAMETERS
 
-__all__ = ["sldo_grid", "sldo_numbers", "markdown", "runs", "GRID_ALPHA",
-           "GRID_DERIVATIVE", "GRID_REALIZATION", "GRID_COLUMNS", "NAME",
-           "headline"]
+__all__ = ["PART", "NAME", "GRID_ALPHA", "GRID_DERIVATIVE",
+           "GRID_REALIZATION", "GRID_COLUMNS", "headline"]
 
 NAME = "sldo_grid"
 
-#: Factors of `sldo_grid`.
+#: Factors of the grid: alpha, the derivative realizations (the default
+#: first; ``derivative`` and ``wo`` build the loop, ``wf`` and ``zeta`` are
+#: run-time parameters), the loop realizations (dt, sampled).
 GRID_ALPHA = (0.03, 0.4)
-#: The derivative realizations (`flc_blocks.sldo`), the default first.
 GRID_DERIVATIVE = ({"derivative": "filter", "wf": 50.0, "zeta": 0.7},
                    {"derivative": "filter", "wf": 20.0, "zeta": 2.0},
                    {"derivative": "hodo", "wo": 50.0},
@@ -37,55 +38,24 @@ GRID_COLUMNS = ["realization", "alpha", "derivative", "tuning",
                 "q_min", "q_max", "mse_dhat", "diverged"]
 
 
-def runs(study):
-    """Simulation runs `sldo_grid` makes.
-
-    Parameters
-    ----------
-    study : Study
-        The reproduction's settings.
-
-    Returns
-    -------
-    int
-        The number.
-    """
-    return len(GRID_REALIZATION) * (1 + len(GRID_ALPHA) *
-                                    len(GRID_DERIVATIVE))
-
-
-def sldo_numbers(r, ref, study, d):
-    """FLC-SLDO's headline numbers from its response and FLC-BNDO's.
-
-    Parameters
-    ----------
-    r, ref : control.TimeResponseData
-        FLC-SLDO's and FLC-BNDO's responses on the scenario.
-    study : Study
-        The reproduction's settings.
-    d : numpy.ndarray
-        The disturbance.
-
-    Returns
-    -------
-    dict
-        Peak |x1| over the step's segment [t1, t2) and max |x1| over the
-        late window, each with its ratio to FLC-BNDO's; x1 at the step
-        segment's last sample; guard time; tau_n's and q's range; tau_n's
-        share of the estimation signal over the late window; MSE of dhat.
-    """
-    T = r.time
+def _numbers(study):
+    """The measure: a response's peak |x1| over the step's segment [t1,
+    t2), max |x1| over the late window, x1 at the segment's last sample,
+    guard time, tau_n's and q's range, tau_n's share of the estimation
+    signal late, MSE of dhat (FLC-BNDO's: the first two)."""
+    T, d = scenario(study)
     t1, t2 = study.switches
     on2 = segment_mask(T, t1, t2)
     late = segment_mask(T, *study.late, last=True)
-    y = r.outputs
-    peak_step, peak_ref = m.peak(y["x1"][on2]), m.peak(ref.outputs["x1"][on2])
-    late_s, late_ref = m.peak(y["x1"][late]), m.peak(ref.outputs["x1"][late])
-    tau = y["tau_c"] - y["tau_n"]
-    return {"peak_x1_step": peak_step, "peak_x1_step_bndo": peak_ref,
-            "peak_step_ratio": peak_step / peak_ref,
-            "max_x1_late": late_s, "max_x1_late_bndo": late_ref,
-            "late_ratio": late_s / late_ref,
+
+    def measure(r, _):
+        y = r.outputs
+        out = {"peak_x1_step": m.peak(y["x1"][on2]),
+               "max_x1_late": m.peak(y["x1"][late])}
+        if "tau_n" not in r.output_labels:
+            return out
+        tau = y["tau_c"] - y["tau_n"]
+        return out | {
             "x1_at_t2": float(y["x1"][on2][-1]),
             "guard_time": float(y["guard_time"][-1]),
             "tau_n_min": float(y["tau_n"].min()),
@@ -93,98 +63,68 @@ def sldo_numbers(r, ref, study, d):
             "tau_n_share_late": m.rms(y["tau_n"][late]) / m.rms(tau[late]),
             "q_min": float(y["q"].min()), "q_max": float(y["q"].max()),
             "mse_dhat": m.mse(y["dhat"], d)}
+    return measure
 
 
-def sldo_grid(study, progress=None):
-    """FLC-SLDO against FLC-BNDO over alpha, the derivative realization
-    and the loop's realization.
-
-    Every combination of `GRID_ALPHA`, `GRID_DERIVATIVE` and
-    `GRID_REALIZATION`;
-    the other parameters are the study's.
-
-    Parameters
-    ----------
-    study : Study
-        The reproduction's settings.
-    progress : Progress, optional
-        Where to report runs and stages; silent by default.
-
-    Returns
-    -------
-    list of dict
-        One row per combination (`sldo_numbers`, ``diverged``), each with
-        the command whose REPORT.md headline gives the same numbers.
-
-    Examples
-    --------
-    A Monte Carlo of many 60 s runs at the paper's settings (tens of
-    seconds); the quick study is a pipeline check:
-
-    >>> from flc_blocks.reproduce import Study
-    >>> rows = sldo_grid(Study.quick())  # doctest: +SKIP
-    """
-    progress = progress or null_progress()
-    rows = []
+def cases(study):
+    """Per loop realization FLC-BNDO, then FLC-SLDO at each alpha and
+    derivative realization (one loop per realization and entry)."""
+    measure, out = _numbers(study), []
     for dt, sampled in GRID_REALIZATION:
         s = replace(study, dt=dt, sampled=sampled,
                     controllers=("flc-bndo", "flc-sldo"))
-        progress.stage(f"FLC-SLDO grid, {s.realization()}")
-        T, d = scenario(s)
-        ref = run(s, s.loop("flc-bndo"), T, d, progress=progress)
-        progress.advance(1)
-        loops = {}
-        for alpha in GRID_ALPHA:
-            for i, entry in enumerate(GRID_DERIVATIVE):
-                if i not in loops:      # one program a realization: cached
-                    loops[i] = s.loop("flc-sldo", **_built(entry))
-                p = {"alpha": alpha} | _runtime(entry)
-                kind = entry["derivative"]
-                try:
-                    r = run(s, loops[i], T, d, p, progress)
-                    nums = sldo_numbers(r, ref, s, d)
-                except FloatingPointError:
-                    nums = {}
-                given = {k: v for k, v in (study.params | entry |
-                                           {"alpha": alpha}).items()
-                         if v != PAPER_PARAMETERS[k]
-                         and k not in OTHER_TUNING[kind]}
-                rows.append({"realization": s.realization(), "alpha": alpha,
-                             "derivative": kind, "tuning": tuning_text(entry),
-                             "diverged": int(not nums)} | nums |
-                            {"command": s.command(params=given)})
-                progress.advance(1)
-    return rows
+        where = {"realization": s.realization(), "dt": dt,
+                 "sampled": sampled}
+        out.append(Case(where | {"kind": "flc-bndo"},
+                        partial(s.loop, "flc-bndo"), measure=measure,
+                        stage=f"FLC-SLDO grid, {s.realization()}"))
+        loops = [partial(s.loop, "flc-sldo", **{
+            k: v for k, v in e.items() if k in ("derivative", "wo")})
+            for e in GRID_DERIVATIVE]
+        out += [Case(where | {"kind": "flc-sldo", "alpha": a, "entry": i},
+                     loops[i], {"alpha": a} | {
+                         k: v for k, v in e.items() if k in ("wf", "zeta")},
+                     measure=measure)
+                for a in GRID_ALPHA for i, e in enumerate(GRID_DERIVATIVE)]
+    return out
 
 
-def _built(entry):
-    """What of a `GRID_DERIVATIVE` entry the loop is built with: the
-    observer's ``wo``, which also sets its initial state
-    (z_i(0) = -a_i x1(0), so that dhat_i(0) = 0)."""
-    return {k: v for k, v in entry.items() if k in ("derivative", "wo")}
-
-
-def _runtime(entry):
-    """What of a `GRID_DERIVATIVE` entry is a run-time parameter of the
-    built loop: the filter's ``wf`` and ``zeta``."""
-    return {k: v for k, v in entry.items() if k in ("wf", "zeta")}
+def rows(study, results):
+    """One row per combination, against FLC-BNDO, with the command whose
+    REPORT.md headline gives the same numbers."""
+    out = []
+    for res in results:
+        lab = res.labels
+        if lab["kind"] != "flc-sldo":
+            continue
+        ref = find(results, realization=lab["realization"],
+                   kind="flc-bndo").free
+        entry, nums = GRID_DERIVATIVE[lab["entry"]], res.free or {}
+        kind = entry["derivative"]
+        if nums:
+            nums = {"peak_x1_step": nums["peak_x1_step"],
+                    "peak_x1_step_bndo": ref["peak_x1_step"],
+                    "peak_step_ratio": nums["peak_x1_step"] /
+                    ref["peak_x1_step"],
+                    "max_x1_late": nums["max_x1_late"],
+                    "max_x1_late_bndo": ref["max_x1_late"],
+                    "late_ratio": nums["max_x1_late"] / ref["max_x1_late"]
+                    } | {k: v for k, v in nums.items()
+                         if k not in ("peak_x1_step", "max_x1_late")}
+        given = {k: v for k, v in (study.params | entry |
+                                   {"alpha": lab["alpha"]}).items()
+                 if v != PAPER_PARAMETERS[k] and k not in OTHER_TUNING[kind]}
+        out.append({"realization": lab["realization"], "alpha": lab["alpha"],
+                    "derivative": kind, "tuning": tuning_text(entry),
+                    "diverged": int(not nums)} | nums |
+                   {"command": study.command(dt=lab["dt"],
+                                             sampled=lab["sampled"],
+                                             params=given)})
+    return out
 
 
 def markdown(rows, study):
-    """The file sldo_grid.md.
-
-    Parameters
-    ----------
-    rows : list of dict
-        Table rows, dicts with the same keys.
-    study : Study
-        The reproduction's settings.
-
-    Returns
-    -------
-    str
-        The text.
-    """
+    """The file sldo_grid.md."""
     return ("# FLC-SLDO's numbers over alpha, the derivative realization and "
             "the loop's realization\n\n" + configuration(study)
             + "  Each row changes what its columns say (alpha, derivative "
@@ -193,22 +133,8 @@ def markdown(rows, study):
 
 
 def headline(rows, study):
-    """The grid's row of the study's own settings, if it is on the grid.
+    """The grid's row of the study's own settings, or None."""
+    return next((r for r in rows if r["command"] == study.command()), None)
 
-    Parameters
-    ----------
-    rows : list of dict
-        Table rows, dicts with the same keys.
-    study : Study
-        The reproduction's settings.
 
-    Returns
-    -------
-    dict or None
-        The row, or None.
-    """
-    for r in rows:
-        if r["command"] == study.command():
-            return r
-    return None
-
+PART = Part(NAME, cases, rows, markdown)

@@ -1,101 +1,72 @@
 """The learner study: where the SLDO's learner claims hold.
 
-Two parts, both FLC-SLDO on the paper's scenario (`scenario`; continuous
-loops only), the learner swapped by `flc_blocks.learner_loop`:
+FLC-SLDO on the paper's scenario (continuous loops only), the learner
+swapped (`make_learner`); three parts (docs/reproduction.md, "The learner
+study"):
 
 ``"sweep"``
-    The learning rate across Theorem 2's bound :math:`\\alpha > \\ddot d^*`
-    (docs/deviations.md, 'Learning rate and Theorem 2'), over
-    ``study.learner_alphas``.  For the multi-sine
-    :math:`d = 0.25 + 0.15(\\sin 0.5t + \\sin 1.5t)`,
-    :math:`\\ddot d^* = 0.15(0.5^2 + 1.5^2) = 0.375` (`DDOT_BOUND`, the
-    bound by the triangle inequality, as the project states it; the two
-    terms never peak together and the maximum of :math:`|\\ddot d|` is
-    0.356).  Per learner variant and alpha: RMS tau_c and RMS tau_n over
-    the late window (`Study.late`, 45-60 s) and their ratio (takeover, the
-    feedback-error-learning claim: tau_c -> 0 while the learner takes over,
-    when the ratio is < 1), late max |x1|, peak |u| (whole run and late),
-    and the mean MSE of dhat (over the whole run, as Table 1) with 40 dB
-    measurement noise over ``study.study_seeds`` seeds, the noise scaled
-    from the variant's own noise-free channel powers, as Table 1 scales it
-    for its type-2 learner.
+    Each variant of `VARIANTS` at each rate of ``study.learner_alphas``
+    (across Theorem 2's bound d''* = 0.375): RMS tau_c and tau_n over the
+    late window and their ratio (takeover when < 1), late max |x1|, peak
+    |u|, the MSE of dhat noise-free and at 40 dB over ``study.study_seeds``
+    seeds (the noise scaled by the variant's own noise-free run).
 ``"types"``
-    Type 2 against type 1, Table-1 style: for each variant of
-    `TYPE_VARIANTS` and alpha in `TYPE_ALPHA`, the MSE of dhat at
-    `TYPE_SNR` over ``study.study_seeds`` seeds, mean and 95 % Student-t
-    interval, and the paired improvement of type 2 (its interval from the
-    per-seed differences).  Both types see the same noise: seed i's
-    sequence of `monte_carlo`, scaled for both by the type-1 loop's
-    noise-free channel powers (docs/deviations.md, 'Measurement noise').
-
-Variants (`VARIANTS`): ``"t2nfs"`` the paper's T2NFS (type 2 with q free,
-or type 1); ``"integrator"`` its reduction `sign_integrator` (q held,
-rate alpha); ``"consequent"`` `consequent_learner` with the normalized q
-rule; ``"consequent-q-fixed"`` the same with q = 0.5 held (type 2 differs
-from type 1 only through the footprint); ``"adaptive"``
-`adaptive_integrator` starting at alpha(0) = alpha.  No variant is tuned
-to any result: each uses the documented defaults of its block.
-
-What changed on moving into `flc_blocks.reproduce`: the runs are the
-package's (`run`, `noise_free`, `monte_carlo`), so the disturbance and the
-noise are held over each step (``study.input_hold``, "zoh" by default;
-the standalone study interpolated them linearly, docs/deviations.md,
-'Inputs between samples'); the sweep's noise-free numbers come from the
-noise loop's noise-free run (the same response, one run fewer); the types
-part runs ``study.study_seeds`` seeds (the standalone study ran
-``study.seeds``).
+    Type 2 against type 1 for `TYPE_VARIANTS` at `TYPE_ALPHA` and
+    `TYPE_SNR`: both types see seed i's noise scaled by the type-1 loop's
+    noise-free powers; the improvement paired over seeds.
+``"starts"``
+    The T2NFS from each documented start of its premises (`STARTS`),
+    noise-free: the takeover and "q adapts" criteria of the claims.
 """
 
 import math
+from functools import partial
 
 import numpy as np
 
 from .. import metrics as m
 from ..learners import (adaptive_integrator, consequent_learner,
                         sign_integrator)
-from ..loops import learner_loop
 from ..sldo import _TUNING
 from ..t2nfs import t2nfs
-from .figures import legend_outside, subtitle
-from .progress import null_progress
-from .report import claim_row, configuration, markdown_table
+from .figures import legend_outside, subtitle, design_style
+from .report import cell, ci_text, claim_row, configuration, markdown_table
+from .runner import Case, Part, find, run_part
 from .segments import segment_mask
-from .simulation import (interval, monte_carlo, noise_free,
-                         paired_improvement, run, scenario)
-from .study import D2_BOUND, Study
+from .simulation import ci, paired_improvement, scenario
+from .study import D2_BOUND, Study, build_loop
 
-__all__ = ["learner_study", "markdown", "figure", "runs", "NAME", "TITLE",
-           "CLAIMS", "TYPE_ALPHA", "TYPE_SNR", "DDOT_BOUND", "VARIANTS",
-           "TYPE_VARIANTS", "make_learner", "takeover_from",
-           "type2_beats_type1", "STARTS", "start_learner",
-           "start_dependence"]
+__all__ = ["PART", "NAME", "TITLE", "CLAIMS", "TYPE_ALPHA", "TYPE_SNR",
+           "DDOT_BOUND", "VARIANTS", "TYPE_VARIANTS", "STARTS",
+           "make_learner", "start_learner", "learner_study",
+           "start_dependence", "takeover_from", "type2_beats_type1"]
 
 NAME = "learner"
 TITLE = "The learner across Theorem 2's bound, type 2 against type 1"
 
-#: Learning rates of the type-2-against-type-1 part: the paper's, and one
-#: above the bound.
+#: Learning rates and noise levels (dB) of the types part; the sweep's
+#: noise level.
 TYPE_ALPHA = (0.03, 1.0)
-#: Noise levels (dB) of the type-2-against-type-1 part; the sweep uses 40.
 TYPE_SNR = (20.0, 40.0)
 _SWEEP_SNR = 40.0
 #: Theorem 2's bound for the paper's multi-sine, 0.15 (0.5^2 + 1.5^2)
 #: (max |d''| itself is 0.356); the same number as `D2_BOUND`.
 DDOT_BOUND = D2_BOUND
-#: Learner variants, in the order of the tables.
+#: Learner variants, in the order of the tables: the paper's T2NFS; its
+#: reduction `sign_integrator` (q held); `consequent_learner` with the
+#: normalized q rule, and with q = 0.5 held; `adaptive_integrator` from
+#: alpha(0) = alpha.  Each with the documented defaults of its block.
 VARIANTS = ("t2nfs", "integrator", "consequent", "consequent-q-fixed",
             "adaptive")
-#: Variants of the types part: those with a type (the reduced learners
-#: ``integrator`` and ``adaptive`` hold q, so their type 2 is their type 1).
+#: Variants with a type (the reduced learners hold q: type 2 is type 1).
 TYPE_VARIANTS = ("t2nfs", "consequent", "consequent-q-fixed")
 
 #: Documented starts of the T2NFS's premises (the paper gives only q(0) =
 #: 0.5): name -> (centres, lower spreads, upper spreads) of each input's
 #: three membership functions; consequents 0 and q(0) = 0.5 in all.
-#: "toolbox" is `flc_blocks.t2nfs`'s default (docs/deviations.md, 'Learner
-#: initial values'); "symmetric" centres the sets on 0 (offset 0.05 off the
-#: rules' singular point xi = c), spreads 0.8 / 1.2; "narrow" is the
-#: toolbox's rule at half the spacing.
+#: "toolbox" is `flc_blocks.t2nfs`'s default; "symmetric" centres the sets
+#: on 0 (offset 0.05 off the rules' singular point xi = c), spreads 0.8 /
+#: 1.2; "narrow" is the toolbox's rule at half the spacing.
 STARTS = {"toolbox": ((-0.5, 0.5, 1.5), (0.8, 0.8, 0.8), (1.0, 1.0, 1.0)),
           "symmetric": ((-0.95, 0.05, 1.05), (0.8, 0.8, 0.8),
                         (1.2, 1.2, 1.2)),
@@ -138,20 +109,65 @@ def make_learner(variant, alpha, type2=True):
     raise ValueError(f"variant: must be one of {VARIANTS}, got {variant!r}")
 
 
-def _loop(study, variant, alpha, type2=True):
-    """The noise loop (inputs d, n1, n2) of a variant, with the study's
-    gains."""
+def start_learner(name, alpha, type2=True):
+    """The T2NFS from one of the documented `STARTS`.
+
+    Examples
+    --------
+    >>> start_learner("symmetric", 0.03).name
+    't2nfs'
+    """
+    c, lo, up = (np.asarray(v, dtype=float) for v in STARTS[name])
+    return t2nfs(alpha, type2=type2, centres=(c, c), sigma_lower=(lo, lo),
+                 sigma_upper=(up, up))
+
+
+def _loop(study, learner, noise):
+    """FLC-SLDO around ``learner()`` with the study's gains."""
     v = study.value
     kind = v("derivative")
-    tuning = {k: v(k) for k in _TUNING[kind]}
-    return learner_loop(make_learner(variant, alpha, type2), noise=True,
-                        k1=v("k1"), k2=v("k2"), l1=v("l1"), eta=v("eta"),
-                        innovation=v("innovation"), derivative=kind,
-                        **tuning)
+    return build_loop("flc-sldo", learner=learner(), noise=noise,
+                      k1=v("k1"), k2=v("k2"), l1=v("l1"), eta=v("eta"),
+                      innovation=v("innovation"), derivative=kind,
+                      **{k: v(k) for k in _TUNING[kind]})
 
 
-def _variants(study, variants, type_variants, type_alphas):
-    """The variants and rates to run, checked."""
+def _measures(study):
+    T, d = scenario(study)
+    late = segment_mask(T, *study.late, last=True)
+
+    def mse(r, _):
+        return m.mse(r.outputs["dhat"], d)
+
+    def sweep(r, _):
+        y = r.outputs
+        rc, rn = m.rms(y["tau_c"][late]), m.rms(y["tau_n"][late])
+        names = r.state_labels or []
+        alpha = float(r.states[names.index("obs_learner_alpha")][-1]) \
+            if "obs_learner_alpha" in names else None
+        return {"rms_tau_c_late": rc, "rms_tau_n_late": rn,
+                "takeover_ratio": rc / rn if rn > 0 else math.inf,
+                "max_x1_late": m.peak(y["x1"][late]),
+                "peak_u": m.peak(y["u"]),
+                "peak_u_late": m.peak(y["u"][late]), "mse_dhat": mse(r, _),
+                "guard_time": float(y["guard_time"][-1]),
+                "alpha_end": alpha}
+
+    def start(r, _):
+        y = r.outputs
+        return {"rms_tau_c_late": m.rms(y["tau_c"][late]),
+                "rms_tau_n_late": m.rms(y["tau_n"][late]),
+                "moving": float(np.mean(np.abs(np.diff(y["q"])) > 1e-9)),
+                "tau_n_min": float(y["tau_n"].min()),
+                "tau_n_max": float(y["tau_n"].max()),
+                "x1_end": float(y["x1"][-1]),
+                "max_x1_late": m.peak(y["x1"][late])}
+    return mse, sweep, start
+
+
+def cases(study, variants=VARIANTS, type_variants=TYPE_VARIANTS,
+          type_alphas=TYPE_ALPHA):
+    """The three parts' loops and runs (module notes)."""
     if study.dt:
         raise ValueError("study: the learner study runs continuous loops; "
                          f"got dt = {study.dt}")
@@ -159,126 +175,110 @@ def _variants(study, variants, type_variants, type_alphas):
     if bad:
         raise ValueError(f"variants: choose from {VARIANTS}, got "
                          f"{sorted(bad)}")
-    return variants, type_variants, type_alphas
+    mse, sweep, start = _measures(study)
+    n, out = study.study_seeds, []
+    for v in variants:
+        out += [Case({"part": "sweep", "variant": v, "alpha": a},
+                     partial(_loop, study, partial(make_learner, v, a),
+                             True), snr=(_SWEEP_SNR,), seeds=n,
+                     measure=sweep, noise_measure=mse,
+                     states=v == "adaptive",
+                     stage=f"learner sweep, {v}" if i == 0 else None)
+                for i, a in enumerate(study.learner_alphas)]
+    for v in type_variants:
+        for i, a in enumerate(type_alphas):
+            for type2, tag in ((False, "type1"), (True, "type2")):
+                head = {"part": "types", "variant": v, "alpha": a}
+                out.append(Case(
+                    head | {"type": tag}, partial(_loop, study, partial(
+                        make_learner, v, a, type2), True), free=not type2,
+                    snr=TYPE_SNR, seeds=n, measure=mse,
+                    power=head | {"type": "type1"} if type2 else None,
+                    stage=f"learner, type 2 against type 1, {v}"
+                    if i == 0 and not type2 else None))
+    out += [Case({"part": "starts", "start": s}, partial(
+        _loop, study, partial(start_learner, s, study.value("alpha"),
+                              study.value("type2")), False),
+        measure=start, stage="learner, its unstated start" if i == 0
+        else None) for i, s in enumerate(STARTS)]
+    return out
 
 
-def runs(study, variants=VARIANTS, type_variants=TYPE_VARIANTS,
-         type_alphas=TYPE_ALPHA):
-    """Simulation runs `learner_study` makes.
-
-    Parameters
-    ----------
-    study : Study
-        The reproduction's settings.
-    variants, type_variants, type_alphas : tuple, optional
-        As for `learner_study`.
-
-    Returns
-    -------
-    int
-        The number.
-
-    Examples
-    --------
-    >>> from flc_blocks.reproduce import Study
-    >>> runs(Study())    # 5 x 5 x (1 + 5) + 3 x 2 x 2 x (1 + 2 x 5) + 3
-    285
-    """
-    n = study.study_seeds
-    return (len(variants) * len(study.learner_alphas) * (1 + n)
-            + len(type_variants) * len(type_alphas) * len(TYPE_SNR)
-            * (1 + 2 * n) + len(STARTS))
-
-
-def _sweep_row(study, variant, alpha, T, d, late, progress):
-    n = study.study_seeds
-    row = {"part": "sweep", "variant": variant, "alpha": alpha,
-           "above_bound": int(alpha > DDOT_BOUND),
-           "late_window": f"{study.late[0]:g}-{study.late[1]:g} s"}
-    loop = _loop(study, variant, alpha)
-    try:
-        power, mse0, r = noise_free(study, loop, T, d, progress=progress,
-                                    return_states=variant == "adaptive")
-    except FloatingPointError:
-        progress.advance(1 + n)
-        return row | {"diverged": 1}
-    progress.advance(1)
-    y = r.outputs
-    rc, rn = m.rms(y["tau_c"][late]), m.rms(y["tau_n"][late])
-    row |= {"rms_tau_c_late": rc, "rms_tau_n_late": rn,
-            "takeover_ratio": rc / rn if rn > 0 else math.inf,
-            "max_x1_late": m.peak(y["x1"][late]), "peak_u": m.peak(y["u"]),
-            "peak_u_late": m.peak(y["u"][late]), "mse_dhat": mse0,
-            "guard_time": float(y["guard_time"][-1]), "alpha_end": None}
-    if variant == "adaptive":
-        row["alpha_end"] = float(r.states[loop.state_labels.index(
-            "obs_learner_alpha")][-1])
-    res = monte_carlo(study, loop, T, d, power, _SWEEP_SNR, n, progress)
-    ok = [v[0] for v in res if v is not None]
-    mean, lo, hi = interval(ok)
-    return row | {"mse_40db_mean": mean, "mse_40db_ci_low": lo,
-                  "mse_40db_ci_high": hi, "noise_seeds": n,
-                  "noise_diverged": len(res) - len(ok), "diverged": 0}
-
-
-def _types_rows(study, variant, alpha, T, d, progress):
-    n = study.study_seeds
-    loops = {tag: _loop(study, variant, alpha, type2)
-             for type2, tag in ((False, "type1"), (True, "type2"))}
-    rows = []
-    for snr in TYPE_SNR:
-        head = {"part": "types", "variant": variant, "alpha": alpha,
-                "snr_db": snr, "seeds": n}
-        try:
-            power, _, _ = noise_free(study, loops["type1"], T, d,
-                                     progress=progress)
-        except FloatingPointError:
-            progress.advance(1 + 2 * n)
-            rows.append(head | {"diverged": 1})
-            continue
-        progress.advance(1)
-        res = {tag: [None if v is None else v[0] for v in monte_carlo(
-            study, loop, T, d, power, snr, n, progress)]
-            for tag, loop in loops.items()}
-        row = head | {"sigma_x1": math.sqrt(power[0] / 10 ** (snr / 10)),
-                      "sigma_x2": math.sqrt(power[1] / 10 ** (snr / 10))}
-        for tag in ("type1", "type2"):
-            ok = [v for v in res[tag] if v is not None]
-            mean, lo, hi = interval(ok)
-            row |= {f"{tag}_mse_mean": mean, f"{tag}_mse_ci_low": lo,
-                    f"{tag}_mse_ci_high": hi,
-                    f"{tag}_diverged": len(res[tag]) - len(ok)}
-        imp = paired_improvement(res["type1"], res["type2"],
-                                 row["type1_mse_mean"])
-        row |= dict(zip(("improvement_pct", "improvement_ci_low",
-                         "improvement_ci_high"), imp)) | {"diverged": 0}
-        rows.append(row)
-    return rows
+def rows(study, results):
+    """Rows with ``part`` "sweep" (a variant and alpha), "types" (a
+    variant, alpha and SNR) and "starts" (a start); ``diverged`` 1 where
+    the noise-free run stopped at a non-finite value."""
+    window = f"{study.late[0]:g}-{study.late[1]:g} s"
+    n, out = study.study_seeds, []
+    for res in results:
+        lab = res.labels
+        if lab["part"] == "sweep":
+            row = {"part": "sweep", "variant": lab["variant"],
+                   "alpha": lab["alpha"],
+                   "above_bound": int(lab["alpha"] > DDOT_BOUND),
+                   "late_window": window}
+            if res.free is None:
+                out.append(row | {"diverged": 1})
+                continue
+            got = res.noisy[_SWEEP_SNR]
+            out.append(row | res.free | ci("mse_40db", got) | {
+                "noise_seeds": n,
+                "noise_diverged": sum(v is None for v in got),
+                "diverged": 0})
+        elif lab["part"] == "types" and lab["type"] == "type2":
+            head = {k: lab[k] for k in ("part", "variant", "alpha")}
+            one = find(results, **head, type="type1")
+            for snr in TYPE_SNR:
+                row = head | {"snr_db": snr, "seeds": n}
+                if one.power is None:
+                    out.append(row | {"diverged": 1})
+                    continue
+                got = {"type1": one.noisy[snr], "type2": res.noisy[snr]}
+                row |= dict(zip(("sigma_x1", "sigma_x2"), (
+                    math.sqrt(p / 10 ** (snr / 10)) for p in one.power)))
+                for tag, vals in got.items():
+                    row |= ci(f"{tag}_mse", vals) | {
+                        f"{tag}_diverged": sum(v is None for v in vals)}
+                imp = paired_improvement(got["type1"], got["type2"],
+                                         row["type1_mse_mean"])
+                out.append(row | dict(zip(
+                    ("improvement_pct", "improvement_ci_low",
+                     "improvement_ci_high"), imp)) | {"diverged": 0})
+        elif lab["part"] == "starts":
+            f, (c, lo, up) = res.free, STARTS[lab["start"]]
+            tc, tn = f["rms_tau_c_late"], f["rms_tau_n_late"]
+            out.append({
+                "part": "starts", "start": lab["start"],
+                "centres": ", ".join(f"{x:g}" for x in c),
+                "spreads": f"{lo[0]:g} / {up[0]:g}",
+                "alpha": study.value("alpha"), "rms_tau_c_late": tc,
+                "rms_tau_n_late": tn,
+                "takes_over": "yes" if tn > tc else "no",
+                "q_moving_pct": 100 * f["moving"],
+                "q_adapts": "yes" if f["moving"] > 0.5 else "no"}
+                | {k: f[k] for k in ("tau_n_min", "tau_n_max", "x1_end",
+                                     "max_x1_late")}
+                | {"late_window": window})
+    return out
 
 
 def learner_study(study, progress=None, *, variants=VARIANTS,
                   type_variants=TYPE_VARIANTS, type_alphas=TYPE_ALPHA):
-    """Run the learner study (module notes) for a reproduction's settings.
+    """The learner study's rows (`rows`) for a study's settings.
 
     Parameters
     ----------
     study : Study
-        Horizon ``t_end``, ``learner_alphas`` (the sweep), ``study_seeds``
-        (the noise runs of both parts), ``seed``, ``input_hold`` and the
-        loop's gains (``study.value``); continuous loops only
-        (``study.dt == 0``).
+        The settings; continuous loops only (``study.dt == 0``).
     progress : Progress, optional
         Where to report runs and stages; silent by default.
     variants, type_variants, type_alphas : tuple, optional
-        The sweep's variants, the types part's variants and rates (the
-        module constants by default; fewer for tests).
+        The sweep's variants, the types part's variants and rates.
 
     Returns
     -------
     list of dict
-        Rows with ``part`` "sweep" (one per variant and alpha) and "types"
-        (one per variant, alpha and SNR); ``diverged`` 1 where the
-        noise-free run stopped at a non-finite value.
+        The rows.
 
     Raises
     ------
@@ -287,86 +287,17 @@ def learner_study(study, progress=None, *, variants=VARIANTS,
 
     Examples
     --------
-    Hundreds of 60 s runs at the default settings; on the quick study:
-
     >>> from flc_blocks.reproduce import Study
     >>> rows = learner_study(Study.quick())   # doctest: +SKIP
     """
-    variants, type_variants, type_alphas = _variants(
-        study, variants, type_variants, type_alphas)
-    progress = progress or null_progress()
-    T, d = scenario(study)
-    late = segment_mask(T, *study.late, last=True)
-    rows = []
-    for v in variants:
-        progress.stage(f"learner sweep, {v}")
-        rows += [_sweep_row(study, v, a, T, d, late, progress)
-                 for a in study.learner_alphas]
-    for v in type_variants:
-        progress.stage(f"learner, type 2 against type 1, {v}")
-        for a in type_alphas:
-            rows += _types_rows(study, v, a, T, d, progress)
-    progress.stage("learner, its unstated start")
-    rows += [_start_row(study, name, T, d, late, progress)
-             for name in STARTS]
-    return rows
-
-
-def start_learner(name, alpha, type2=True):
-    """The T2NFS from one of the documented `STARTS`.
-
-    Examples
-    --------
-    >>> nf = start_learner("symmetric", 0.03)
-    >>> nf.name
-    't2nfs'
-    """
-    c, lo, up = (np.asarray(v, dtype=float) for v in STARTS[name])
-    return t2nfs(alpha, type2=type2, centres=(c, c), sigma_lower=(lo, lo),
-                 sigma_upper=(up, up))
-
-
-def _start_row(study, name, T, d, late, progress):
-    """FLC-SLDO noise-free from one start: the takeover and "q adapts"
-    criteria of `flc_blocks.reproduce.claims`, and where x1 ends."""
-    v = study.value
-    kind = v("derivative")
-    loop = learner_loop(start_learner(name, v("alpha"), v("type2")),
-                        k1=v("k1"), k2=v("k2"), l1=v("l1"), eta=v("eta"),
-                        innovation=v("innovation"), derivative=kind,
-                        **{k: v(k) for k in _TUNING[kind]})
-    r = run(study, loop, T, d, progress=progress)
-    progress.advance(1)
-    y = r.outputs
-    tc, tn = m.rms(y["tau_c"][late]), m.rms(y["tau_n"][late])
-    moving = float(np.mean(np.abs(np.diff(y["q"])) > 1e-9))
-    c, lo, up = STARTS[name]
-    return {"part": "starts", "start": name,
-            "centres": ", ".join(f"{x:g}" for x in c),
-            "spreads": f"{lo[0]:g} / {up[0]:g}", "alpha": v("alpha"),
-            "rms_tau_c_late": tc, "rms_tau_n_late": tn,
-            "takes_over": "yes" if tn > tc else "no",
-            "q_moving_pct": 100 * moving,
-            "q_adapts": "yes" if moving > 0.5 else "no",
-            "tau_n_min": float(y["tau_n"].min()),
-            "tau_n_max": float(y["tau_n"].max()),
-            "x1_end": float(y["x1"][-1]),
-            "max_x1_late": m.peak(y["x1"][late]),
-            "late_window": f"{study.late[0]:g}-{study.late[1]:g} s"}
+    part = Part(NAME, partial(cases, variants=variants,
+                              type_variants=type_variants,
+                              type_alphas=type_alphas), rows, markdown)
+    return run_part(part, study, progress)
 
 
 def start_dependence(rows):
-    """Whether the takeover and "q adapts" verdicts depend on the start.
-
-    Parameters
-    ----------
-    rows : list of dict
-        `learner_study`'s rows (its "starts" part).
-
-    Returns
-    -------
-    dict
-        criterion ("takes_over", "q_adapts") -> {start: verdict}.
+    """criterion ("takes_over", "q_adapts") -> {start: verdict}.
 
     Examples
     --------
@@ -379,41 +310,14 @@ def start_dependence(rows):
             for k in ("takes_over", "q_adapts")}
 
 
-def _fmt(v, digits=4):
-    if v is None or (isinstance(v, float) and math.isnan(v)):
-        return "–"
-    if isinstance(v, float):
-        return f"{v:.{digits}g}"
-    return str(v)
-
-
 def _table(rows, columns):
     """``columns``: (heading, row -> text) pairs."""
     return markdown_table([{h: f(r) for h, f in columns} for r in rows],
                           [h for h, _ in columns])
 
 
-def _ci(r, key, digits=4):
-    if key + "_mean" not in r:
-        return "diverged"
-    return (f"{_fmt(r[key + '_mean'], digits)} ({_fmt(r[key + '_ci_low'], 3)}"
-            f" to {_fmt(r[key + '_ci_high'], 3)})")
-
-
 def markdown(rows, study=None):
-    """The file learner.md: the two parts of `learner_study` as tables.
-
-    Parameters
-    ----------
-    rows : list of dict
-        As `learner_study` returns them.
-    study : Study, optional
-        The reproduction's settings (unused: the rows carry their window).
-
-    Returns
-    -------
-    str
-        The text.
+    """The file learner.md: the three parts as tables.
 
     Examples
     --------
@@ -421,9 +325,9 @@ def markdown(rows, study=None):
     ...                  "alpha": 0.03, "late_window": "45-60 s",
     ...                  "diverged": 1}]))
     ... # doctest: +ELLIPSIS
-    # The learner...| t2nfs | 0.03 | no | diverged |...
+    # The learner...| t2nfs | 0.03 | no | – |...
     """
-    get = (lambda k: lambda r: _fmt(r.get(k)))
+    get = (lambda k, d=4: lambda r: cell(r.get(k), d))
     sweep = [r for r in rows if r["part"] == "sweep"]
     types = [r for r in rows if r["part"] == "types"]
     starts = [r for r in rows if r["part"] == "starts"]
@@ -437,14 +341,14 @@ def markdown(rows, study=None):
     cols = [("variant", get("variant")), ("alpha", get("alpha")),
             ("alpha > d''*", lambda r: "yes" if r["alpha"] > DDOT_BOUND
              else "no"),
-            ("RMS tau_c", lambda r: "diverged" if r.get("diverged")
-             else _fmt(r["rms_tau_c_late"], 3)),
+            ("RMS tau_c", get("rms_tau_c_late", 3)),
             ("RMS tau_n", get("rms_tau_n_late")),
             ("ratio", get("takeover_ratio")),
             ("max abs x1 (late)", get("max_x1_late")),
             ("peak abs u", get("peak_u")),
             ("peak abs u (late)", get("peak_u_late")),
-            ("MSE dhat 40 dB (95 % CI)", lambda r: _ci(r, "mse_40db")),
+            ("MSE dhat 40 dB (95 % CI)",
+             lambda r: ci_text(r, "mse_40db", 4, 3)),
             ("guard time [s]", get("guard_time")),
             ("alpha at end", get("alpha_end"))]
     out.append(_table(sweep, cols))
@@ -454,20 +358,20 @@ def markdown(rows, study=None):
                    "seeds)\n")
         cols = [("variant", get("variant")), ("alpha", get("alpha")),
                 ("SNR (dB)", get("snr_db")), ("seeds", get("seeds")),
-                ("type-1 MSE (95 % CI)", lambda r: _ci(r, "type1_mse")),
-                ("type-2 MSE (95 % CI)", lambda r: _ci(r, "type2_mse")),
+                ("type-1 MSE (95 % CI)",
+                 lambda r: ci_text(r, "type1_mse", 4, 3)),
+                ("type-2 MSE (95 % CI)",
+                 lambda r: ci_text(r, "type2_mse", 4, 3)),
                 ("improvement % (95 % CI)",
-                 lambda r: "diverged" if r.get("diverged") else
-                 f"{_fmt(r['improvement_pct'], 3)} "
-                 f"({_fmt(r['improvement_ci_low'], 3)} to "
-                 f"{_fmt(r['improvement_ci_high'], 3)})"),
+                 lambda r: ci_text(r, "improvement", 3,
+                                   mean="improvement_pct")),
                 ("diverged (t1/t2)",
-                 lambda r: f"{r.get('type1_diverged', '–')}"
-                           f"/{r.get('type2_diverged', '–')}")]
+                 lambda r: f"{cell(r.get('type1_diverged'))}"
+                           f"/{cell(r.get('type2_diverged'))}")]
         out.append(_table(types, cols))
     if starts:
-        dep = start_dependence(rows)
-        same = {k: len(set(v.values())) == 1 for k, v in dep.items()}
+        same = {k: len(set(v.values())) == 1
+                for k, v in start_dependence(rows).items()}
         out.append("\n## The learner's unstated start\n")
         out.append(
             "The paper gives only q(0) = 0.5.  FLC-SLDO noise-free at alpha "
@@ -497,34 +401,20 @@ def markdown(rows, study=None):
     return "\n".join(out)
 
 
-def figure(rows, study=None):
+def figure(rows, study=None, results=None):
     """Takeover ratio and late max |x1| against alpha (log x), one line per
-    variant, Theorem 2's bound d''* marked.
-
-    Parameters
-    ----------
-    rows : list of dict
-        As `learner_study` returns them.
-    study : Study, optional
-        The reproduction's settings (unused).
-
-    Returns
-    -------
-    dict
-        ``{"fig_learner.png": matplotlib.figure.Figure}``.
-    """
-    import matplotlib
-    matplotlib.use("Agg")
+    variant, Theorem 2's bound d''* marked: ``{"fig_learner.png": fig}``."""
     import matplotlib.pyplot as plt
     sweep = [r for r in rows if r["part"] == "sweep" and not r["diverged"]]
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
-    for v in dict.fromkeys(r["variant"] for r in sweep):
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.4))
+    for i, v in enumerate(dict.fromkeys(r["variant"] for r in sweep)):
         rs = sorted((r for r in sweep if r["variant"] == v),
                     key=lambda r: r["alpha"])
         a = [r["alpha"] for r in rs]
         label = "adaptive (x: alpha(0))" if v == "adaptive" else v
-        axes[0].plot(a, [r["takeover_ratio"] for r in rs], "o-", label=label)
-        axes[1].plot(a, [r["max_x1_late"] for r in rs], "o-", label=label)
+        style = design_style(i, headline=v == "t2nfs")
+        for ax, key in zip(axes, ("takeover_ratio", "max_x1_late")):
+            ax.plot(a, [r[key] for r in rs], label=label, **style)
     window = sweep[0]["late_window"] if sweep else ""
     axes[0].axhline(1.0, color="grey", lw=0.8, ls=":")
     axes[0].set_ylabel(f"RMS tau_c / RMS tau_n ({window})")
@@ -539,7 +429,7 @@ def figure(rows, study=None):
     legend_outside(axes[1])
     fig.suptitle("FLC-SLDO: the learner across Theorem 2's bound\n"
                  + subtitle(study or Study(), ("flc-sldo",), 130)
-                 + " Each line is a learner variant.", fontsize=8)
+                 + " Each line is a learner variant.", fontsize=9)
     fig.tight_layout()
     return {"fig_learner.png": fig}
 
@@ -551,21 +441,8 @@ def _claim(claim, evidence, criterion, measured, holds):
 
 
 def takeover_from(rows, study=None):
-    """Theorem 2 and Fig. (e): from which alpha the learner takes over.
-
-    Parameters
-    ----------
-    rows : list of dict
-        As `learner_study` returns them.
-    study : Study, optional
-        The reproduction's settings (unused).
-
-    Returns
-    -------
-    dict or None
-        A claim row: the paper's T2NFS takes over (ratio < 1) exactly above
-        the bound; None without a sweep of the T2NFS.
-    """
+    """Theorem 2 and Fig. (e): the paper's T2NFS takes over (ratio < 1)
+    exactly above the bound; a claim row, None without its sweep."""
     sweep = sorted((r for r in rows if r["part"] == "sweep"
                     and not r["diverged"]), key=lambda r: r["alpha"])
     if not any(r["variant"] == "t2nfs" for r in sweep):
@@ -573,9 +450,8 @@ def takeover_from(rows, study=None):
 
     def start(variant):
         """The smallest alpha from which every larger one takes over."""
-        rs = [r for r in sweep if r["variant"] == variant]
         first = None
-        for r in rs:
+        for r in (r for r in sweep if r["variant"] == variant):
             if r["takeover_ratio"] < 1:
                 first = r["alpha"] if first is None else first
             else:
@@ -587,37 +463,24 @@ def takeover_from(rows, study=None):
     holds = all((r["takeover_ratio"] < 1) == (r["alpha"] > DDOT_BOUND)
                 for r in own)
     others = "; ".join(
-        f"{v} from {_fmt(start(v))}" for v in dict.fromkeys(
+        f"{v} from {cell(start(v))}" for v in dict.fromkeys(
             r["variant"] for r in sweep) if v != "t2nfs")
     return _claim(
         f"The T2NFS takes over the estimation signal for alpha above "
         f"Theorem 2's bound d''* = {DDOT_BOUND:g}, not below",
         "Theorem 2, eq (52); Section 4 text; Fig. (e)",
         f"over {window}: RMS tau_c / RMS tau_n < 1 exactly where alpha > "
-        f"d''*, alpha in {', '.join(_fmt(r['alpha']) for r in own)}",
-        f"the T2NFS takes over from alpha = {_fmt(start('t2nfs'))} on "
-        f"(ratio " + ", ".join(f"{_fmt(r['takeover_ratio'], 3)} at "
-                               f"{_fmt(r['alpha'])}" for r in own) + ")"
+        f"d''*, alpha in {', '.join(cell(r['alpha']) for r in own)}",
+        f"the T2NFS takes over from alpha = {cell(start('t2nfs'))} on "
+        f"(ratio " + ", ".join(f"{cell(r['takeover_ratio'], 3)} at "
+                               f"{cell(r['alpha'])}" for r in own) + ")"
         + (f"; other variants: {others}" if others else ""), holds)
 
 
 def type2_beats_type1(rows, study=None):
-    """Table 1's claim on the learner study's grid: type 2 beats type 1.
-
-    Parameters
-    ----------
-    rows : list of dict
-        As `learner_study` returns them.
-    study : Study, optional
-        The reproduction's settings (unused).
-
-    Returns
-    -------
-    list of dict
-        A claim row per alpha of the T2NFS's types part: at every SNR the
-        paired improvement's 95 % interval is > 0 and the improvement
-        >= 1 % (Table 1's criterion at 20 and 40 dB).
-    """
+    """Table 1's claim on the learner study's grid: a claim row per alpha
+    of the T2NFS's types part, holding if at every SNR the paired
+    improvement's 95 % interval is > 0 and the improvement >= 1 %."""
     types = [r for r in rows if r["part"] == "types"
              and r["variant"] == "t2nfs"]
     out = []
@@ -626,15 +489,15 @@ def type2_beats_type1(rows, study=None):
         ok = all(not r["diverged"] and r["improvement_ci_low"] > 0
                  and r["improvement_pct"] >= 1 for r in rs)
         measured = "; ".join(
-            f"{_fmt(r['snr_db'])} dB: diverged" if r["diverged"] else
-            f"{_fmt(r['snr_db'])} dB: type-1 {_fmt(r['type1_mse_mean'])}, "
-            f"type-2 {_fmt(r['type2_mse_mean'])}, improvement "
-            f"{_fmt(r['improvement_pct'], 3)} % (95 % interval "
-            f"{_fmt(r['improvement_ci_low'], 3)} to "
-            f"{_fmt(r['improvement_ci_high'], 3)} %, {r['seeds']} seeds)"
+            f"{cell(r['snr_db'])} dB: diverged" if r["diverged"] else
+            f"{cell(r['snr_db'])} dB: type-1 {cell(r['type1_mse_mean'])}, "
+            f"type-2 {cell(r['type2_mse_mean'])}, improvement "
+            f"{cell(r['improvement_pct'], 3)} % (95 % interval "
+            f"{cell(r['improvement_ci_low'], 3)} to "
+            f"{cell(r['improvement_ci_high'], 3)} %, {r['seeds']} seeds)"
             for r in rs)
         out.append(_claim(
-            f"At alpha = {_fmt(alpha)} the type-2 T2NFS's MSE is smaller "
+            f"At alpha = {cell(alpha)} the type-2 T2NFS's MSE is smaller "
             "than type-1's",
             "Table 1; Section 4" + ("" if alpha == 0.03 else
                                     " (the paper's table is at alpha = 0.03)"),
@@ -646,3 +509,5 @@ def type2_beats_type1(rows, study=None):
 
 #: The claims this study decides.
 CLAIMS = (takeover_from, type2_beats_type1)
+
+PART = Part(NAME, cases, rows, markdown, figure, CLAIMS, TITLE)

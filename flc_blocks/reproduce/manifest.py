@@ -69,6 +69,20 @@ def _checkout():
             "dirty": None if status is None else status != ""}
 
 
+def _installed():
+    """What was installed, for a run outside a checkout: the
+    distribution's version, the package's folder, and where pip installed
+    it from (its ``direct_url.json``, PEP 610), if it says."""
+    try:
+        dist = metadata.distribution("flc_blocks")
+    except metadata.PackageNotFoundError:
+        return None
+    url = dist.read_text("direct_url.json")
+    return {"version": dist.version,
+            "location": str(Path(__file__).resolve().parents[1]),
+            "from": json.loads(url) if url else None}
+
+
 def _version(name):
     try:
         return metadata.version(name)
@@ -100,7 +114,10 @@ def provenance(study, command=None):
     -------
     dict
         ``package``, ``version``, ``git`` (``commit``, ``dirty``; None
-        outside a checkout), ``command``, ``configuration`` (every field of the study), ``parameters`` (every
+        outside a checkout, and then ``installed``: the installed
+        distribution's ``version``, ``location`` and ``from``, where it was
+        installed from), ``command``, ``configuration`` (every field of the
+        study), ``parameters`` (every
         loop parameter's value, the paper's and the overrides), ``seeds``,
         ``python`` and ``libraries`` (versions).
 
@@ -115,9 +132,10 @@ def provenance(study, command=None):
     from .study import PAPER_PARAMETERS
     config = {f.name: getattr(study, f.name)
               for f in dataclasses.fields(study)}
+    git = _checkout()
     return _plain({
-        "package": "flc_blocks", "version": __version__,
-        "git": _checkout(),
+        "package": "flc_blocks", "version": __version__, "git": git}
+        | ({} if git else {"installed": _installed()}) | {
         "command": None if command is None else list(command),
         "configuration": config,
         "parameters": {k: study.value(k) for k in PAPER_PARAMETERS},

@@ -1,61 +1,28 @@
 """The paper's designs beside its cited peer, on the paper's scenario.
 
-Every controller of the toolbox (FLC (2), FLC-I (4), FLC-BNDO (12),
-FLC-SLDO (53)), FLC-SLDO at the learning rate alpha = 1 (above Theorem 2's
-bound d''* = 0.375, where the learner takes over the estimate; docs/
-deviations.md, 'Learning rate and Theorem 2'), and the sliding-mode
-controller with the disturbance estimate in its sliding surface (Yang, Li &
-Yu 2013, `flc_blocks.smc_do`) with the BNDO (SMC-DO) and with the SLDO
-(SMC-SLDO), each on the scenario of Section 4 (`scenario`).
-
-Metrics per controller and segment (the study's segments, `segment_mask`:
-half-open [0, 20), [20, 40) and closed [40, 60] at the paper's horizon):
-
-=====================  ====================================================
-column                 definition
-=====================  ====================================================
-``peak_abs_x1``        max |x1| over the segment's samples
-``late_max_abs_x1``    max |x1| over the late window (`Study.late`,
-                       45-60 s); last segment only
-``peak_abs_u``         max |u| over the segment's samples
-``effort_u2``          integral of u^2 over the segment (trapezoidal rule
-                       on the closed interval)
-``snrN_...``           the same (and ``rms_x1``, the RMS of x1 over the
-                       segment's samples) under measurement noise of N dB,
-                       mean over ``study.study_seeds`` seeds;
-                       ``snrN_diverged`` runs that raised
-                       `FloatingPointError`, never averaged
-=====================  ====================================================
-
-The noise is the package's (`monte_carlo`; docs/deviations.md,
-'Measurement noise'); the x1 columns under noise are the plant's true x1,
-the regulation error, not the observers' estimates.
-
-What changed on moving into `flc_blocks.reproduce`: the runs are the
-package's (`run`, `noise_free`, `monte_carlo`), so the disturbance and the
-noise are held over each step (``study.input_hold``, "zoh" by default; the
-standalone study interpolated them linearly, docs/deviations.md, 'Inputs
-between samples'); the noise runs are ``study.study_seeds`` per controller
-and SNR (the standalone study ran ``study.seeds``), after one noise-free
-run of the noise loop for the powers (the standalone study ran it once
-per SNR: the same powers); ``flc-blocks
-reproduce`` writes peers.md, peers.csv and fig_peers_x1.png (the
-standalone command is gone).
+Every controller of the toolbox, FLC-SLDO at alpha = 1 (above Theorem 2's
+bound d''* = 0.375) and the sliding-mode controller with the disturbance
+estimate in its sliding surface (Yang, Li & Yu 2013, `flc_blocks.smc_do`)
+with the BNDO (SMC-DO) and with the SLDO (SMC-SLDO).  Metrics per
+controller and segment (half-open [a, b), the last closed; `peer_metrics`),
+noise-free and at each of `SNR` (the mean over ``study.study_seeds`` seeds;
+x1 is the plant's, the regulation error).
 """
+
+from functools import partial
 
 import numpy as np
 
 from .. import metrics as m
-from .figures import legend_outside, subtitle
-from .progress import null_progress
+from .figures import design_style, small_multiples
 from .report import claim_row, configuration, markdown_table
+from .runner import Case, Part, find, run_part
 from .segments import segment_mask
-from .simulation import monte_carlo, noise_free, run, scenario
+from .simulation import scenario
 from .study import Study
 
-__all__ = ["CONTROLLERS", "SNR", "NAME", "TITLE", "CLAIMS", "peer_metrics",
-           "peer_study", "markdown", "figure", "runs",
-           "smc_do_against_flc_sldo", "PeerRows"]
+__all__ = ["PART", "CONTROLLERS", "SNR", "NAME", "TITLE", "CLAIMS",
+           "peer_metrics", "peer_study", "smc_do_against_flc_sldo"]
 
 NAME = "peers"
 TITLE = "The paper's designs beside SMC-DO (Yang, Li & Yu 2013)"
@@ -78,19 +45,12 @@ _METRICS = ("peak_abs_x1", "late_max_abs_x1", "peak_abs_u", "effort_u2")
 _NOISY = ("rms_x1",) + _METRICS
 
 
-class PeerRows(list):
-    """The rows of `peer_study`, with the noise-free responses by label as
-    ``.responses`` (for `figure`; not written to the tables)."""
-
-    responses = {}
-
-
 def _segment_label(a, b, last):
     return f"[{a:g}, {b:g}" + ("]" if last else ")")
 
 
 def peer_metrics(T, x1, u, segments, late):
-    """Metrics of one response per segment (see the module's table).
+    """Metrics of one response per segment.
 
     Parameters
     ----------
@@ -106,8 +66,10 @@ def peer_metrics(T, x1, u, segments, late):
     Returns
     -------
     list of dict
-        One per segment: ``segment`` and the columns ``rms_x1``,
-        ``peak_abs_x1``, ``late_max_abs_x1``, ``peak_abs_u``, ``effort_u2``.
+        One per segment: ``segment``, ``rms_x1`` and ``peak_abs_x1`` (x1
+        over its samples), ``late_max_abs_x1``, ``peak_abs_u``,
+        ``effort_u2`` (the integral of u^2, trapezoidal on the closed
+        segment).
 
     Examples
     --------
@@ -137,87 +99,69 @@ def peer_metrics(T, x1, u, segments, late):
     return rows
 
 
-def runs(study):
-    """Simulation runs `peer_study` makes.
+def cases(study):
+    """Per controller its loop noise-free (the metrics, x1 for the figure)
+    and its noise loop: noise-free for the powers, then the seeds."""
+    def measure(r, _):
+        return peer_metrics(r.time, r.outputs["x1"], r.outputs["u"],
+                            study.segments, study.late)
+
+    def keep(r, _):
+        return measure(r, _), r.outputs["x1"]
+    out = []
+    for label, kind, override in CONTROLLERS:
+        out += [Case({"controller": label, "noise": False},
+                     partial(study.loop, kind, **override), measure=keep,
+                     stage=f"peers, {label}"),
+                Case({"controller": label, "noise": True},
+                     partial(study.loop, kind, noise=True, **override),
+                     snr=SNR, seeds=study.study_seeds, measure=measure)]
+    return out
+
+
+def rows(study, results):
+    """One row per controller and segment: the noise-free metrics, and per
+    SNR the mean over the seeds (``snrN_...``) and the diverged runs."""
+    out = []
+    for label, _, _ in CONTROLLERS:
+        base = [{k: v for k, v in row.items() if k != "rms_x1"}
+                for row in find(results, controller=label,
+                                noise=False).free[0]]
+        noisy = find(results, controller=label, noise=True)
+        for snr in SNR:
+            got = noisy.noisy.get(snr, [])
+            ok = [o for o in got if o is not None]
+            for k, row in enumerate(base):
+                for col in _NOISY:
+                    vals = [o[k][col] for o in ok if o[k][col] is not None]
+                    row[f"snr{snr:g}_{col}"] = float(np.mean(vals)) \
+                        if vals else None
+                row[f"snr{snr:g}_diverged"] = len(got) - len(ok)
+        out += [{"controller": label} | row for row in base]
+    return out
+
+
+def peer_study(study, progress=None):
+    """The peers study's rows (`rows`) for a study's settings.
 
     Parameters
     ----------
     study : Study
         The reproduction's settings.
-
-    Returns
-    -------
-    int
-        The number.
-
-    Examples
-    --------
-    >>> from flc_blocks.reproduce import Study
-    >>> runs(Study())                      # 7 x (2 + 2 x 5)
-    84
-    """
-    return len(CONTROLLERS) * (2 + len(SNR) * study.study_seeds)
-
-
-def peer_study(study, progress=None):
-    """Every controller and the peer on the scenario, with and without noise.
-
-    Parameters
-    ----------
-    study : Study
-        Horizon, realization, ``study_seeds`` (per SNR and controller),
-        ``input_hold`` and parameter overrides.
     progress : Progress, optional
         Where to report runs and stages; silent by default.
 
     Returns
     -------
-    PeerRows
-        One row per controller (`CONTROLLERS`) and segment, with the
-        columns of the module's table; ``.responses`` the noise-free runs.
+    list of dict
+        One row per controller (`CONTROLLERS`) and segment.
 
     Examples
     --------
     >>> from flc_blocks.reproduce import Study
     >>> rows = peer_study(Study.quick(t_end=0.3))            # doctest: +SKIP
-    >>> [r["controller"] for r in rows][::3]            # doctest: +SKIP
-    ['FLC', 'FLC-I', 'FLC-BNDO', 'FLC-SLDO', 'FLC-SLDO (alpha = 1)', ...]
     """
-    progress = progress or null_progress()
-    T, d = scenario(study)
-    segments, late = study.segments, study.late
-    rows, responses = PeerRows(), {}
-
-    def measure(r):
-        return peer_metrics(T, r.outputs["x1"], r.outputs["u"], segments,
-                            late)
-
-    for label, kind, override in CONTROLLERS:
-        progress.stage(f"peers, {label}")
-        loop = study.loop(kind, **override)
-        r = run(study, loop, T, d, progress=progress)
-        responses[label] = r
-        progress.advance(1)
-        base = measure(r)
-        for row in base:
-            del row["rms_x1"]
-        noisy_loop = study.loop(kind, noise=True, **override)
-        power, _, _ = noise_free(study, noisy_loop, T, d, progress=progress)
-        progress.advance(1)
-        for snr in SNR:
-            res = monte_carlo(study, noisy_loop, T, d, power, snr,
-                              study.study_seeds, progress, measure=measure)
-            ok = [o for o in res if o is not None]
-            tag = f"snr{snr:g}"
-            for k, row in enumerate(base):
-                for col in _NOISY:
-                    vals = [o[k][col] for o in ok if o[k][col] is not None]
-                    row[f"{tag}_{col}"] = float(np.mean(vals)) if vals \
-                        else None
-                row[f"{tag}_diverged"] = len(res) - len(ok)
-        rows += [{"controller": label} | row for row in base]
-    rows.responses = responses
-    return rows
+    return run_part(PART, study, progress)
 
 
 _WHAT = {"peak_abs_x1": "peak |x1|", "late_max_abs_x1": "late max |x1|",
@@ -261,20 +205,7 @@ def _versus(rows, a="SMC-DO", b="FLC-SLDO", tie=0.01):
 
 
 def markdown(rows, study=None):
-    """The file peers.md: the metric tables and SMC-DO against FLC-SLDO.
-
-    Parameters
-    ----------
-    rows : list of dict
-        As `peer_study` returns them.
-    study : Study, optional
-        The reproduction's settings; its seeds and realization are named.
-
-    Returns
-    -------
-    str
-        The text.
-    """
+    """The file peers.md: the metric tables and SMC-DO against FLC-SLDO."""
     from ..smc import SMC_DEFAULTS
     c, k, phi = (SMC_DEFAULTS[n] for n in ("c_s", "k_s", "phi_s"))
     lam = k / phi
@@ -317,58 +248,44 @@ def markdown(rows, study=None):
     return "\n".join(parts) + "\n"
 
 
-def figure(rows, study):
-    """x1 of every controller of the study, noise-free.
-
-    Parameters
-    ----------
-    rows : PeerRows
-        As `peer_study` returns them (their ``.responses``).
-    study : Study
-        The reproduction's settings (the switches are marked).
-
-    Returns
-    -------
-    dict
-        ``{"fig_peers_x1.png": matplotlib.figure.Figure}``.
-    """
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(8, 4))
-    for label, r in rows.responses.items():
-        ax.plot(r.time, r.outputs["x1"], label=label, lw=1,
-                gid=f"{label}:x1")
-    for t in study.switches:
-        ax.axvline(t, color="0.7", lw=0.8)
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("x1")
-    ax.set_title("x1 of the paper's designs and SMC-DO, noise-free\n"
-                 + subtitle(study, ("flc-bndo", "flc-sldo", "smc-do"), 100),
-                 fontsize=7)
-    ax.grid(True)
-    legend_outside(ax, fontsize=7)
-    fig.tight_layout()
+def figure(rows, study, results):
+    """|x1| of every controller, noise-free, on a log scale, one panel
+    each with the paper's FLC-SLDO in grey behind:
+    ``{"fig_peers_x1.png": fig}``."""
+    time = scenario(study)[0]
+    lines = {label: find(results, controller=label, noise=False).free[1]
+             for label, _, _ in CONTROLLERS}
+    fig, axes = small_multiples(len(lines), 2, (5.2, 1.9))
+    floor = 1e-6
+    for i, (ax, (label, x1)) in enumerate(zip(axes, lines.items())):
+        if label != "FLC-SLDO":
+            ax.semilogy(time, np.maximum(np.abs(lines["FLC-SLDO"]), floor),
+                        color="0.75", lw=1.0, label="FLC-SLDO")
+        ax.semilogy(time, np.maximum(np.abs(x1), floor), label=label,
+                    gid=f"{label}:x1", **(design_style(
+                        i, headline=label == "FLC-SLDO") | {"marker": ""}))
+        ax.set_title(label, fontsize=9)
+        ax.set_ylim(floor, 2.0)
+        for t in study.switches:
+            ax.axvline(t, color="0.6", lw=0.8)
+        ax.grid(True, which="major", lw=0.4)
+    for ax in axes[-2:]:
+        ax.set_xlabel("time [s]")
+    for ax in axes[::2]:
+        ax.set_ylabel(f"|x1| (floor {floor:g})")
+    fig.suptitle("|x1| of the paper's designs and SMC-DO, noise-free (grey: "
+                 "the paper's FLC-SLDO)", fontsize=11, fontweight="bold")
+    fig.text(0.5, 0.005, configuration(study, ("flc-bndo", "flc-sldo",
+                                               "smc-do")),
+             ha="center", va="bottom", fontsize=7.5, wrap=True)
+    fig.tight_layout(rect=(0, 0.05, 1, 1))
     return {"fig_peers_x1.png": fig}
 
 
 def smc_do_against_flc_sldo(rows, study=None):
-    """Where the cited peer SMC-DO beats FLC-SLDO (smaller by > 1 %).
-
-    Parameters
-    ----------
-    rows : list of dict
-        As `peer_study` returns them.
-    study : Study, optional
-        The reproduction's settings (unused).
-
-    Returns
-    -------
-    dict
-        A claim row: FLC-SLDO does at least as well as SMC-DO in every
-        cell (holds "yes" if SMC-DO wins nowhere); the measured column
-        counts SMC-DO's wins per metric (peers.md lists them).
-    """
+    """Where the cited peer SMC-DO beats FLC-SLDO (smaller by > 1 %): a
+    claim row holding if it does nowhere; the measured column counts
+    SMC-DO's wins per metric (peers.md lists them)."""
     out, count = _versus(rows)
     return claim_row(
         "FLC-SLDO does at least as well as the sliding-mode design it cites "
@@ -387,3 +304,5 @@ def smc_do_against_flc_sldo(rows, study=None):
 
 #: The claims this study decides.
 CLAIMS = (smc_do_against_flc_sldo,)
+
+PART = Part(NAME, cases, rows, markdown, figure, CLAIMS, TITLE)

@@ -1,113 +1,37 @@
 """`reproduce`: run every study, judge the claims, write one folder.
 
-A study is a `Part`: a function ``(study, progress) -> rows``, a Markdown
-writer, the number of runs it makes (for the progress bar), and optionally
-a figure and claims.  `PARTS` lists them; adding a study is adding a
-module with those functions and one `Part` here.
+The whole run is one plan (`plan`): the controllers, each study's cases
+(`PARTS`), the claims re-judged at alpha = 1 and with the learner off.
+`planned_runs` counts it, the runner makes exactly those runs; a new study
+is one `flc_blocks.reproduce.runner.Part` in `PARTS`.
 """
 
 import time
-from dataclasses import dataclass, field
 
 from . import ablation, actuation, bandwidth, derivatives, \
     grid as sldo_grid, learner, peers, plants, table1
-from .claims import CLAIMS, Evidence, evidence, judge
+from .claims import CLAIMS, Evidence, judge
 from .figures import draw_figures, save_figures
 from .folder import check_out, staged
 from .manifest import MANIFEST, provenance, write_manifest
 from .progress import Progress
 from .report import extremes_markdown, metrics_markdown, write_csv
-from .simulation import run_controllers
+from .runner import _SEEN, controller_cases, count, program_key, run_cases
 from .segments import segment_metrics, signal_extremes
 from .study import D2_BOUND, THEORY_ALPHA, Study
-from .summary import CLAIMS_FILE, report_markdown
+from .summary import CLAIMS_FILE, full_run_verdicts, report_markdown
 
-__all__ = ["Part", "PARTS", "reproduce", "output_files", "check_out",
-           "theory_check", "learner_off_check", "planned_runs"]
-
-
-@dataclass(frozen=True)
-class Part:
-    """One study of the reproduction.
-
-    Parameters
-    ----------
-    name : str
-        Its files are ``name.csv`` and ``name.md``; its rows are
-        ``results[name]``.
-    run : callable
-        ``run(study, progress) -> list of dict``.
-    markdown : callable
-        ``markdown(rows, study) -> str``, the text of ``name.md``.
-    runs : callable
-        ``runs(study) -> int``, simulation runs made (progress budget).
-    figure : callable, optional
-        ``figure(rows, study) -> dict`` of file name -> matplotlib figure.
-    claims : tuple of callable
-        ``claim(rows, study) -> row or list of rows or None``, rows as
-        `flc_blocks.reproduce.judge` gives them (a row may bring its own
-        ``at_theory_alpha`` note).
-    title : str, optional
-        The heading of its section in REPORT.md (a part without one is
-        reported in REPORT.md's own sections).
-    summary : callable, optional
-        ``summary(rows, study) -> str``, Markdown under that heading.
-
-    Examples
-    --------
-    >>> [p.name for p in PARTS]
-    ['table1', 'sldo_grid', 'bandwidth_noise', 'learner', 'peers', \
-'derivatives', 'plants', 'ablation', 'actuation']
-    >>> sum(p.runs(Study()) for p in PARTS)   # 924 + 373 (actuation)
-    1297
-    """
-
-    name: str
-    run: object
-    markdown: object
-    runs: object
-    figure: object = None
-    claims: tuple = field(default_factory=tuple)
-    title: str = None
-    summary: object = None
-
+__all__ = ["PARTS", "plan", "planned_runs", "reproduce", "output_files",
+           "check_out", "theory_check", "learner_off_check"]
 
 #: The studies run after the controllers, in order.
-PARTS = [
-    Part(table1.NAME, table1.noise_study, table1.markdown, table1.runs),
-    Part(sldo_grid.NAME, sldo_grid.sldo_grid, sldo_grid.markdown,
-         sldo_grid.runs),
-    Part(bandwidth.NAME, bandwidth.bandwidth_study, bandwidth.markdown,
-         bandwidth.runs),
-    Part(learner.NAME, learner.learner_study, learner.markdown, learner.runs,
-         learner.figure, learner.CLAIMS, learner.TITLE),
-    Part(peers.NAME, peers.peer_study, peers.markdown, peers.runs,
-         peers.figure, peers.CLAIMS, peers.TITLE),
-    Part(derivatives.NAME, derivatives.derivative_study,
-         derivatives.markdown, derivatives.runs, derivatives.figure,
-         derivatives.CLAIMS, derivatives.TITLE),
-    Part(plants.NAME, plants.plant_study, plants.markdown, plants.runs,
-         plants.figure, title=plants.TITLE),
-    Part(ablation.NAME, ablation.ablation_study, ablation.markdown,
-         ablation.runs, ablation.figure, title=ablation.TITLE),
-    Part(actuation.NAME, actuation.actuation_study, actuation.markdown,
-         actuation.runs, actuation.figure, title=actuation.TITLE,
-         summary=actuation.summary),
-]
+PARTS = [table1.PART, sldo_grid.PART, bandwidth.PART, learner.PART,
+         peers.PART, derivatives.PART, plants.PART, ablation.PART,
+         actuation.PART]
 
 
 def output_files(parts=None):
     """The table files `reproduce` writes, beside the figures.
-
-    Parameters
-    ----------
-    parts : list of Part, optional
-        `PARTS` by default.
-
-    Returns
-    -------
-    list of str
-        The names.
 
     Examples
     --------
@@ -119,9 +43,11 @@ def output_files(parts=None):
         [CLAIMS_FILE, "REPORT.md", MANIFEST]
 
 
-def planned_runs(study):
-    """Every run `reproduce` may make, counted before the first: the
-    controllers, each part's, and the most `theory_check` makes.
+def plan(study):
+    """Every case `reproduce` runs, by stage: ``controllers``, each part's
+    name, ``theory`` (FLC-SLDO and Table 1 at alpha = 1 when the study's
+    alpha is below Theorem 2's bound), ``learner_off`` (FLC-SLDO with the
+    learner off).
 
     Parameters
     ----------
@@ -130,29 +56,42 @@ def planned_runs(study):
 
     Returns
     -------
-    int
-        The count.
+    dict
+        stage -> list of `flc_blocks.reproduce.runner.Case`.
+    """
+    out = {"controllers": controller_cases(
+        study, stage="the four controllers on the paper's scenario")}
+    out |= {p.name: p.cases(study) for p in PARTS}
+    out["theory"] = []
+    if study.value("alpha") <= D2_BOUND:
+        s2 = study.with_params(alpha=THEORY_ALPHA)
+        out["theory"] = controller_cases(
+            s2, ("flc-sldo",), f"claims again at alpha = {THEORY_ALPHA:g}") \
+            + table1.cases(s2)
+    out["learner_off"] = controller_cases(
+        study.with_params(alpha=ablation.OFF), ("flc-sldo",),
+        "the paper's claims with the learner off") \
+        if "flc-sldo" in study.controllers else []
+    return out
+
+
+def planned_runs(study):
+    """The runs `reproduce` makes, counted before the first (`plan`).
 
     Examples
     --------
-    >>> s = Study()                    # the theory check: 1 + Table 1's
-    >>> planned_runs(s) - sum(p.runs(s) for p in PARTS) - 4
-    124
+    >>> planned_runs(Study()) > planned_runs(Study.quick())
+    True
     """
-    theory = 0 if study.value("alpha") > D2_BOUND else \
-        1 + table1.runs(study.with_params(alpha=THEORY_ALPHA))
-    return len(study.controllers) + sum(p.runs(study) for p in PARTS) + \
-        theory + 1                      # + the learner-off run
+    return sum(count(cases) for cases in plan(study).values())
 
 
-def theory_check(study, ev, rows, progress=None):
+def theory_check(study, ev, rows, responses, table1_rows):
     """Re-judge the failing claims that involve the learner at alpha = 1.
 
     Theorem 2 asks alpha > d''* (0.375 for the paper's multi-sine); the
-    paper runs alpha = 0.03.  For each claim that does not hold at the
-    study's alpha, FLC-SLDO (and Table 1, if one of its claims fails) is
-    run again at `THEORY_ALPHA`, the rest unchanged, and the claim judged
-    again.
+    paper runs alpha = 0.03.  Each claim that does not hold at the study's
+    alpha is judged again on FLC-SLDO (and Table 1) at `THEORY_ALPHA`.
 
     Parameters
     ----------
@@ -162,34 +101,30 @@ def theory_check(study, ev, rows, progress=None):
         The study's evidence.
     rows : list of dict
         Its judged claims; each gets the column ``at_theory_alpha``.
-    progress : Progress, optional
-        Where to report runs and stages; silent by default.
+    responses : dict
+        FLC-SLDO's response at alpha = 1 (empty above the bound).
+    table1_rows : list of dict
+        Table 1 at alpha = 1.
 
     Returns
     -------
     list of dict
         ``rows`` with ``at_theory_alpha``: "holds" or "does not hold" with
-        the numbers, "no learner involved", a study's own note (a row that
-        brings one, e.g. the learner study's, which sweeps alpha itself),
-        or empty where the claim holds.
+        the numbers, "no learner involved", a study's own note, or empty
+        where the claim holds.
     """
     alpha = study.value("alpha")
-    failing = [r for r in rows if r["holds"] == "no" and r["learner"]
-               and "at_theory_alpha" not in r]
-    out, again = [], {}
-    if failing and alpha <= D2_BOUND:
+    names = {r["name"] for r in rows if r["holds"] == "no" and r["learner"]
+             and "at_theory_alpha" not in r}
+    again = {}
+    if names and responses:
         s2 = study.with_params(alpha=THEORY_ALPHA)
-        names = {r["name"] for r in failing}
-        noisy = bool(names & {"table1_type2_better", "table1_magnitude"})
-        if progress:
-            progress.stage(f"claims again at alpha = {THEORY_ALPHA:g}")
-        responses = dict(ev.responses) | run_controllers(
-            s2, progress, controllers=("flc-sldo",))
-        t1 = table1.noise_study(s2, progress) if noisy else []
-        ev2 = Evidence(s2, responses, segment_metrics(responses, s2), t1,
+        both = dict(ev.responses) | responses
+        ev2 = Evidence(s2, both, segment_metrics(both, s2), table1_rows,
                        ev.grid)
         for r in judge(ev2, [f for f in CLAIMS if f.__name__ in names]):
             again[r["name"], r["claim"]] = r
+    out = []
     for r in rows:
         note = ""
         if "at_theory_alpha" in r:          # a study's own note
@@ -212,7 +147,7 @@ def theory_check(study, ev, rows, progress=None):
 _OWN_LEARNER_CLAIMS = ("table1_type2_better", "table1_magnitude")
 
 
-def learner_off_check(study, ev, rows, progress=None):
+def learner_off_check(study, ev, rows, responses):
     """Judge the paper's claims that involve the learner again with it
     switched off (alpha = `flc_blocks.reproduce.ablation.OFF`).
 
@@ -224,28 +159,25 @@ def learner_off_check(study, ev, rows, progress=None):
         The study's evidence.
     rows : list of dict
         Its judged claims; each gets the column ``learner_off``.
-    progress : Progress, optional
-        Where to report runs and stages; silent by default.
+    responses : dict
+        FLC-SLDO's response with the learner off.
 
     Returns
     -------
     list of dict
         ``rows`` with ``learner_off``: the verdict and numbers without the
         learner, for the paper's claims on FLC-SLDO's responses; empty for
-        the others (Table 1's compare the learners themselves).
+        the others.
     """
     wanted = {r["name"] for r in rows if r["learner"]
               and r["source"] == "paper"
               and r["name"] not in _OWN_LEARNER_CLAIMS}
     again = {}
-    if wanted and ev.has("flc-sldo"):
-        s2 = study.with_params(alpha=ablation.OFF)
-        if progress:
-            progress.stage("the paper's claims with the learner off")
-        responses = dict(ev.responses) | run_controllers(
-            s2, progress, controllers=("flc-sldo",))
-        ev2 = Evidence(s2, responses, segment_metrics(responses, s2))
-        for r in judge(ev2, [f for f in CLAIMS if f.__name__ in wanted]):
+    if wanted and responses:
+        s3 = study.with_params(alpha=ablation.OFF)
+        both = dict(ev.responses) | responses
+        for r in judge(Evidence(s3, both, segment_metrics(both, s3)),
+                       [f for f in CLAIMS if f.__name__ in wanted]):
             again[r["name"], r["claim"]] = r
     out = []
     for r in rows:
@@ -257,7 +189,7 @@ def learner_off_check(study, ev, rows, progress=None):
     return out
 
 
-def reproduce(out, study=None, progress=None, command=None):
+def reproduce(out, study=None, progress=None, command=None, full_run=None):
     """Run the whole study and write its files into the folder ``out``.
 
     Everything is written into a hidden folder beside ``out``, moved into
@@ -278,16 +210,17 @@ def reproduce(out, study=None, progress=None, command=None):
         per stage otherwise.
     command : list of str, optional
         The command line that asked for the run, for the manifest.
+    full_run : path-like, optional
+        A full run's folder whose claims.csv a shorter run's REPORT.md is
+        compared with; the committed full run (package data) by default.
 
     Returns
     -------
     dict
         ``files`` (names written), ``claims``, ``metrics``, ``extremes``,
-        each study's rows under its name (``table1``, ``sldo_grid``,
-        ``bandwidth_noise``, ``learner``, ``peers``, ``derivatives``,
-        ``plants``, ``actuation``),
-        ``folder`` (the path written) and
-        ``seconds`` (wall time).
+        each study's rows under its name, ``folder`` (the path written),
+        ``seconds`` (wall time) and ``runs`` (``planned``, ``made``,
+        ``skipped``: those a diverged noise-free run left unmade).
 
     Raises
     ------
@@ -298,20 +231,30 @@ def reproduce(out, study=None, progress=None, command=None):
     --------
     ``fb.reproduce("results", fb.Study(seeds=50))`` reruns the paper with
     50 seeds for Table 1; ``fb.reproduce("/tmp/q", fb.Study.quick())`` is a
-    pipeline check on a 3 s horizon (its side studies' runs:
-    ``sum(p.runs(fb.Study.quick()) for p in PARTS)``).
+    pipeline check on a 3 s horizon.
     """
     start = time.time()
     study = study or Study()
     out = check_out(out)
-    mode = {True: "bar", False: "off"}.get(progress, progress)
-    bar = Progress(planned_runs(study), mode=mode)
-    bar.stage("the four controllers on the paper's scenario")
-    ev = evidence(study, bar)
+    full = full_run_verdicts(full_run)
+    stages, loops = plan(study), {}
+    for cases in stages.values():
+        for case in cases:
+            if case.loop not in loops:
+                loops[case.loop] = case.loop()
+    bar = Progress(sum(count(c) for c in stages.values()),
+                   mode={True: "bar", False: "off"}.get(progress, progress),
+                   programs={program_key(lp) for lp in loops.values()}
+                   - _SEEN)
+    res = {name: run_cases(study.with_params(alpha=THEORY_ALPHA)
+                           if name == "theory" else study, cases, bar, loops)
+           for name, cases in stages.items()}
+    responses = {r.labels["kind"]: r.free for r in res["controllers"]}
+    ev = Evidence(study, responses, segment_metrics(responses, study))
     results = {"metrics": ev.metrics,
-               "extremes": signal_extremes(ev.responses, study)}
+               "extremes": signal_extremes(responses, study)}
     for part in PARTS:
-        results[part.name] = part.run(study, bar)
+        results[part.name] = part.rows(study, res[part.name])
     ev.table1, ev.grid = results["table1"], results["sldo_grid"]
     claim_rows = judge(ev)
     for part in PARTS:
@@ -320,11 +263,16 @@ def reproduce(out, study=None, progress=None, command=None):
             for r in [] if got is None else (
                     got if isinstance(got, list) else [got]):
                 claim_rows.append(r | {"name": fn.__name__})
-    claim_rows = theory_check(study, ev, claim_rows, bar)
-    claim_rows = learner_off_check(study, ev, claim_rows, bar)
+    theory = res["theory"][:1]
+    claim_rows = theory_check(
+        study, ev, claim_rows, {"flc-sldo": theory[0].free} if theory else {},
+        table1.rows(study.with_params(alpha=THEORY_ALPHA), res["theory"][1:])
+        if theory else [])
+    claim_rows = learner_off_check(
+        study, ev, claim_rows, {"flc-sldo": r.free
+                                for r in res["learner_off"]})
     results["table1_by_realization"] = derivatives.table1_by_realization(
         results[derivatives.NAME])
-    bar.skip()                          # the theory check's runs not needed
     bar.stage("writing figures and tables")
     bar.close()
 
@@ -334,7 +282,7 @@ def reproduce(out, study=None, progress=None, command=None):
             tmp, draw_figures(study, ev.responses)), {}
         for part in PARTS:
             own = {} if part.figure is None else \
-                part.figure(results[part.name], study)
+                part.figure(results[part.name], study, res[part.name])
             figures += save_figures(tmp, own)
             if part.title:
                 sections[part.name] = (part.title, list(own)) + (
@@ -350,8 +298,10 @@ def reproduce(out, study=None, progress=None, command=None):
         part_claims = {p.name: {fn.__name__ for fn in p.claims}
                        for p in PARTS}
         (tmp / "REPORT.md").write_text(report_markdown(
-            study, claim_rows, results, figures, sections, part_claims))
+            study, claim_rows, results, figures, sections, part_claims,
+            full))
         write_manifest(tmp, provenance(study, command))
     return {"files": figures + output_files(), "claims": claim_rows,
-            "folder": out, "seconds": time.time() - start} | results
-
+            "folder": out, "seconds": time.time() - start,
+            "runs": {"planned": bar.total, "made": bar.done,
+                     "skipped": bar.skipped}} | results

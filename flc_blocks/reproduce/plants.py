@@ -1,83 +1,40 @@
 """The designs side by side on real plants (`flc_blocks.plants`).
 
-Each plant runs every design on a disturbance profile of its own scale
-(a step, a ramp and a slow sinusoid), noise-free and with sensor noise at
-the sensors' resolution (`flc_blocks.plants.RealPlant.noise`, one
-Gaussian sample per step, seed ``study.seed``), and with the noise and the
-actuator limit in the loop (`flc_blocks.actuators.actuator` at the plant's
-``u_max``, the designs seeing the applied input: FLC-I's anti-windup; the
-paper's docs/deviations.md, 'The ideal loop').  Every run counts how often
-the commanded ``|u|`` exceeds the limit.
-
-Gains, by a stated rule (`design`): the controller's poles all at
-:math:`-\\omega`, the plant's bandwidth: the designed polynomial is
-:math:`(s + \\omega)^n` (n = 2: :math:`k_1 = \\omega^2`,
-:math:`k_2 = 2\\omega`), FLC-I's :math:`(s + \\omega)^{n+1}` (n = 2:
-:math:`k_2 = 3\\omega`, :math:`k_1 = 3\\omega^2`, :math:`k_i = \\omega^3`);
-every other parameter is the paper's, time-scaled by
-:math:`\\sigma = \\omega / \\sqrt{3}` (the paper's design has the natural
-frequency :math:`\\sqrt{k_1} = \\sqrt 3` rad/s): a rate (``l1``, ``wo``,
-``wf``, the observer's ``a_k``; a BNDO row's entry by its units) times
-:math:`\\sigma^k`, a time (``eta``, ``tau_lag``) over :math:`\\sigma`, and
-the learner's ``alpha`` (:math:`\\sigma^2`) and ``sgn_delta``
-(:math:`\\sigma`) also times the disturbance's scale in the parameter's
-channel over the paper's step 0.5.  The observers so keep the paper's speed
-relative to the controller.  A parameter of channel j's SLDO (its name
-suffixed ``_j``, `flc_blocks.sldo.channel_param`) scales as its
-channel-1 namesake.
-
-Supply vessel: :math:`\\omega = 0.1` rad/s (a natural period of 63 s, below
-the wave band of 0.3-1.3 rad/s that a DP loop must not chase); current
-0.3 m/s from 150 s, a ramp to 0.6 m/s over 600-900 s, and
-:math:`0.5 + 0.1 \\cos(2\\pi (t - 1200) / 300)` m/s from 1200 s; 1800 s at
-0.05 s.  The surge force the model neglects for a varying current,
-:math:`m \\dot V_c` (`flc_blocks.plants`), is 6 kN on the ramp and at most
-12.6 kN on the cosine (an impulse at the step), against a holding thrust
-:math:`D_{11} V_c` of 23-46 kN: plants.md prints it.
-
-DC motor: :math:`\\omega = 250` rad/s, so that the step response of
-:math:`(s + \\omega)^{-3}` settles (2 %) in 30 ms and FLC-I's
-:math:`(s + \\omega)^{-4}` in 36 ms without overshoot, within the
-tutorial's requirements (settling under 40 ms, overshoot under 16 %, no
-steady-state error under a step load); load torque 0.02 N m from 0.05 s, a
-ramp to 0.04 N m over 0.2-0.3 s, and :math:`0.03 + 0.01 \\cos(2\\pi\\, 5
-(t - 0.4))` N m from 0.4 s (the stall torque at 12 V is
-:math:`K \\cdot 12 / R = 0.082` N m); 0.6 s at 10 us.  The chain form needs
-x3, that is the armature current: the noise model has an encoder, a rate
-and a current sensor (`flc_blocks.plants.dc_motor`).  The load torque
-enters channels 2 and 3, so the observer kinds run one observer per
-channel (two BNDOs, two SLDOs, two higher-order observers).
-
-The SLDO designs run with three learners (`_LEARNERS`): the paper's T2NFS,
-its parameters scaled by the rule above; the same T2NFS between the blocks
-of `flc_blocks.sldo.learner_scaling` (``scaled_learner=True``, beyond the
-paper), with :math:`S_1 = S_\\tau = (A/A_p)\\sigma`, :math:`S_2 =
-(A/A_p)\\sigma^2`, alpha :math:`0.03\\sigma` and the paper's sgn_delta,
-which maps the paper's learner to the plant exactly; and the learner off.
+Each plant runs every design on a disturbance profile of its own scale (a
+step, a ramp and a slow sinusoid), noise-free, with sensor noise at the
+sensors' resolution (one Gaussian sample per step, seed ``study.seed``),
+and with the noise and the actuator limit ``u_max`` in the loop (the
+designs seeing the applied input).  The gains follow one stated rule
+(`design`; docs/reproduction.md, "The real plants", derives it): the
+controller's poles all at the plant's bandwidth, every other parameter the
+paper's, time-scaled.  The SLDO designs run with three learners
+(`_LEARNERS`): the paper's T2NFS scaled by the rule, the same T2NFS on
+signals scaled to the paper's units (`flc_blocks.sldo.learner_scaling`),
+and the learner off.
 """
 
 import math
 import re
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 
 from .. import metrics as m
 from ..controllers import pole_placement
-from ..loops import DESIGN_KINDS, KINDS as _KINDS, closed_loop, \
-    initial_state
+from ..loops import DESIGN_KINDS, KINDS as _KINDS
 from ..plants import dc_motor, supply_vessel, \
     supply_vessel_neglected_force
 from ..signals import paper_time, step
-from ..simulate import simulate
 from .ablation import OFF
-from .progress import null_progress
-from .figures import legend_outside
+from .figures import small_multiples
 from .report import markdown_table
+from .runner import Case, Part, Scenario, find, run_part
+from .study import build_loop
 
-__all__ = ["NAME", "TITLE", "COLUMNS", "DESIGNS", "design", "vessel_current",
-           "motor_load", "plant_study", "markdown", "runs", "figure",
-           "kinds"]
+__all__ = ["PART", "NAME", "TITLE", "COLUMNS", "DESIGNS", "design",
+           "vessel_current", "motor_load", "plant_study", "kinds",
+           "plant_loop", "setups", "scales", "horizon"]
 
 NAME = "plants"
 TITLE = "The designs on real plants"
@@ -93,15 +50,13 @@ _VARIANTS = ((False, False), (True, False), (True, True))
 
 #: The learner settings of a design with one: the paper's T2NFS with its
 #: parameters scaled by the rule (t2nfs); the same T2NFS on its signals
-#: scaled to the paper's units (scaled, `flc_blocks.sldo.learner_scaling`,
-#: beyond the paper); and switched off (alpha =
-#: `flc_blocks.reproduce.ablation.OFF` in every channel), the ablation that
-#: shows what the learner does on the plant.
+#: scaled to the paper's units (scaled, beyond the paper); switched off
+#: (alpha = `flc_blocks.reproduce.ablation.OFF` in every channel).
 _LEARNERS = dict.fromkeys(("flc-sldo", "flc-sldo-hodo"),
                           ("t2nfs", "scaled", "off"))
 
 #: The designs compared, those of them that `flc_blocks.closed_loop`
-#: knows (the named designs join when they are there).
+#: knows.
 DESIGNS = ("flc", "flc-i", "flc-bndo", "flc-sldo", "flc-sldo-hodo",
            "flc-hodo")
 
@@ -165,14 +120,15 @@ class _Setup:
     late: float
 
 
-def _setups():
+def setups():
+    """Each plant's study: name -> its setup."""
     return {"supply_vessel": _Setup(supply_vessel, vessel_current, 0.1, 0.5,
                                     1800.0, 0.05, 600.0, 1350.0),
             "dc_motor": _Setup(dc_motor, motor_load, 250.0, 0.02,
                                0.6, 1e-5, 0.2, 0.45)}
 
 
-def _scales(plant, setup):
+def scales(plant, setup):
     """The disturbance's scale in each chain-form channel, |c_j| w."""
     return {j: abs(c) * setup.scale for j, c in plant.channels.items()}
 
@@ -204,7 +160,7 @@ def kinds(plant=None):
             continue
         if plant is not None:
             try:
-                closed_loop(kind, model=plant.model())
+                plant_loop(kind, plant)
             except ValueError:
                 continue
         out.append(kind)
@@ -248,7 +204,7 @@ def design(kind, model, bandwidth, scale, **loop):
     173.21
     """
     w, sigma = bandwidth, bandwidth / _PAPER_W
-    p = closed_loop(kind, model=model, **loop).params
+    p = build_loop(kind, model=model, **loop).params
     gains = [k for k in p if re.fullmatch(r"k\d+", k)]
     n = len(gains)
     scales = scale if isinstance(scale, dict) else \
@@ -317,67 +273,33 @@ def motor_load(T):
     return np.where(T < 0.4, step(T, 0.05, 0.02) + ramp, wave)
 
 
-def runs(study):
-    """Simulation runs `plant_study` makes.
+def plant_loop(kind, plant, **keywords):
+    """A loop of a real plant: ``kind`` designed on ``plant``'s model (the
+    one builder of the real-plant cases).
 
     Parameters
     ----------
-    study : Study
-        The reproduction's settings.
+    kind : str
+        A kind of `flc_blocks.closed_loop`.
+    plant : RealPlant
+        The plant.
+    **keywords
+        `flc_blocks.closed_loop`'s (``noise``, ``actuator``, ``dt``, ...).
 
     Returns
     -------
-    int
-        Plants x designs x (noise-free, noisy, noisy with the limit).
+    control.InterconnectedSystem
+        The loop.
+
+    Examples
+    --------
+    >>> plant_loop("flc", dc_motor()).input_labels
+    ['d2', 'd3']
     """
-    return sum(len(_LEARNERS.get(k, "-")) for s in _setups().values()
-               for k in kinds(s.make())) * len(_VARIANTS)
+    return build_loop(kind, model=plant.model(), **keywords)
 
 
-def plant_study(study, progress=None):
-    """Every design on every plant, noise-free and with sensor noise.
-
-    Parameters
-    ----------
-    study : Study
-        The reproduction's settings (its horizon shortens the plants'
-        under ``--quick``; its seed draws the noise).
-    progress : Progress, optional
-        Where to report runs and stages; silent by default.
-
-    Returns
-    -------
-    list of dict
-        One row per plant, kind and variant (noise-free; sensor noise;
-        sensor noise and the actuator limit in the loop): RMS and late max
-        of x1, x1 at the end of the step segment, peak and RMS of the
-        commanded u, effort :math:`\\int |u|\\,dt`, the percentage of
-        samples where the command exceeds the limit; a run that diverges
-        (`FloatingPointError`) is a row with ``diverged`` 1.
-    """
-    progress = progress or null_progress()
-    rows = []
-    for name, setup in _setups().items():
-        plant = setup.make()
-        T, w = _horizon(study, setup)
-        noise = np.random.default_rng(study.seed).standard_normal(
-            (plant.order, T.size)) * np.asarray(plant.noise)[:, None]
-        progress.stage(f"real plant: {name}")
-        for kind in kinds(plant):
-            for learner in _LEARNERS.get(kind, "-"):
-                for noisy, limit in _VARIANTS:
-                    try:
-                        r = _run(plant, setup, kind, T, w,
-                                 noise if noisy else None, limit, learner)
-                    except FloatingPointError:
-                        r = None
-                    rows.append(_row(plant, setup, kind, noisy, limit, T, r)
-                                | {"learner": learner})
-                    progress.advance(1)
-    return rows
-
-
-def _horizon(study, setup):
+def horizon(study, setup):
     """The plant's time grid, shortened as the study's is (``--quick``),
     and its disturbance profile compressed onto it."""
     n = max(60, int(round(setup.t_end * min(1.0, study.t_end / 60.0)
@@ -386,83 +308,123 @@ def _horizon(study, setup):
     return T, setup.profile(T * (setup.t_end / T[-1]))
 
 
-def _run(plant, setup, kind, T, w, noise=None, limit=False,
-         learner="t2nfs"):
-    """One run; the loop's inputs fed by name (`RealPlant.inputs`).  With
-    ``limit`` the actuator block limits u to the plant's ``u_max`` and the
-    designs see the applied input (FLC-I's anti-windup); ``learner`` one
-    of `_LEARNERS` (``"off"`` sets every SLDO's alpha to
-    `flc_blocks.reproduce.ablation.OFF`)."""
-    model = plant.model()
-    real = {"actuator": plant.u_max, "applied_u": True} if limit else {}
-    if learner == "scaled":
-        real["scaled_learner"] = True
-    loop = closed_loop(kind, model=model, noise=noise is not None, **real)
-    signals = plant.inputs(w, noise)
-    U = np.vstack([signals[name] for name in loop.input_labels])
-    params = design(kind, model, setup.bandwidth, _scales(plant, setup),
-                    **real)
+def scenario(plant, T, w, noise=None):
+    """The plant's inputs by name (`RealPlant.inputs`), from rest."""
+    return Scenario(T, plant.inputs(w, noise), (0.0,) * plant.order)
+
+
+def params(kind, plant, setup, learner="t2nfs", **loop):
+    """The run-time parameters of ``kind`` on ``plant`` (`design`), the
+    learner off (``learner="off"``) if asked."""
+    p = design(kind, plant.model(), setup.bandwidth, scales(plant, setup),
+               **loop)
     if learner == "off":
-        params |= {k: OFF for k in params if re.fullmatch(r"alpha(_\d+)?",
-                                                          k)}
-    return simulate(loop, T, U, initial_state(loop, *np.zeros(plant.order)),
-                    params=params)
+        p |= {k: OFF for k in p if re.fullmatch(r"alpha(_\d+)?", k)}
+    return p
 
 
-def _row(plant, setup, kind, noisy, limit, T, r):
-    head = {"plant": plant.name, "kind": kind,
-            "noise": "sensors" if noisy else "none",
-            "limit": "u_max" if limit else "none"}
-    if r is None:
-        return head | {"diverged": 1}
-    x1, u = r.outputs["x1"], r.outputs["u"]
+def _measure(plant, setup, T, keep):
     f = T[-1] / setup.t_end
     step_end = np.searchsorted(T, setup.step_end * f) - 1
     late = T >= setup.late * f
-    return head | {
-            "rms_x1": m.rms(x1), "x1_step_end": float(x1[step_end]),
-            "max_x1_late": m.peak(x1[late]), "peak_u": m.peak(u),
-            "rms_u": m.rms(u),
-            "effort": float(np.sum(np.abs(u[1:]) * np.diff(T))),
-            "over_limit_pct": 100.0 * float(np.mean(np.abs(u) >
-                                                    plant.u_max)),
-            "diverged": 0} | _learner_input(r)
+
+    def measure(r, _):
+        x1, u = r.outputs["x1"], r.outputs["u"]
+        xi = [r.outputs[s] for s in r.output_labels
+              if re.fullmatch(r"xi1(_\w+)?", s)]
+        row = {"rms_x1": m.rms(x1), "x1_step_end": float(x1[step_end]),
+               "max_x1_late": m.peak(x1[late]), "peak_u": m.peak(u),
+               "rms_u": m.rms(u),
+               "effort": float(np.sum(np.abs(u[1:]) * np.diff(T))),
+               "over_limit_pct": 100.0 * float(np.mean(np.abs(u) >
+                                                       plant.u_max)),
+               "diverged": 0} | ({"peak_xi1": max(m.peak(x) for x in xi)}
+                                 if xi else {})
+        return (row, x1, u) if keep else (row,)
+    return measure
 
 
-def _learner_input(r):
-    """peak |xi1| of the SLDOs (every channel's), the learner's first input,
-    for a loop with one."""
-    xi = [r.outputs[s] for s in r.output_labels if re.fullmatch(
-        r"xi1(_\w+)?", s)]
-    return {"peak_xi1": max(m.peak(x) for x in xi)} if xi else {}
+def cases(study):
+    """Every plant, design, learner and variant: one run each."""
+    out = []
+    for name, setup in setups().items():
+        plant = setup.make()
+        T, w = horizon(study, setup)
+        noise = np.random.default_rng(study.seed).standard_normal(
+            (plant.order, T.size)) * np.asarray(plant.noise)[:, None]
+        first = True
+        for kind in kinds(plant):
+            for learner in _LEARNERS.get(kind, "-"):
+                for noisy, limit in _VARIANTS:
+                    real = {"actuator": plant.u_max, "applied_u": True} \
+                        if limit else {}
+                    if learner == "scaled":
+                        real["scaled_learner"] = True
+                    out.append(Case(
+                        {"plant": name, "kind": kind, "learner": learner,
+                         "noise": noisy, "limit": limit},
+                        partial(plant_loop, kind, plant, noise=noisy,
+                                **real),
+                        params(kind, plant, setup, learner, **real),
+                        measure=_measure(plant, setup, T, not noisy),
+                        scenario=scenario(plant, T, w,
+                                          noise if noisy else None),
+                        stage=f"real plant: {name}" if first else None))
+                    first = False
+    return out
 
 
-def markdown(rows, study):
-    """The file plants.md.
+def rows(study, results):
+    """One row per plant, kind, learner and variant: RMS and late max of
+    x1, x1 at the end of the step segment, peak and RMS of the commanded
+    u, effort (integral of |u|), the percentage of samples where the
+    command exceeds the limit, peak |xi1|; ``diverged`` 1 where the run
+    stopped at a non-finite value."""
+    out = []
+    for res in results:
+        lab = res.labels
+        head = {"plant": lab["plant"], "kind": lab["kind"],
+                "noise": "sensors" if lab["noise"] else "none",
+                "limit": "u_max" if lab["limit"] else "none"}
+        out.append(head | (res.free[0] if res.free else {"diverged": 1})
+                   | {"learner": lab["learner"]})
+    return out
+
+
+def plant_study(study, progress=None):
+    """The plant study's rows (`rows`) for a study's settings.
 
     Parameters
     ----------
-    rows : list of dict
-        `plant_study`'s rows.
     study : Study
-        The reproduction's settings.
+        The settings (its horizon shortens the plants' under ``--quick``;
+        its seed draws the noise).
+    progress : Progress, optional
+        Where to report runs and stages; silent by default.
 
     Returns
     -------
-    str
-        The text.
+    list of dict
+        The rows.
     """
-    vessel = _setups()["supply_vessel"]
+    return run_part(PART, study, progress)
+
+
+def markdown(rows, study):
+    """The file plants.md."""
+    vessel = setups()["supply_vessel"]
     T = paper_time(vessel.t_end, vessel.dt)
     force = np.abs(supply_vessel_neglected_force(T, vessel_current(T)))
     smooth = force[np.abs(T - 150.0) > 1.0].max()
     damping = supply_vessel().parameters["D11"][0]
-    setups = _setups()
+    bad = [f"{r['plant']} {r['kind']} (learner {r['learner']}, noise "
+           f"{r['noise']}, limit {r['limit']})" for r in rows
+           if r["diverged"]]
     return ("# The designs on real plants\n\n"
             "Configuration: each plant's designs (the kind column) placed "
             "at its own bandwidth, " + "; ".join(
                 f"{name} {st.bandwidth:g} rad/s, {st.t_end:g} s at a "
-                f"{st.dt:g} s step" for name, st in setups.items())
+                f"{st.dt:g} s step" for name, st in setups().items())
             + " (`flc_blocks.reproduce.plants`); every run from rest at the "
             "origin.\n\n"
             "Each design noise-free, with sensor noise, and with sensor "
@@ -484,7 +446,9 @@ def markdown(rows, study):
             "|dhat_BN'| an SLDO feeds its learner, whose membership "
             "functions start centred on [-1, 1] with spreads bounded to "
             "[1e-3, 10] (the paper's scale, `flc_blocks.t2nfs`).  "
-            + _diverged(rows) + "\n\n"
+            + (f"Diverged (a state not finite, the run stopped): "
+               f"{'; '.join(bad)}." if bad else "No run diverged.")
+            + "\n\n"
             f"Supply vessel: the surge force the model neglects for the "
             f"varying current, m dVc/dt, is at most {smooth / 1e3:.3g} kN "
             f"away from the step (an impulse there), against the holding "
@@ -493,64 +457,59 @@ def markdown(rows, study):
             + markdown_table(rows, COLUMNS))
 
 
-def _diverged(rows):
-    """The sentence on the runs that diverged."""
-    bad = [f"{r['plant']} {r['kind']} (learner {r['learner']}, noise "
-           f"{r['noise']}, limit {r['limit']})" for r in rows
-           if r["diverged"]]
-    if not bad:
-        return "No run diverged."
-    return (f"Diverged (a state not finite, the run stopped): "
-            f"{'; '.join(bad)}.")
-
-
-def figure(rows, study):
-    """x1 and u of every design on each plant, noise-free.
-
-    Parameters
-    ----------
-    rows : list of dict
-        `plant_study`'s rows (the figure reruns the noise-free loops).
-    study : Study
-        The reproduction's settings.
-
-    Returns
-    -------
-    dict
-        ``plants_<name>.png`` -> figure.
-    """
-    import matplotlib.pyplot as plt
+def figure(rows, study, results):
+    """Each plant's designs noise-free, one row of panels a design: x1,
+    and u on a scale linear within the actuator limit and logarithmic
+    beyond it (no value clipped); ``plants_<name>.png`` -> figure."""
     figs = {}
-    for name, setup in _setups().items():
+    styles = {"t2nfs": "-", "-": "-", "scaled": "--", "off": ":"}
+    for name, setup in setups().items():
         plant = setup.make()
-        T, w = _horizon(study, setup)
-        fig, axes = plt.subplots(3, 1, sharex=True, figsize=(8, 8))
+        T, w = horizon(study, setup)
+        mine = [r for r in results if r.labels["plant"] == name
+                and not r.labels["noise"]]
+        designs = list(dict.fromkeys(r.labels["kind"] for r in mine))
+        fig, axes = small_multiples(2 * len(designs) + 2, 2, (5.6, 1.75))
         axes[0].plot(T, w, color="k")
-        axes[0].set_ylabel(plant.disturbance)
-        for kind in kinds(plant):
-            for learner in _LEARNERS.get(kind, "-"):
-                label = kind + (f", learner {learner}"
-                                if learner in ("scaled", "off") else "")
-                try:
-                    r = _run(plant, setup, kind, T, w, learner=learner)
-                except FloatingPointError:      # a row says so
+        axes[0].set_title(f"the disturbance: {plant.disturbance}",
+                          fontsize=9)
+        axes[1].set_visible(False)
+        for i, kind in enumerate(designs):
+            ax_x, ax_u = axes[2 + 2 * i], axes[3 + 2 * i]
+            gone = []
+            for res in (r for r in mine if r.labels["kind"] == kind):
+                learner = res.labels["learner"]
+                label = kind if learner == "-" else f"learner {learner}"
+                if res.free is None:
+                    gone.append(label)
                     continue
-                axes[1].plot(T, r.outputs["x1"], label=label)
-                axes[2].plot(T, r.outputs["u"], label=label)
-        axes[1].set_ylabel(plant.states[0].split(": ")[1])
-        axes[2].set_ylabel(plant.u)
-        for s in (1, -1):
-            axes[2].axhline(s * plant.u_max, color="r", lw=0.8, ls="--")
-        axes[2].set_ylim(-2 * plant.u_max, 2 * plant.u_max)
-        legend_outside(axes[1])
-        axes[-1].set_xlabel("time [s]")
+                style = {"color": f"C{i}" if kind != "flc-sldo" else "C3",
+                         "ls": styles[learner], "lw": 1.4, "label": label}
+                ax_x.plot(T, res.free[1], **style)
+                ax_u.plot(T, res.free[2], **style)
+            ax_x.set_title(kind + (f" (diverged: {', '.join(gone)})"
+                                   if gone else ""), fontsize=9)
+            ax_x.set_ylabel(plant.states[0].split(": ")[1], fontsize=8)
+            ax_u.set_ylabel(plant.u, fontsize=8)
+            ax_u.set_yscale("symlog", linthresh=plant.u_max)
+            for s in (1, -1):
+                ax_u.axhline(s * plant.u_max, color="r", lw=0.8, ls="--")
+            if kind in _LEARNERS:
+                ax_u.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0),
+                            fontsize=7, borderaxespad=0.0)
         for ax in axes:
-            ax.grid(True)
-        fig.suptitle(f"{plant.name}, noise-free (red: the actuator limit; "
-                     f"u clipped at twice it; a run that diverged is left "
-                     f"out, plants.md names it)\nConfiguration: each design "
-                     f"placed at {setup.bandwidth:g} rad/s, a {setup.dt:g} s "
-                     f"step, from rest at the origin", fontsize=9)
+            ax.grid(True, lw=0.4)
+        for ax in axes[-2:]:
+            ax.set_xlabel("time [s]")
+        fig.suptitle(f"{plant.name}, noise-free: x1 (left) and u (right, "
+                     f"red: the actuator limit ±{plant.u_max:g}; linear "
+                     f"inside it, logarithmic beyond, nothing clipped)\n"
+                     f"Configuration: each design placed at "
+                     f"{setup.bandwidth:g} rad/s, a {setup.dt:g} s step, "
+                     f"from rest at the origin", fontsize=9)
         fig.tight_layout()
         figs[f"plants_{name}.png"] = fig
     return figs
+
+
+PART = Part(NAME, cases, rows, markdown, figure, title=TITLE)

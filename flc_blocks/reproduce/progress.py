@@ -1,5 +1,5 @@
 """Progress of a reproduction: a bar on a terminal, a line per stage
-otherwise; and the time a run will take, from this machine's last runs.
+otherwise; and the time a run will take.
 
 `Progress` counts simulation runs and names stages.  Three modes:
 
@@ -11,13 +11,13 @@ otherwise; and the time a run will take, from this machine's last runs.
   CI);
 * ``"off"``: nothing.
 
-The total is fixed when the bar is made (every run the reproduction may
-make, counted before the first) and never changes: runs a stage turns out
-not to need are counted done by `skip`.  Stage names are shown whole; the
-time left is the time so far per run done, times the runs left.  `note`
-writes a line beside the bar, e.g. that a loop's program was compiled
-(`flc_blocks.simulate` compiles a structure met for the first time, then
-loads it from the disk cache; only a real compile is noted).
+The total is the runs the reproduction's cases make, counted before the
+first (`flc_blocks.reproduce.runner.count`).  The time left counts
+compiling apart from running: the runner times each program's first use
+(`timed`), so the estimate is the pace of the runs so far times the runs
+left plus the mean time of a program's first use times the programs not
+used yet; on an empty cache the compiles are most of a run's time.  `note`
+writes a line beside the bar, e.g. that a loop's program was compiled.
 
 `estimate` and `record` keep seconds per simulated second of the runs of
 earlier reproductions on this machine, per loop realization, in the disk
@@ -64,6 +64,9 @@ class Progress:
         terminal, else ``"lines"``.
     stream : file, optional
         Where to write; ``sys.stderr`` by default.
+    programs : collection, optional
+        The programs (`flc_blocks.reproduce.runner.program_key`) the runs
+        use, for the time left.
 
     Examples
     --------
@@ -77,7 +80,7 @@ class Progress:
     'Table 1\\n'
     """
 
-    def __init__(self, total, mode=None, stream=None):
+    def __init__(self, total, mode=None, stream=None, programs=()):
         self.stream = sys.stderr if stream is None else stream
         if mode is None:
             tty = getattr(self.stream, "isatty", lambda: False)()
@@ -85,7 +88,11 @@ class Progress:
         if mode not in MODES:
             raise ValueError(f"mode: must be one of {MODES}, got {mode!r}")
         self.mode, self.label = mode, ""
-        self.total, self.done, self.start = max(int(total), 1), 0, time.time()
+        self.total, self.done, self.start = int(total), 0, time.time()
+        self.skipped, self.programs = 0, set(programs)
+        self._runs = [0.0, 0]           # seconds and runs of known programs
+        self._first = [0.0, 0]          # seconds and count of first uses
+        self._used = set()
         self._tqdm, self._width = None, 0
         if mode == "bar":
             try:
@@ -98,17 +105,43 @@ class Progress:
                                   leave=True)
 
     def left(self):
-        """Seconds left by the pace so far, or None before the first run.
+        """Seconds left, or None before a run of a program used already.
 
         Returns
         -------
         float or None
-            ``elapsed / done * (total - done)``.
+            The runs' pace times the runs left, plus the mean first use of
+            a program times the programs not used yet.
         """
-        if not self.done:
+        if not self._runs[1]:
             return None
-        return (time.time() - self.start) / self.done * \
-            (self.total - self.done)
+        first = self._first[0] / self._first[1] if self._first[1] else 0.0
+        return self._runs[0] / self._runs[1] * max(
+            0, self.total - self.done - self.skipped) + \
+            first * len(self.programs - self._used)
+
+    def timed(self, seconds, runs, program=None):
+        """Count ``runs`` made in ``seconds``; ``program``: the key of a
+        program they used first (its compiling or loading is then the
+        time beyond the pace so far).
+
+        Parameters
+        ----------
+        seconds : float
+            Wall time of the runs.
+        runs : int
+            Their number.
+        program : hashable, optional
+            The program first used by them.
+        """
+        if program is None:
+            self._runs[0] += seconds
+            self._runs[1] += runs
+            return
+        pace = self._runs[0] / self._runs[1] if self._runs[1] else 0.0
+        self._used.add(program)
+        self._first[0] += max(0.0, seconds - pace * runs)
+        self._first[1] += 1
 
     def _when(self):
         left = self.left()
@@ -153,28 +186,38 @@ class Progress:
         self.stream.flush()
 
     def advance(self, n=1):
-        """Count ``n`` more runs done (never beyond the total).
+        """Count ``n`` more runs done.
 
         Parameters
         ----------
         n : int
             Runs finished since the last call.
         """
-        n = max(0, min(int(n), self.total - self.done))
-        self.done += n
+        self.done += int(n)
         if self._tqdm is not None:
-            self._tqdm.update(n)
+            self._tqdm.update(int(n))
         elif self.mode == "bar":
             self._draw()
 
-    def skip(self):
-        """Count the runs not made (a stage that was not needed) as done:
-        the bar ends full."""
-        self.advance(self.total - self.done)
+    def skip(self, n):
+        """Count ``n`` runs that cannot be made (their noise-free run
+        diverged): the bar still ends full.
+
+        Parameters
+        ----------
+        n : int
+            The runs.
+        """
+        self.skipped += int(n)
+        if self._tqdm is not None:
+            self._tqdm.update(int(n))
+        elif self.mode == "bar":
+            self._draw()
 
     def _draw(self):
-        k = int(30 * self.done / self.total)
-        text = (f"\r[{'#' * k}{'.' * (30 - k)}] {self.done}/{self.total} "
+        done = self.done + self.skipped
+        k = min(30, int(30 * done / max(self.total, 1)))
+        text = (f"\r[{'#' * k}{'.' * (30 - k)}] {done}/{self.total} "
                 f"runs, {self._when()}: {self.label}")
         self.stream.write(text.ljust(self._width))
         self._width = max(self._width, len(text))

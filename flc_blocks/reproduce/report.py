@@ -14,9 +14,9 @@ import math
 
 import numpy as np
 
-__all__ = ["markdown_table", "write_csv", "metrics_markdown",
-           "extremes_markdown", "claim_row", "tuning_text", "configuration",
-           "SOURCES"]
+__all__ = ["markdown_table", "write_csv", "cell", "ci_text",
+           "metrics_markdown", "extremes_markdown", "claim_row",
+           "tuning_text", "configuration", "SOURCES"]
 
 DEVIATIONS = "docs/deviations.md"
 
@@ -132,9 +132,18 @@ def configuration(study, kinds=("flc-sldo",)):
     return "Configuration: " + "; ".join(parts) + "."
 
 
-def _cell(v, digits):
+def cell(v, digits=4, missing="–"):
+    """A value as every table shows it: ``digits`` significant digits,
+    booleans 1/0, infinity "inf", and ``missing`` for None or NaN (no
+    value: not computed, or every run of it diverged).
+
+    Examples
+    --------
+    >>> cell(0.123456), cell(None), cell(float("nan"), missing=""), cell(3)
+    ('0.1235', '–', '', '3')
+    """
     if v is None or (isinstance(v, (float, np.floating)) and math.isnan(v)):
-        return ""                       # no value (e.g. every run diverged)
+        return missing
     if isinstance(v, (bool, np.bool_)):
         return str(int(v))
     if isinstance(v, (int, np.integer)):
@@ -142,6 +151,23 @@ def _cell(v, digits):
     if isinstance(v, (float, np.floating)):
         return "inf" if v == math.inf else f"{v:.{digits}g}"
     return str(v)
+
+
+def ci_text(r, key, digits=4, ci_digits=None, mean=None):
+    """A mean and its interval, ``"m (low to high)"``, from a row's
+    `flc_blocks.reproduce.simulation.ci` columns; "–" without the mean.
+
+    Examples
+    --------
+    >>> ci_text({"x_mean": 1.0, "x_ci_low": 0.5, "x_ci_high": 1.5}, "x")
+    '1 (0.5 to 1.5)'
+    """
+    m = r.get(mean or f"{key}_mean")
+    if cell(m) == "–":
+        return "–"
+    c = ci_digits or digits
+    return (f"{cell(m, digits)} ({cell(r.get(key + '_ci_low'), c)} to "
+            f"{cell(r.get(key + '_ci_high'), c)})")
 
 
 def write_csv(path, rows):
@@ -171,7 +197,7 @@ def write_csv(path, rows):
         columns = list(dict.fromkeys(k for r in rows for k in r))
         w.writerow(columns)
         for r in rows:
-            w.writerow([_cell(r.get(k), 8) for k in columns])
+            w.writerow([cell(r.get(k), 8, "") for k in columns])
 
 
 def markdown_table(rows, columns=None):
@@ -201,7 +227,7 @@ def markdown_table(rows, columns=None):
              "| " + " | ".join("---" for _ in columns) + " |"]
     for r in rows:
         lines.append("| " + " | ".join(
-            (_cell(r.get(c), 4) or "–").replace("|", "\\|")
+            (cell(r.get(c)) or "–").replace("|", "\\|")
             for c in columns) + " |")
     return "\n".join(lines) + "\n"
 

@@ -15,7 +15,7 @@ from ..sldo_options import DERIVATIVES, INNOVATIONS, TUNING_NAMES
 
 __all__ = ["Study", "PAPER_PARAMETERS", "OTHER_TUNING", "PAPER_TABLE1", "STEP",
            "LABEL", "INPUT_HOLDS", "THEORY_ALPHA", "D2_BOUND", "LEARNER_ALPHAS",
-           "format_value"]
+           "format_value", "build_loop"]
 
 #: The paper's loops, as `flc_blocks.KINDS` (this module imports no
 #: simulation code, so the command line checks its arguments fast).
@@ -142,6 +142,31 @@ LABEL = {"flc": "FLC", "flc-i": "FLC-I", "flc-bndo": "FLC-BNDO",
 
 #: Learning rates of the learner study's sweep, across Theorem 2's bound.
 LEARNER_ALPHAS = (0.03, 0.1, 0.4, 1.0, 3.0)
+
+
+def build_loop(kind, **keywords):
+    """A loop of the reproduction: the one place that builds one.
+
+    Parameters
+    ----------
+    kind : str
+        The design, as `flc_blocks.closed_loop` takes it.
+    **keywords
+        `flc_blocks.closed_loop`'s keywords (``learner=`` a learner block
+        in the SLDO in place of the T2NFS).
+
+    Returns
+    -------
+    control.InterconnectedSystem
+        The loop.
+
+    Examples
+    --------
+    >>> build_loop("flc-bndo").input_labels
+    ['d']
+    """
+    from ..loops import closed_loop
+    return closed_loop(kind, **keywords)
 
 
 def format_value(v):
@@ -392,7 +417,6 @@ class Study:
         >>> Study().loop("flc-bndo").input_labels
         ['d']
         """
-        from ..loops import closed_loop
         from ..sldo import _TUNING, _TUNING_NAMES
         p = {k: v for k, v in (self.params | override).items()
              if kind in _TAKES[k]}
@@ -401,8 +425,8 @@ class Study:
                 "derivative", PAPER_PARAMETERS["derivative"])]
             p = {k: v for k, v in p.items()
                  if k not in _TUNING_NAMES or k in own}
-        return closed_loop(kind, noise=noise, dt=self.dt,
-                           sampled=self.sampled, **p)
+        return build_loop(kind, noise=noise, dt=self.dt,
+                          sampled=self.sampled, **p)
 
     def x0(self, loop):
         """Initial state of a loop: the plant at ``x0``.

@@ -31,8 +31,10 @@ __all__ = ["report_markdown", "quick_caveat", "full_run_verdicts",
 #: The claims' machine-readable file in the output folder.
 CLAIMS_FILE = "claims.csv"
 
-#: The committed full run, read by a shorter run to mark its differences.
-COMMITTED = Path(__file__).resolve().parents[2] / "docs" / "reproduction"
+#: The committed full run's verdicts (docs/reproduction/claims.csv's name,
+#: claim and holds), package data, read by a shorter run to mark its
+#: differences; a test keeps it equal to docs/reproduction/claims.csv.
+COMMITTED = Path(__file__).resolve().parent / "full_run_claims.csv"
 
 #: The fields that make a study shorter or smaller than the full run.
 _SIZE = ("t_end", "seeds", "study_seeds", "bandwidths", "learner_alphas")
@@ -79,21 +81,28 @@ def quick_caveat(study):
               "marked in the table.")
 
 
-def full_run_verdicts(folder=COMMITTED):
-    """The committed full run's verdicts, by (function name, claim).
+def full_run_verdicts(folder=None):
+    """A full run's verdicts, by (function name, claim).
 
     Parameters
     ----------
-    folder : path-like
-        A full run's folder (its ``claims.csv``).
+    folder : path-like, optional
+        A full run's folder (its ``claims.csv``); the committed full run
+        (`COMMITTED`, installed with the package) by default.
 
     Returns
     -------
     dict
-        (name, claim) -> "yes" or "no"; empty if the file is absent (an
-        installed package has no docs/).
+        (name, claim) -> "yes" or "no"; empty if the file is absent.
+
+    Examples
+    --------
+    >>> full_run_verdicts()[("flc_steady_state_error",
+    ...                      "FLC keeps a steady-state error k2 d / k1 "
+    ...                      "under a mismatched step")]
+    'yes'
     """
-    path = Path(folder) / CLAIMS_FILE
+    path = COMMITTED if folder is None else Path(folder) / CLAIMS_FILE
     if not path.is_file():
         return {}
     with open(path, newline="") as f:
@@ -190,7 +199,7 @@ def _findings_table(rows, results):
 
 
 def report_markdown(study, claim_rows, results, figures, sections=None,
-                    part_claims=None):
+                    part_claims=None, full=None):
     """The text of REPORT.md.
 
     Parameters
@@ -213,6 +222,8 @@ def report_markdown(study, claim_rows, results, figures, sections=None,
         (`flc_blocks.reproduce.Part` ``title``, ``summary``).
     part_claims : dict, optional
         Study name -> the names of its claim functions.
+    full : dict, optional
+        A full run's verdicts (`full_run_verdicts`), for a shorter run.
 
     Returns
     -------
@@ -231,7 +242,7 @@ def report_markdown(study, claim_rows, results, figures, sections=None,
     held = sum(c["holds"] == "yes" for c in paper)
     l1, eta = study.value("l1"), study.value("eta")
     caveat = quick_caveat(study)
-    paper, extra = _marked(paper, study)
+    paper, extra = _marked(paper, study, full)
     design = "the paper's" if study.value("derivative") == "filter" else \
         "the observer's (--set derivative=hodo, not the paper's)"
     text = ["# Reproduction of Kayacan & Fossen (2019)", ""]
