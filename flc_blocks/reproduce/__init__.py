@@ -1,36 +1,16 @@
 """The paper's study, rerun: its figures, metrics, Table 1 and claims.
 
-`reproduce` runs everything and writes one folder.  Every study is data
-run by one runner (`runner`): a `Part` gives its cases (a loop, its
-run-time parameters, its runs: noise-free, a sweep, seeds at noise
-levels), its table rows from their results, its Markdown, figure and
-claims.  The modules:
-
-===================  ========================================================
-module               what it holds
-===================  ========================================================
-`study`              `Study`, the settings; `PAPER_PARAMETERS`; the one loop
-                     builder, `build_loop`
-`simulation`         the paper's scenario (Section 4), the noise, intervals
-`runner`             `Case`, `Part`, `run_cases`: the runs of every study
-`segments`           the metrics table per controller and segment [a, b)
-`claims`             each claim of the paper, judged where it applies
-`table1`, `grid`,    the studies, each a `Part` (``PART``): Table 1, FLC-SLDO
-`bandwidth`,         over alpha and realizations, the differentiator's
-`learner`, `peers`,  bandwidth, the learner, the cited peer, the derivative
-`derivatives`,       realizations, the real plants, the ablation, the
-`plants`,            buildable loop
-`ablation`,
-`actuation`
-`figures`            the paper's panels and the rules of every figure
-`report`, `summary`  tables, claim rows; REPORT.md
-`progress`           the bar, the time left
-`pipeline`           `reproduce`: the plan, the claims, the folder
-===================  ========================================================
-
-Adding a study: a module with ``cases(study)``, ``rows(study, results)``,
-``markdown(rows, study)`` (optionally a figure and claims), and its `Part`
-in `pipeline.PARTS`.
+`reproduce` (`pipeline`) runs everything and writes one folder.  Every
+study is data run by one runner (`runner`): a `Part` gives its cases (a
+loop, its run-time parameters and runs: noise-free, a sweep, seeds at
+noise levels) and makes its table rows from their results; its Markdown,
+figure and claims are written on those rows.  The settings are a `Study`
+(`study`), the scenario `simulation`, the paper's claims `claims`, the
+studies one module each (`table1`, `grid`, `bandwidth`, `learner`,
+`peers`, `derivatives`, `plants`, `ablation`, `actuation`), REPORT.md
+`summary`.  A new study is a module with ``cases(study)``, ``rows(study,
+results)``, ``markdown(rows, study)`` (optionally a figure and claims) and
+its `Part` in `pipeline.PARTS`.
 """
 
 import importlib

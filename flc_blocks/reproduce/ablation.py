@@ -51,36 +51,19 @@ METRICS = {"peak_x1_step": "step peak abs x1",
 
 
 def ablation_metrics(T, r, d, study):
-    """The metrics of one response: step peak |x1| over the step's segment,
-    late max |x1| over `Study.late`, peak |u| and effort (integral of u^2)
-    from the step on (before it every FLC design is FLC's nominal
-    response), the MSE of dhat against d over the run.
-
-    Parameters
-    ----------
-    T : numpy.ndarray
-        Times.
-    r : control.TimeResponseData
-        A response with outputs ``x1``, ``u``, ``dhat``.
-    d : numpy.ndarray
-        The disturbance.
-    study : Study
-        Its segments and late window.
-
-    Returns
-    -------
-    dict
-        A value per key of `METRICS`.
+    """The metrics of one response ``r`` on times ``T`` (`METRICS`): step
+    peak |x1| over the step's segment, late max |x1| over `Study.late`, peak
+    |u| and effort (integral of u^2) from the step on (before it every FLC
+    design is FLC's nominal response), the MSE of dhat against ``d``.
 
     Examples
     --------
     >>> from types import SimpleNamespace
     >>> from flc_blocks.reproduce import Study
-    >>> s = Study(t_end=3.0)
     >>> T = np.linspace(0.0, 3.0, 3001)
     >>> r = SimpleNamespace(outputs={"x1": np.sin(T), "u": 2 + 0 * T,
     ...                              "dhat": 0 * T})
-    >>> got = ablation_metrics(T, r, 0.5 + 0 * T, s)
+    >>> got = ablation_metrics(T, r, 0.5 + 0 * T, Study(t_end=3.0))
     >>> round(got["peak_x1_step"], 4), round(got["effort"], 3)
     (1.0, 8.0)
     """
@@ -137,17 +120,7 @@ def _find(rows, design, snr=np.inf):
 
 def attribution(rows):
     """What produces FLC-SLDO's result, from the noise-free rows: each
-    sentence with its numbers (empty if a design is missing).
-
-    Parameters
-    ----------
-    rows : list of dict
-        The study's rows.
-
-    Returns
-    -------
-    list of str
-        The sentences.
+    sentence with its numbers (none if a design is missing).
     """
     got = {label: _find(rows, label) for label, _, _ in DESIGNS}
     if any(v is None for v in got.values()):
@@ -204,8 +177,7 @@ def markdown(rows, study):
 
 
 def figure(rows, study, results=None):
-    """Late max |x1| and the MSE of dhat per design and noise level (log
-    scales): ``{"fig_ablation.png": fig}``."""
+    """Late max |x1| and the MSE of dhat per design and noise level (log scales)."""
     import matplotlib.pyplot as plt
     from .figures import subtitle
     designs = [label for label, _, _ in DESIGNS]

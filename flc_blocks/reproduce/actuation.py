@@ -1,20 +1,14 @@
-"""The designs in a buildable loop: actuator limit, sampling with delay,
-pure delay, sensor resolution and model error (`flc_blocks.actuators`).
+"""The designs in a buildable loop (`flc_blocks.actuators`).
 
-The paper's scenario and parameters, the designs of `DESIGNS`, each seeing
-the applied input (``applied_u=True``) unless said otherwise.  Each sweep is
-one loop per design with its values as run-time parameters: ``limit``
-(:math:`|u| \\le U_{max}` at `LIMITS`; FLC-I also without anti-windup,
-`WINDUP`), ``rate`` (the controller sampled at `RATES` Hz, one sample of
-delay), ``delay`` (`DELAYS` samples at 1 kHz), ``resolution`` (the measured
-states rounded to `RESOLUTIONS`), ``model`` (relative errors of a(x) and
-b(x) on `MODEL_ERRORS` squared), and ``plant``: each real plant of
-`flc_blocks.reproduce.plants` without limit, at its ``u_max`` and at half
-of it, and sampled at `PLANT_RATES`.  Per run (`reduce_run`): late max
-|x1|, the step's peak |x1|, effort (RMS of the applied input), peak |u_a|,
-the time at the limit, and the verdict: ``diverged`` (a non-finite state or
-|x1| > `X_BOUND`), ``limit cycle`` (a sustained oscillation of x1 under a
-constant d, `verdict`) or ``stable``.
+The paper's scenario and parameters, each design of `DESIGNS` seeing the
+applied input, through sweeps of one loop per design with the swept value
+a run-time parameter: ``limit`` (`LIMITS`; FLC-I also without
+anti-windup), ``rate`` (`RATES` Hz, one sample of delay), ``delay``
+(`DELAYS` samples at 1 kHz), ``resolution`` (`RESOLUTIONS`), ``model``
+(`MODEL_ERRORS` squared), ``plant`` (each real plant without limit, at
+its ``u_max``, at half of it, and sampled at `PLANT_RATES`).  Per run
+`reduce_run`'s metrics and a verdict: diverged, limit cycle (`verdict`)
+or stable.
 """
 
 from functools import partial
@@ -24,7 +18,7 @@ import numpy as np
 from .. import metrics as m
 from .figures import design_style, legend_outside, subtitle
 from .report import configuration, markdown_table
-from .runner import Case, Part, run_part
+from .runner import Case, Part
 from .segments import segment_mask
 from .simulation import scenario
 from .study import build_loop
@@ -32,7 +26,7 @@ from .study import build_loop
 __all__ = ["PART", "NAME", "TITLE", "DESIGNS", "LIMITS", "RATES", "DELAYS",
            "RESOLUTIONS", "MODEL_ERRORS", "X_BOUND", "LC_TOL",
            "QUICK_HORIZON", "PLANT_RATES", "PLANTS", "kinds", "reduce_run", "verdict",
-           "actuation_study", "thresholds", "best", "summary"]
+           "thresholds", "best", "summary"]
 
 NAME = "actuation"
 TITLE = ("The designs in a buildable loop: actuator limit, sampling, "
@@ -79,17 +73,9 @@ _UNLIMITED = 1e12
 
 
 def kinds():
-    """The designs of `DESIGNS` that `flc_blocks.closed_loop` builds.
-
-    Returns
-    -------
-    list of str
-        Kinds, in the order of `DESIGNS`.
-    """
-    from .. import loops
-    known = loops.KINDS + getattr(loops, "DESIGN_KINDS", ()) + \
-        loops.PEER_KINDS
-    return [k for k in DESIGNS if k in known]
+    """The designs of `DESIGNS` that `flc_blocks.closed_loop` builds."""
+    from ..loops import DESIGN_KINDS, KINDS, PEER_KINDS
+    return [k for k in DESIGNS if k in KINDS + DESIGN_KINDS + PEER_KINDS]
 
 
 def _grids(study):
@@ -122,19 +108,9 @@ def _windows(study, T):
 
 
 def verdict(x1):
-    """Whether x1 under a constant d oscillates without decaying.
-
-    Parameters
-    ----------
-    x1 : array_like
-        x1 over a window of constant d.
-
-    Returns
-    -------
-    float
-        Its peak-to-peak amplitude if it is a limit cycle (above `LC_TOL`,
-        crossing its mean at least four times, the second half's amplitude
-        at least half the first's), else 0.
+    """x1's peak-to-peak amplitude over a window of constant d if it is a
+    limit cycle (above `LC_TOL`, crossing its mean at least four times, the
+    second half's amplitude at least half the first's), else 0.
 
     Examples
     --------
@@ -154,60 +130,42 @@ def verdict(x1):
 
 
 def reduce_run(windows, limited, limit=None):
-    """The per-run reduction for `flc_blocks.simulate_batch`.
-
-    Parameters
-    ----------
-    windows : dict
-        The masks of `_windows`.
-    limited : bool
-        Whether the loop's only block between u and u_a is the actuator
-        (then the time at the limit is where they differ; NaN otherwise).
-    limit : float, optional
-        The run's U_max: the time at the limit is then where
-        :math:`|u_a| \\ge U_{max}` (a loop with holds or delays too).
-
-    Returns
-    -------
-    callable
-        ``reduce(response) -> dict`` of the module's metrics (numbers:
-        ``beyond_bound`` 1 where |x1| > `X_BOUND`; `_batch` turns them
-        into the verdict).
+    """``reduce(response) -> dict`` of a run's metrics over ``windows``
+    (`_windows`), ``beyond_bound`` 1 where |x1| > `X_BOUND`.  The time at
+    the limit: where u and u_a differ, for a loop whose only block between
+    them is the actuator (``limited``; NaN otherwise), or where |u_a| >=
+    ``limit``, the run's U_max, if given (a loop with holds or delays too).
     """
     def reduce(r):
-        x1 = r.outputs["x1"]
-        u = r.outputs["u"]
+        x1, u = r.outputs["x1"], r.outputs["u"]
         ua = r.outputs["ua"] if "ua" in r.output_labels else u
-        cycle = max([verdict(x1[w]) for w in windows["still"]] + [0.0])
-        far = m.peak(x1) > X_BOUND
+        at = np.abs(u - ua) > 1e-12 * np.maximum(1.0, np.abs(u)) \
+            if limit is None else np.abs(ua) >= limit * (1 - 1e-12)
         return {"late_max_x1": m.peak(x1[windows["late"]]),
                 "step_peak_x1": m.peak(x1[windows["step"]]),
                 "effort": m.rms(ua), "peak_ua": m.peak(ua),
-                "at_limit_pct": np.nan if not limited else 100.0 * float(
-                    np.mean(np.abs(u - ua) > 1e-12 * np.maximum(1.0, np.abs(u))
-                            if limit is None else
-                            np.abs(ua) >= limit * (1 - 1e-12))),
-                "cycle_amplitude": cycle, "beyond_bound": float(far)}
+                "at_limit_pct": 100.0 * float(np.mean(at)) if limited
+                else np.nan,
+                "cycle_amplitude": max([verdict(x1[w])
+                                        for w in windows["still"]] + [0.0]),
+                "beyond_bound": float(m.peak(x1) > X_BOUND)}
     return reduce
 
 
-def _measure(windows, limited, limit=None):
-    """The per-run measure of a case: `reduce_run` (``limit``: the run's
-    U_max is its label ``value``), NaN and the message for a run that
-    stopped."""
+def _measure(windows, limited, limit=False):
+    """(measure, failed) of a case: `reduce_run` (``limit``: the run's
+    U_max is its label ``value``), and a stopped run's message."""
     def measure(r, labels):
-        got = reduce_run(windows, limited,
-                         labels["value"] if limit else None)(r)
-        return {k: float(v) for k, v in got.items()} | {"message": None}
-
-    def failed(r, _):
-        return {"message": r.message}
-    return measure, failed
+        return {k: float(v) for k, v in reduce_run(
+            windows, limited, labels["value"] if limit else None)(r).items()
+        } | {"message": None}
+    return {"measure": measure,
+            "failed": lambda r, _: {"message": r.message}}
 
 
 def cases(study):
-    """Every design through the sweeps, then the real plants, then FLC-I
-    with and without anti-windup (module notes)."""
+    """Every design through the sweeps, the real plants, FLC-I with and
+    without anti-windup."""
     from . import plants
     T, _ = scenario(study)
     windows, h, grids = _windows(study, T), study.step, _grids(study)
@@ -215,19 +173,18 @@ def cases(study):
     limited, plain = _measure(windows, True), _measure(windows, False)
     out = []
 
-    def add(kind, sweep, unit, loop, entries, how, applied=True,
-            stage=None, **extra):
+    def add(kind, sweep, unit, loop, entries, how, applied=True, **more):
+        stage = more.pop("stage", None)
         out.append(Case({"design": kind, "sweep": sweep, "unit": unit,
-                         "applied_u": applied} | extra, loop, free=False,
-                        sweep=tuple(entries), measure=how[0],
-                        failed=how[1], stage=stage))
+                         "applied_u": applied} | more, loop, free=False,
+                        sweep=tuple(entries), stage=stage, **how))
 
     def limits(kind, applied, stage, **errors):
         loop = partial(build_loop, kind, actuator=_UNLIMITED,
                        applied_u=applied, **errors, **real)
         add(kind, "limit", "U_max", loop, [({"value": np.inf},
                                             {"u_max": _UNLIMITED})],
-            limited, applied, stage, unlimited=True)
+            limited, applied, stage=stage, unlimited=True)
         add(kind, "limit", "U_max", loop, [({"value": u}, {"u_max": u})
                                            for u in grids["limit"]],
             limited, applied)
@@ -236,10 +193,9 @@ def cases(study):
     for kind in kinds():
         loop = limits(kind, True, f"actuation, {kind}",
                       plant_error=(0.0, 0.0))
-        add(kind, "model", "-", loop,
-            [({"value": None, "eps_a": a, "eps_b": b},
-              {"eps_a": a, "eps_b": b})
-             for a in grids["model"] for b in grids["model"]], limited)
+        add(kind, "model", "-", loop, [
+            ({"value": None, "eps_a": a, "eps_b": b}, {"eps_a": a, "eps_b": b})
+            for a in grids["model"] for b in grids["model"]], limited)
         add(kind, "resolution", "q", partial(
             build_loop, kind, sensor=RESOLUTIONS[0], applied_u=True, **real),
             [({"value": q}, {"q_step": q}) for q in grids["resolution"]],
@@ -248,42 +204,40 @@ def cases(study):
         # length are run-time parameters
         held = partial(build_loop, kind, dt=h, rate=1 / h,
                        delay=max(grids["delay"]) * h, applied_u=True)
-        add(kind, "rate", "Hz", held,
-            [({"value": r}, {"n_hold": float(round(1 / (r * h))),
-                             "n_delay": 1.0}) for r in grids["rate"]], plain)
-        add(kind, "delay", "ms", held,
-            [({"value": k * h * 1e3}, {"n_hold": 1.0, "n_delay": float(k)})
-             for k in grids["delay"]], plain)
+        add(kind, "rate", "Hz", held, [
+            ({"value": r}, {"n_hold": float(round(1 / (r * h))),
+                            "n_delay": 1.0}) for r in grids["rate"]], plain)
+        add(kind, "delay", "ms", held, [
+            ({"value": k * h * 1e3}, {"n_hold": 1.0, "n_delay": float(k)})
+            for k in grids["delay"]], plain)
     for name in PLANTS:
         setup = plants.setups()[name]
         plant = setup.make()
         T, w = plants.horizon(study, setup)
         f = T[-1] / setup.t_end
-        windows = {"late": T >= setup.late * f,
-                   "step": T <= setup.step_end * f, "still": []}
-        how = _measure(windows, True, limit=True)
-        sc = plants.scenario(plant, T, w)
+        how = _measure({"late": T >= setup.late * f, "still": [],
+                        "step": T <= setup.step_end * f}, True, limit=True)
+        sc, dt = plants.scenario(plant, T, w), setup.dt
         for i, kind in enumerate(plants.kinds(plant)):
             p = plants.params(kind, plant, setup)
-            runs = [(partial(plants.plant_loop, kind, plant,
-                             actuator=_UNLIMITED, applied_u=True),
-                     [({"value": u, "rate_hz": np.inf},
-                       p | {"u_max": min(u, _UNLIMITED)})
-                      for u in (np.inf, plant.u_max, plant.u_max / 2)])]
+            runs = {partial(plants.plant_loop, kind, plant,
+                            actuator=_UNLIMITED, applied_u=True): [
+                ({"value": u, "rate_hz": np.inf}, p | {"u_max": min(
+                    u, _UNLIMITED)})
+                for u in (np.inf, plant.u_max, plant.u_max / 2)]}
             if name in PLANT_RATES:
-                runs.append((partial(
-                    plants.plant_loop, kind, plant, dt=setup.dt,
-                    rate=1 / setup.dt, delay=setup.dt, actuator=plant.u_max,
-                    applied_u=True),
-                    [({"value": plant.u_max, "rate_hz": 1 / (n * setup.dt)},
-                      p | {"n_hold": float(n)}) for n in PLANT_RATES[name]]))
-            for loop, entries in runs:
+                runs[partial(plants.plant_loop, kind, plant, dt=dt,
+                             rate=1 / dt, delay=dt, actuator=plant.u_max,
+                             applied_u=True)] = [
+                    ({"value": plant.u_max, "rate_hz": 1 / (n * dt)},
+                     p | {"n_hold": float(n)}) for n in PLANT_RATES[name]]
+            for j, (loop, entries) in enumerate(runs.items()):
                 out.append(Case(
                     {"design": kind, "sweep": "plant", "unit": "U_max",
                      "applied_u": True, "plant": name}, loop, free=False,
-                    sweep=tuple(entries), measure=how[0], failed=how[1],
-                    scenario=sc, stage=f"actuation, real plant: {name}"
-                    if i == 0 and loop is runs[0][0] else None))
+                    sweep=tuple(entries), scenario=sc, **how,
+                    stage=None if i or j else
+                    f"actuation, real plant: {name}"))
     for kind in WINDUP:
         for applied in (True, False):
             limits(kind, applied, f"actuation, {kind} with and without "
@@ -299,74 +253,38 @@ def rows(study, results):
     ``plant`` and ``rate_hz``."""
     out, free = [], {}
     for res in results:
-        lab = dict(res.labels)
-        own = lab.pop("unlimited", False)
-        plant = lab.get("sweep") == "plant"
+        lab, key = res.labels, (res.labels["design"], res.labels["applied_u"])
+        plant = lab["sweep"] == "plant"
         for (entry, _), got in zip(res.case.sweep, res.sweep):
-            head = {k: lab[k] for k in ("design", "sweep")} | {
-                "value": entry["value"], "unit": lab["unit"],
-                "applied_u": lab["applied_u"]}
+            row = {"design": lab["design"], "sweep": lab["sweep"],
+                   "value": entry["value"], "unit": lab["unit"],
+                   "applied_u": lab["applied_u"]}
             if plant:
-                head |= {"plant": lab["plant"], "rate_hz": entry["rate_hz"]}
+                row |= {"plant": lab["plant"], "rate_hz": entry["rate_hz"]}
             failed = "late_max_x1" not in got
             far = failed or got.pop("beyond_bound") > 0
             if plant:
                 got.pop("cycle_amplitude", None)
-                verdict = "diverged" if failed else "finite"
-            else:
-                verdict = "diverged" if far else "limit cycle" \
-                    if got["cycle_amplitude"] else "stable"
-            row = head | got | {"verdict": verdict}
+            row |= got | {"verdict": ("diverged" if failed else "finite")
+                          if plant else "diverged" if far else
+                          "limit cycle" if got["cycle_amplitude"]
+                          else "stable"}
             if lab["sweep"] == "model":
                 row |= {"eps_a": entry["eps_a"], "eps_b": entry["eps_b"]}
-            key = (lab["design"], lab["applied_u"])
-            if own:
-                free[key] = row["peak_ua"] if not failed else np.nan
+            if lab.get("unlimited"):
+                free[key] = np.nan if failed else row["peak_ua"]
             elif lab["sweep"] == "limit":
                 row["peak_u_free"] = free[key]
             out.append(row)
     return out
 
 
-def actuation_study(study, progress=None):
-    """The actuation study's rows (`rows`) for a study's settings.
-
-    Parameters
-    ----------
-    study : Study
-        The settings (horizon, realization, initial state; its parameter
-        overrides do not reach this study, which runs the paper's).
-    progress : Progress, optional
-        Where to report runs and stages; silent by default.
-
-    Returns
-    -------
-    list of dict
-        The rows.
-
-    Examples
-    --------
-    >>> from flc_blocks.reproduce import Study
-    >>> rows = actuation_study(Study.quick())  # doctest: +SKIP
-    """
-    return run_part(PART, study, progress)
-
-
 def thresholds(rows):
-    """Where each design stops being stable, per sweep.
-
-    Parameters
-    ----------
-    rows : list of dict
-        As `actuation_study` returns them.
-
-    Returns
-    -------
-    list of dict
-        Per design: the smallest stable U_max and the verdict below it
-        (FLC-I also without anti-windup, ``_no_aw``), the slowest stable rate, the longest stable delay, the
-        coarsest stable resolution, the model-error cells not stable, and
-        the worst stable late max |x1| over the model grid.
+    """Per design, where it stops being stable: the smallest stable U_max
+    and the verdict below it (FLC-I also without anti-windup, ``_no_aw``),
+    the slowest stable rate, the longest stable delay, the coarsest stable
+    resolution, the model-error cells not stable, the worst stable late max
+    |x1| over the model grid.
     """
     out = []
     rows = [r for r in rows if r["sweep"] != "plant"]
@@ -409,23 +327,8 @@ def thresholds(rows):
 
 
 def best(rows, sweep, value, applied=True):
-    """The stable designs at one value of a sweep, best first.
-
-    Parameters
-    ----------
-    rows : list of dict
-        As `actuation_study` returns them.
-    sweep : str
-        ``"limit"``, ``"rate"``, ``"delay"``, ``"resolution"``.
-    value : float
-        The swept value (``inf`` for the unlimited actuator).
-    applied : bool
-        The designs fed the applied input (the study's default).
-
-    Returns
-    -------
-    list of (str, float)
-        (design, late max |x1|) of the stable runs, smallest first.
+    """(design, late max |x1|) of the stable runs at one ``value`` of a
+    ``sweep``, smallest first.
     """
     got = [(r["design"], r["late_max_x1"]) for r in rows
            if r["sweep"] == sweep and r["value"] == value
@@ -436,18 +339,6 @@ def best(rows, sweep, value, applied=True):
 def summary(rows, study):
     """REPORT.md's section: where each design stops being stable, and the
     best design for a given actuator, sample rate and resolution.
-
-    Parameters
-    ----------
-    rows : list of dict
-        As `actuation_study` returns them.
-    study : Study
-        The reproduction's settings.
-
-    Returns
-    -------
-    str
-        Markdown.
     """
     cols = ["design", "peak_u_free", "min_stable_u_max", "below",
             "min_stable_rate_hz", "max_stable_delay_ms", "longer",
@@ -492,20 +383,7 @@ _COLUMNS = ["design", "value", "late_max_x1", "step_peak_x1", "effort",
 
 
 def markdown(rows, study):
-    """The file actuation.md.
-
-    Parameters
-    ----------
-    rows : list of dict
-        As `actuation_study` returns them.
-    study : Study
-        The reproduction's settings.
-
-    Returns
-    -------
-    str
-        The text.
-    """
+    """The file actuation.md."""
     parts = ["# The designs in a buildable loop\n",
              configuration(study, DESIGNS) + "\n",
              "The paper's scenario and parameters; the designs see the "

@@ -1,24 +1,11 @@
 """Each claim of the paper, judged where the paper's statement applies.
 
-A claim is a small function of the `Evidence` (the study, its responses
-and tables).  It returns a row, or a list of rows, with
-
-* ``claim`` (the paper's statement) and ``evidence`` (where the paper
-  makes it);
-* ``criterion``: what is measured, over which window, and the threshold;
-* ``measured``: our numbers; ``holds``: "yes" or "no";
-
-or None when a loop it needs was not run.  The windows follow the paper's
-statements: the nominal response over the first segment [0, t1); the step's
-steady state at the last sample before t2; the step response over [t1, t2);
-rejection of the multi-sine and the learner's takeover over the late window
-(45-60 s), after the switching transients, where "tau_c goes to zero" can be
-true (tau_c spikes at every switch by construction of (17)).
-
-`CLAIMS` lists the claim functions in the report's order; `judge` runs them.
-Claims that involve the learner (``learner=True``) are re-judged by
-`flc_blocks.reproduce.reproduce` at alpha = 1, above Theorem 2's bound
-d''* = 0.375, when they fail at the study's alpha.
+A claim is a function of the `Evidence` returning a row (`claim_row`), a
+list of rows, or None when a loop it needs was not run.  The windows
+follow the statements: the nominal response over [0, t1); the step's
+steady state at the last sample before t2; the step response over [t1,
+t2); the multi-sine and the learner's takeover over the late window, after
+the switching transients.  `CLAIMS` lists them in the report's order.
 """
 
 from dataclasses import dataclass, field
@@ -39,24 +26,9 @@ __all__ = ["Evidence", "evidence", "judge", "CLAIMS", "band_settling",
 
 @dataclass
 class Evidence:
-    """What the claims are judged on.
-
-    Parameters
-    ----------
-    study : Study
-        The reproduction's settings.
-    responses : dict
-        kind -> response on the scenario.
-    metrics : list of dict
-        `flc_blocks.reproduce.segment_metrics` of the responses.
-    table1 : list of dict
-        `flc_blocks.reproduce.noise_study` rows (may be empty).
-    grid : list of dict
-        `flc_blocks.reproduce.sldo_grid` rows (may be empty).
-
-    Examples
-    --------
-    `evidence` builds one from a study; `judge` judges the claims on it.
+    """What the claims are judged on: ``study``, ``responses`` (kind ->
+    response on the scenario), their ``metrics`` (`segment_metrics`), the
+    ``table1`` and ``grid`` rows (may be empty).
     """
 
     study: object
@@ -104,29 +76,7 @@ class Evidence:
 
 
 def evidence(study, progress=None, table1=(), grid=()):
-    """Run the study's controllers and build the `Evidence` of the claims.
-
-    Parameters
-    ----------
-    study : Study
-        The reproduction's settings.
-    progress : Progress, optional
-        Where to report runs and stages; silent by default.
-    table1, grid : list of dict, optional
-        Rows of the noise study and the SLDO grid, if run.
-
-    Returns
-    -------
-    Evidence
-        The responses, their metrics and the tables.
-
-    Examples
-    --------
-    >>> from flc_blocks.reproduce import Study
-    >>> ev = evidence(Study.quick(controllers=("flc",), input_hold="linear"))
-    >>> round(ev.ess, 4), ev.has("flc"), ev.has("flc-sldo")
-    (0.8333, True, False)
-    """
+    """Run the study's controllers and build the `Evidence` of the claims."""
     responses = run_controllers(study, progress)
     return Evidence(study, responses, segment_metrics(responses, study),
                     list(table1), list(grid))
@@ -274,20 +224,9 @@ COUNTED_SETTLING = "common band"
 
 
 def settling_verdicts(own, common, first="flc-sldo"):
-    """Whether ``first`` settles first, by each reading.
-
-    Parameters
-    ----------
-    own, common : dict
-        kind -> settling time (s): within 2 % of the loop's own peak, and
-        inside the band common to all loops.
-    first : str
-        The loop claimed to settle first.
-
-    Returns
-    -------
-    dict
-        reading -> bool (`SETTLING_READINGS`).
+    """reading -> whether ``first`` settles first (`SETTLING_READINGS`),
+    from the settling times within 2 % of each loop's ``own`` peak and inside
+    the band ``common`` to all loops (kind -> s).
 
     Examples
     --------
@@ -483,29 +422,9 @@ CLAIMS = [flc_steady_state_error, flc_i_removes_step_error,
 
 
 def judge(ev, claims=None):
-    """Judge the claims on the evidence.
-
-    Parameters
-    ----------
-    ev : Evidence
-        The runs and tables the claims are judged on.
-    claims : list of callable, optional
-        `CLAIMS` by default.
-
-    Returns
-    -------
-    list of dict
-        One row per judged claim (``claim``, ``evidence``, ``criterion``,
-        ``measured``, ``holds``, ``learner``, ``name`` the function's name);
-        claims whose loops were not run are left out.
-
-    Examples
-    --------
-    >>> from flc_blocks.reproduce import Study, evidence
-    >>> s = Study.quick(controllers=("flc", "flc-i"), input_hold="linear")
-    >>> ev = evidence(s)
-    >>> [r["name"] for r in judge(ev)][:2]
-    ['flc_steady_state_error', 'flc_i_removes_step_error']
+    """Judge ``claims`` (`CLAIMS` by default) on the evidence: a row per
+    judged claim with ``name`` its function's; a claim whose loops were not
+    run is left out.
     """
     out = []
     for fn in claims or CLAIMS:

@@ -49,32 +49,12 @@ FILTER_CURVE = (10.0, 20.0, 50.0)
 
 def sldo_loop(kind="hodo", value=50.0, *, noise=False, dt=0,
               sampled=False, type2=True, zeta=0.7, h=0.01, tau_lag=None):
-    """FLC-SLDO with the derivative realization ``kind`` tuned to ``value``.
-
-    The paper's gains and learner; the loop is named ``flc-sldo-<kind>``.
-
-    Parameters
-    ----------
-    kind : {"filter", "levant", "hodo"}
-        The linear filter (value = wf), Levant's differentiator (value =
-        L), or the higher-order observer in front (value = wo).
-    value : float
-        The realization's tuning parameter.
-    noise, dt, sampled : optional
-        As for `flc_blocks.closed_loop`.
-    type2 : bool
-        The learner's structure.
-    zeta : float
-        The filter's damping.
-    h : float
-        Levant's boundary-layer step (`levant_differentiator`).
-    tau_lag : float, optional
-        The observer's rate lag (`hodo`; 0.01 s by default).
-
-    Returns
-    -------
-    control.InterconnectedSystem
-        The loop.
+    """FLC-SLDO with the derivative realization ``kind`` ("filter": value
+    = wf, "levant": L, "hodo": the higher-order observer in front, wo), the
+    paper's gains and learner, named ``flc-sldo-<kind>``; ``noise``, ``dt``,
+    ``sampled`` as for `flc_blocks.closed_loop`; ``zeta`` the filter's
+    damping, ``h`` Levant's boundary-layer step, ``tau_lag`` the observer's
+    rate lag (`hodo`).
 
     Examples
     --------
@@ -131,11 +111,12 @@ def cases(study, realizations=None, snr=SNR, divergence_snr=DIVERGENCE_SNR):
 
 
 def rows(study, results, snr=SNR):
-    """One row per realization and tuning: the noise-free tracking and
-    floor; per SNR and learner ``mse_<snr>_<type>`` with its interval and
-    diverged runs, the paired improvement of type 2 ``improvement_<snr>``;
-    ``diverged_total`` over all runs; the comparison with the filter's
-    curve (`choose_default`)."""
+    """A row per realization and tuning: the noise-free tracking and floor;
+    per SNR and learner ``mse_<snr>_<type>`` with its interval and diverged
+    runs, the paired improvement of type 2 ``improvement_<snr>``;
+    ``diverged_total`` over all runs; the comparison with the filter's curve
+    (`choose_default`).
+    """
     out = []
     for res in results:
         head = {k: res.labels[k] for k in ("kind", "parameter", "value")}
@@ -211,14 +192,10 @@ def _against_curve(rows, snr):
 
 
 def choose_default(rows, snr=20.0):
-    """The realization to make the default: among the rows that count and
-    whose step peak of |x1| is within 1.2x of the filter's at the same
-    floor, the lowest type-2 MSE at ``snr``; the filter at wf = 50 if there
-    is none.
-
-    Returns
-    -------
-    (kind, value, reason)
+    """(kind, value, reason) of the realization to make the default: among
+    the rows that count and whose step peak of |x1| is within 1.2x of the
+    filter's at the same floor, the lowest type-2 MSE at ``snr``; the filter
+    at wf = 50 if there is none.
     """
     counting = [r for r in rows if r.get("counts")
                 and r.get("step_ratio", math.inf) <= 1.2]
@@ -242,16 +219,7 @@ def _interval(r, key):
 
 
 def derivative_markdown(rows, snr=SNR):
-    """The rows as a Markdown table (without a final newline).
-
-    Examples
-    --------
-    >>> row = {"kind": "filter", "parameter": "wf", "value": 50.0,
-    ...        "max_x1_late": 0.0076, "peak_x1_step": 0.012,
-    ...        "mse_floor": 4.4e-5, "diverged_total": 0}
-    >>> print(derivative_markdown([row], snr=()).splitlines()[2])
-    | filter | wf = 50 | 0.0076 | 0.012 | 4.4e-05 | 0 | – | – | – |
-    """
+    """The rows as a Markdown table (without a final newline)."""
     head = ["realization", "tuning", "late max abs x1", "step peak abs x1",
             "MSE floor"]
     for s in snr:
@@ -312,8 +280,8 @@ def markdown(rows, study):
 
 def figure(rows, study=None, results=None, snr=SNR):
     """MSE against SNR (one line per realization and tuning) and the
-    floor-against-20-dB-MSE plane with the filter's curve:
-    ``{"fig_derivatives.png": fig}``."""
+    floor-against-20-dB-MSE plane with the filter's curve.
+    """
     import matplotlib.pyplot as plt
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(12, 4.8))
     family = {k: i for i, k in enumerate(REALIZATIONS)}
@@ -358,7 +326,8 @@ def figure(rows, study=None, results=None, snr=SNR):
 
 def beats_the_filter(rows, study=None):
     """Whether any realization beats the linear filter's curve (the rule of
-    `choose_default`): a claim row, None without the filter's curve."""
+    `choose_default`): a claim row, None without the curve.
+    """
     judged = [r for r in rows if "counts" in r and r["kind"] != "filter"]
     if not any("gain_20" in r for r in rows):
         return None
@@ -381,22 +350,10 @@ def beats_the_filter(rows, study=None):
 
 
 def table1_by_realization(rows, study=None):
-    """Table 1's numbers against every realization: a search, shown as a
-    table, never judged as a claim that holds.
-
-    Parameters
-    ----------
-    rows : list of dict
-        The study's rows.
-    study : Study, optional
-        Unused.
-
-    Returns
-    -------
-    list of dict
-        One row per SNR of `SNR` in the paper's table: the paper's type-2
-        MSE, the realizations within a factor 2 of it, those whose type-2
-        learner is better (paired improvement's interval > 0 and >= 1 %).
+    """Table 1's numbers against every realization, per SNR of the paper's
+    table: its type-2 MSE, the realizations within a factor 2 of it, those
+    whose type-2 learner is better (paired improvement's interval > 0 and >=
+    1 %); a search, shown as a table, never judged as a claim.
     """
     out = []
     ok = [r for r in rows if not r["diverged_noise_free"]]

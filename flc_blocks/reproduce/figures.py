@@ -1,24 +1,14 @@
-"""The paper's panels (a)-(f), the three phase portraits, and the rules
-every figure of the reproduction follows.
+"""The paper's panels (a)-(f), the phase portraits, and the rules every
+figure of the reproduction follows.
 
-Every line is drawn from every sample of the run, so a figure reaches the
-same extremes as the tables (`flc_blocks.reproduce.signal_extremes`; a test
-compares them).  The control signals (c) and the estimation signals (e)
-spike at the switches: their main view is clipped to the signals' ordinary
-range, a note beside it gives the true peak, and a second panel shows the
-same lines at full scale; (e) adds tau_n on its own scale.  Phase
-portraits show one segment each, [a, b) as the metrics (the last segment
-[a, t_end]), with a circle where each trajectory starts.
-
-Each line's ``gid`` is ``"<controller>:<signal>"`` (``"-:d"`` for the
-disturbance), so a test can match it to its table row.  Each design has a
-colour and a weight of its own (`STYLE`, `design_style`); the paper's
-FLC-SLDO is solid and drawn on top, never the faintest line.  Every
-figure names its configuration under its title; legends and notes sit
-outside the axes (`legend_outside`, `note_outside`), so none covers data
-(`legend_overlaps` counts the plotted points under a legend's or a note's
-box; a test runs it over every figure the reproduction and the examples
-save).
+Every line is drawn from every sample, so a figure reaches the extremes of
+the tables (`signal_extremes`; each line's ``gid`` is
+``"<controller>:<signal>"``).  The spiky panels (c) and (e) are clipped to
+the signals' ordinary range, a note beside them gives the true peak, a
+second panel shows full scale.  Each design has a colour and weight of its
+own (`STYLE`, `design_style`), the paper's FLC-SLDO solid and on top;
+legends and notes sit outside the axes, and `legend_overlaps` counts the
+data under them (a test runs it over every figure saved).
 """
 
 import textwrap
@@ -48,13 +38,9 @@ _PALETTE = ("C0", "C1", "C2", "C4", "C5", "C6", "C7", "C8", "C9", "k")
 
 
 def design_style(i, headline=False):
-    """The line style of a study's i-th design: a colour of its own, the
-    headline design (the paper's FLC-SLDO) red, wider and on top.
-
-    Examples
-    --------
-    >>> design_style(0)["color"], design_style(3, headline=True)["lw"]
-    ('C0', 2.6)
+    """The line style of a study's i-th design: a colour, marker and dashes
+    of its own; the headline design (the paper's FLC-SLDO) red, wider and on
+    top.
     """
     if headline:
         return {"color": "C3", "lw": 2.6, "zorder": 5, "marker": "o",
@@ -71,24 +57,9 @@ _SIGNAL_COLOR = {"tau_c": "C0", "tau_n": "C1"}
 
 
 def small_multiples(n, ncols, size, **kw):
-    """A grid of ``n`` panels, ``ncols`` a row, each ``size`` inches (x
-    shared): one design a panel instead of many lines on one axes.
-
-    Returns
-    -------
-    fig, list of Axes
-        The figure and its ``n`` panels in reading order; x tick labels on
-        the last panel of each column.
-
-    Examples
-    --------
-    >>> import matplotlib
-    >>> matplotlib.use("Agg")
-    >>> import matplotlib.pyplot as plt
-    >>> fig, axes = small_multiples(3, 2, (3, 2))
-    >>> len(axes), len(fig.axes)
-    (3, 4)
-    >>> plt.close(fig)
+    """A grid of ``n`` panels, ``ncols`` a row, each ``size`` inches, x
+    shared (one design a panel instead of many lines on one axes): the figure
+    and its ``n`` panels in reading order.
     """
     import matplotlib.pyplot as plt
     nrows = -(-n // ncols)
@@ -106,36 +77,14 @@ def small_multiples(n, ncols, size, **kw):
 
 
 def legend_outside(ax, **kw):
-    """A legend right of the axes, outside them, so it covers no data.
-
-    Examples
-    --------
-    >>> import matplotlib
-    >>> matplotlib.use("Agg")
-    >>> import matplotlib.pyplot as plt
-    >>> fig, ax = plt.subplots()
-    >>> _ = ax.plot([0, 1], [0, 1], label="y")
-    >>> legend_outside(ax).get_bbox_to_anchor() is not None
-    True
-    >>> plt.close(fig)
-    """
+    """A legend right of the axes, outside them: it covers no data."""
     return ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0),
                      borderaxespad=0.0, fontsize=kw.pop("fontsize", 8), **kw)
 
 
 def note_outside(ax, text, width=30):
-    """A note right of the axes, at their bottom (below a legend outside
+    """A note right of the axes at their bottom (below a legend outside
     them), wrapped to ``width`` characters: no data crosses it.
-
-    Examples
-    --------
-    >>> import matplotlib
-    >>> matplotlib.use("Agg")
-    >>> import matplotlib.pyplot as plt
-    >>> fig, ax = plt.subplots()
-    >>> note_outside(ax, "clipped").get_text()
-    'clipped'
-    >>> plt.close(fig)
     """
     return ax.annotate("\n".join(textwrap.wrap(text, width)), (1.01, 0.0),
                        xycoords="axes fraction", ha="left", va="bottom",
@@ -143,23 +92,11 @@ def note_outside(ax, text, width=30):
 
 
 def legend_overlaps(fig):
-    """The plotted points that a legend's or a note's box covers, per axes
-    and line.
+    """The plotted points a legend's or a note's box covers: (axes' label
+    or index, the artist's label, how many), empty when none.
 
     Lines count by their samples, bars by their rectangles, markers and
-    scatter points by their offsets; only what lies inside the axes (what
-    is drawn) counts.
-
-    Parameters
-    ----------
-    fig : matplotlib.figure.Figure
-        A drawn or undrawn figure.
-
-    Returns
-    -------
-    list of (str, str, int)
-        (axes' label or index, the artist's label, how many of its points
-        the box covers); empty when no legend or note covers data.
+    scatter points by their offsets; only what lies inside the axes counts.
 
     Examples
     --------
@@ -241,21 +178,9 @@ FIGURES = {
 
 
 def clip_limit(signals, quantile=99.0, margin=1.5):
-    """The half-height of a clipped view: the signals' ordinary range.
-
-    Parameters
-    ----------
-    signals : sequence of array_like
-        The lines of a panel.
-    quantile : float
-        Percentile of |y| (over all samples of all lines) taken as ordinary.
-    margin : float
-        Factor on that percentile.
-
-    Returns
-    -------
-    float
-        ``margin`` times the percentile, never more than the true peak.
+    """The half-height of a clipped view, the signals' ordinary range:
+    ``margin`` times the ``quantile`` of |y| over all samples, never more than
+    the true peak.
 
     Examples
     --------
@@ -279,32 +204,9 @@ def _peak_text(ax, T, lines, lim):
 
 
 def draw_figures(study, responses):
-    """Draw the figures without saving them.
-
-    Parameters
-    ----------
-    study : Study
-        The reproduction's settings.
-    responses : dict
-        kind -> response (`flc_blocks.reproduce.run_controllers`).
-
-    Returns
-    -------
-    dict
-        File name -> `matplotlib.figure.Figure`, for the figures the
-        responses allow (FLC-SLDO's own panels need "flc-sldo").
-
-    Examples
-    --------
-    >>> from flc_blocks.reproduce import Study, run_controllers
-    >>> s = Study.quick(controllers=("flc", "flc-i"), input_hold="linear")
-    >>> responses = run_controllers(s)
-    >>> figs = draw_figures(s, responses)
-    >>> sorted(figs)[:3]
-    ['fig_a_x1.png', 'fig_b_x2.png', 'fig_c_control.png']
-    >>> import matplotlib.pyplot as plt
-    >>> for fig in figs.values():
-    ...     plt.close(fig)
+    """The paper's figures of ``responses`` (kind -> response), unsaved:
+    file name -> figure, those the responses allow (FLC-SLDO's own panels
+    need "flc-sldo").
     """
     import matplotlib
     matplotlib.use("Agg")
@@ -417,22 +319,8 @@ def draw_figures(study, responses):
 
 
 def save_figures(folder, figs, dpi=100):
-    """Save figures as PNG into ``folder`` and close them.
-
-    Parameters
-    ----------
-    folder : pathlib.Path
-        Where to write.
-    figs : dict
-        File name -> figure (`draw_figures`, and the studies' own).
-    dpi : int
-        Resolution.
-
-    Returns
-    -------
-    list of str
-        The file names written: those of `FIGURES` in its order, then the
-        others in the order of ``figs``.
+    """Save figures (name -> figure) as PNG into ``folder`` and close
+    them: the names written, those of `FIGURES` first.
     """
     import matplotlib.pyplot as plt
     written = []

@@ -1,17 +1,11 @@
 """The output folder: checked before anything runs, written all at once.
 
-A reproduction never loses a file it did not write.  `check_out` accepts a
+A reproduction never loses a file it did not write: `check_out` accepts a
 missing folder, an empty one, or one whose every file an earlier
-reproduction wrote: its ``manifest.json`` (`flc_blocks.reproduce.manifest`)
-lists the file, and the file's SHA-256 is still the one listed.  Any other
-file or folder in it is named in the refusal, and the folder is left as it
-is.  `staged` gives the run a fresh hidden folder beside the target, with
-the user's normal permissions; only when everything is written does it put
-it in place, by two renames during which SIGINT and SIGTERM wait.  A run
-that fails or is interrupted before that removes its hidden folder (and
-the parents it made), so the target is exactly as it was.  The earlier
-reproduction's files are removed only after the new folder is in place,
-and only those its manifest lists.
+reproduction's manifest lists unchanged.  `staged` writes the run into a
+fresh hidden folder beside the target and puts it in place by two renames
+during which SIGINT and SIGTERM wait; a run that fails or is interrupted
+removes it, the target exactly as it was.
 """
 
 import os
@@ -27,19 +21,10 @@ __all__ = ["check_out", "foreign_files", "staged"]
 
 
 def foreign_files(out):
-    """The entries of the folder ``out`` that no earlier reproduction wrote.
-
-    Parameters
-    ----------
-    out : pathlib.Path
-        An existing folder.
-
-    Returns
-    -------
-    list of str
-        Names not listed in its manifest (folders with a trailing ``/``),
-        and listed files changed since (``name (changed since)``); the
-        manifest itself counts as foreign when it is not a manifest.
+    """The entries of the folder ``out`` that no earlier reproduction wrote:
+    names its manifest does not list (folders with a trailing ``/``), listed
+    files changed since (``name (changed since)``), and the manifest itself
+    when it is not one.
 
     Examples
     --------
@@ -76,27 +61,10 @@ def _refusal(out, bad, during=False):
 
 
 def check_out(out):
-    """Check that ``out`` can become the output folder, writing nothing.
-
-    ``out`` may be missing (its nearest existing ancestor must be a
-    writable folder), empty, or hold only files an earlier reproduction
-    wrote (`foreign_files` is empty); those are replaced.
-
-    Parameters
-    ----------
-    out : path-like
-        The folder to write.
-
-    Returns
-    -------
-    pathlib.Path
-        ``out``, as given.
-
-    Raises
-    ------
-    ValueError
-        Naming ``out`` and the rule it breaks (and the files it holds that
-        a reproduction did not write).
+    """``out`` (a path) if it can become the output folder, writing
+    nothing: missing (its nearest existing ancestor a writable folder), empty,
+    or holding only files an earlier reproduction wrote (`foreign_files`);
+    else ValueError naming it and the rule.
 
     Examples
     --------
@@ -204,24 +172,10 @@ def _commit(tmp, out):
 
 @contextmanager
 def staged(out):
-    """A fresh folder to write the run into, put in place as ``out`` when
-    the block ends without an exception.
-
-    Parameters
-    ----------
-    out : pathlib.Path
-        The target, checked by `check_out`.
-
-    Yields
-    ------
-    pathlib.Path
-        The hidden folder to write into.
-
-    Raises
-    ------
-    OSError
-        If ``out`` came to hold files no reproduction wrote during the run
-        (then nothing is replaced and the run's files are discarded).
+    """A fresh hidden folder to write the run into, put in place as ``out``
+    when the block ends without an exception; OSError (nothing replaced, the
+    run's files discarded) if ``out`` came to hold files no reproduction wrote
+    during the run.
 
     Examples
     --------

@@ -39,10 +39,11 @@ GRID_COLUMNS = ["realization", "alpha", "derivative", "tuning",
 
 
 def _numbers(study):
-    """The measure: a response's peak |x1| over the step's segment [t1,
-    t2), max |x1| over the late window, x1 at the segment's last sample,
-    guard time, tau_n's and q's range, tau_n's share of the estimation
-    signal late, MSE of dhat (FLC-BNDO's: the first two)."""
+    """The measure: peak |x1| over the step's segment [t1, t2), max |x1|
+    over the late window, and FLC-SLDO's x1 at the segment's last sample,
+    guard time, tau_n's and q's range, tau_n's share of the estimation signal
+    late, MSE of dhat.
+    """
     T, d = scenario(study)
     t1, t2 = study.switches
     on2 = segment_mask(T, t1, t2)

@@ -1,22 +1,11 @@
 """The learner study: where the SLDO's learner claims hold.
 
-FLC-SLDO on the paper's scenario (continuous loops only), the learner
-swapped (`make_learner`); three parts (docs/reproduction.md, "The learner
-study"):
-
-``"sweep"``
-    Each variant of `VARIANTS` at each rate of ``study.learner_alphas``
-    (across Theorem 2's bound d''* = 0.375): RMS tau_c and tau_n over the
-    late window and their ratio (takeover when < 1), late max |x1|, peak
-    |u|, the MSE of dhat noise-free and at 40 dB over ``study.study_seeds``
-    seeds (the noise scaled by the variant's own noise-free run).
-``"types"``
-    Type 2 against type 1 for `TYPE_VARIANTS` at `TYPE_ALPHA` and
-    `TYPE_SNR`: both types see seed i's noise scaled by the type-1 loop's
-    noise-free powers; the improvement paired over seeds.
-``"starts"``
-    The T2NFS from each documented start of its premises (`STARTS`),
-    noise-free: the takeover and "q adapts" criteria of the claims.
+FLC-SLDO on the paper's scenario (continuous loops only), its learner
+swapped (`make_learner`), in three parts (docs/reproduction.md, "The
+learner study"): ``sweep``, each variant at each rate of
+``study.learner_alphas`` across Theorem 2's bound; ``types``, type 2
+against type 1 with the same noise; ``starts``, the T2NFS from each
+documented start of its premises.
 """
 
 import math
@@ -29,11 +18,11 @@ from ..learners import (adaptive_integrator, consequent_learner,
                         sign_integrator)
 from ..sldo import _TUNING
 from ..t2nfs import t2nfs
-from .figures import legend_outside, subtitle, design_style
-from .report import cell, ci_text, claim_row, configuration, markdown_table
+from .figures import design_style, legend_outside, subtitle
+from .report import cell, ci_text, claim_row, configuration, table
 from .runner import Case, Part, find, run_part
 from .segments import segment_mask
-from .simulation import ci, paired_improvement, scenario
+from .simulation import ci, paired_improvement, scenario, sigma
 from .study import D2_BOUND, Study, build_loop
 
 __all__ = ["PART", "NAME", "TITLE", "CLAIMS", "TYPE_ALPHA", "TYPE_SNR",
@@ -44,11 +33,8 @@ __all__ = ["PART", "NAME", "TITLE", "CLAIMS", "TYPE_ALPHA", "TYPE_SNR",
 NAME = "learner"
 TITLE = "The learner across Theorem 2's bound, type 2 against type 1"
 
-#: Learning rates and noise levels (dB) of the types part; the sweep's
-#: noise level.
-TYPE_ALPHA = (0.03, 1.0)
-TYPE_SNR = (20.0, 40.0)
-_SWEEP_SNR = 40.0
+#: Rates and noise levels (dB) of the types part; the sweep's noise level.
+TYPE_ALPHA, TYPE_SNR, _SWEEP_SNR = (0.03, 1.0), (20.0, 40.0), 40.0
 #: Theorem 2's bound for the paper's multi-sine, 0.15 (0.5^2 + 1.5^2)
 #: (max |d''| itself is 0.356); the same number as `D2_BOUND`.
 DDOT_BOUND = D2_BOUND
@@ -60,13 +46,12 @@ VARIANTS = ("t2nfs", "integrator", "consequent", "consequent-q-fixed",
             "adaptive")
 #: Variants with a type (the reduced learners hold q: type 2 is type 1).
 TYPE_VARIANTS = ("t2nfs", "consequent", "consequent-q-fixed")
-
 #: Documented starts of the T2NFS's premises (the paper gives only q(0) =
 #: 0.5): name -> (centres, lower spreads, upper spreads) of each input's
-#: three membership functions; consequents 0 and q(0) = 0.5 in all.
-#: "toolbox" is `flc_blocks.t2nfs`'s default; "symmetric" centres the sets
-#: on 0 (offset 0.05 off the rules' singular point xi = c), spreads 0.8 /
-#: 1.2; "narrow" is the toolbox's rule at half the spacing.
+#: three membership functions.  "toolbox" is `flc_blocks.t2nfs`'s default;
+#: "symmetric" centres the sets on 0 (offset 0.05 off the rules' singular
+#: point xi = c), spreads 0.8 / 1.2; "narrow" the toolbox's rule at half
+#: the spacing.
 STARTS = {"toolbox": ((-0.5, 0.5, 1.5), (0.8, 0.8, 0.8), (1.0, 1.0, 1.0)),
           "symmetric": ((-0.95, 0.05, 1.05), (0.8, 0.8, 0.8),
                         (1.2, 1.2, 1.2)),
@@ -75,48 +60,21 @@ STARTS = {"toolbox": ((-0.5, 0.5, 1.5), (0.8, 0.8, 0.8), (1.0, 1.0, 1.0)),
 
 
 def make_learner(variant, alpha, type2=True):
-    """The learner block of a study variant at rate ``alpha``.
-
-    Parameters
-    ----------
-    variant : str
-        One of `VARIANTS`.
-    alpha : float
-        The learning rate (the adaptive variant's alpha(0)).
-    type2 : bool
-        The learner's structure.
-
-    Returns
-    -------
-    control.NonlinearIOSystem
-        The learner block.
-
-    Examples
-    --------
-    >>> make_learner("integrator", 0.1).state_labels
-    ['tau_n', 'guard_time']
-    """
-    if variant == "t2nfs":
-        return t2nfs(alpha, type2=type2)
-    if variant == "integrator":
-        return sign_integrator(alpha, type2=type2, learn_q=False)
-    if variant == "consequent":
-        return consequent_learner(alpha, type2=type2)
-    if variant == "consequent-q-fixed":
-        return consequent_learner(alpha, type2=type2, q_rule="fixed")
-    if variant == "adaptive":
-        return adaptive_integrator(alpha, type2=type2, learn_q=False)
-    raise ValueError(f"variant: must be one of {VARIANTS}, got {variant!r}")
+    """The learner block of a variant of `VARIANTS` at rate ``alpha``."""
+    blocks = {"t2nfs": partial(t2nfs, alpha),
+              "integrator": partial(sign_integrator, alpha, learn_q=False),
+              "consequent": partial(consequent_learner, alpha),
+              "consequent-q-fixed": partial(consequent_learner, alpha,
+                                            q_rule="fixed"),
+              "adaptive": partial(adaptive_integrator, alpha, learn_q=False)}
+    if variant not in blocks:
+        raise ValueError(f"variant: must be one of {VARIANTS}, got "
+                         f"{variant!r}")
+    return blocks[variant](type2=type2)
 
 
 def start_learner(name, alpha, type2=True):
-    """The T2NFS from one of the documented `STARTS`.
-
-    Examples
-    --------
-    >>> start_learner("symmetric", 0.03).name
-    't2nfs'
-    """
+    """The T2NFS from one of the documented `STARTS`."""
     c, lo, up = (np.asarray(v, dtype=float) for v in STARTS[name])
     return t2nfs(alpha, type2=type2, centres=(c, c), sigma_lower=(lo, lo),
                  sigma_upper=(up, up))
@@ -124,15 +82,23 @@ def start_learner(name, alpha, type2=True):
 
 def _loop(study, learner, noise):
     """FLC-SLDO around ``learner()`` with the study's gains."""
-    v = study.value
-    kind = v("derivative")
+    v, kind = study.value, study.value("derivative")
     return build_loop("flc-sldo", learner=learner(), noise=noise,
                       k1=v("k1"), k2=v("k2"), l1=v("l1"), eta=v("eta"),
                       innovation=v("innovation"), derivative=kind,
                       **{k: v(k) for k in _TUNING[kind]})
 
 
-def _measures(study):
+def cases(study, variants=VARIANTS, type_variants=TYPE_VARIANTS,
+          type_alphas=TYPE_ALPHA):
+    """The three parts' loops and runs."""
+    if study.dt:
+        raise ValueError("study: the learner study runs continuous loops; "
+                         f"got dt = {study.dt}")
+    bad = (set(variants) | set(type_variants)) - set(VARIANTS)
+    if bad:
+        raise ValueError(f"variants: choose from {VARIANTS}, got "
+                         f"{sorted(bad)}")
     T, d = scenario(study)
     late = segment_mask(T, *study.late, last=True)
 
@@ -140,18 +106,16 @@ def _measures(study):
         return m.mse(r.outputs["dhat"], d)
 
     def sweep(r, _):
-        y = r.outputs
+        y, names = r.outputs, r.state_labels or []
         rc, rn = m.rms(y["tau_c"][late]), m.rms(y["tau_n"][late])
-        names = r.state_labels or []
-        alpha = float(r.states[names.index("obs_learner_alpha")][-1]) \
-            if "obs_learner_alpha" in names else None
         return {"rms_tau_c_late": rc, "rms_tau_n_late": rn,
                 "takeover_ratio": rc / rn if rn > 0 else math.inf,
-                "max_x1_late": m.peak(y["x1"][late]),
-                "peak_u": m.peak(y["u"]),
+                "max_x1_late": m.peak(y["x1"][late]), "peak_u": m.peak(y["u"]),
                 "peak_u_late": m.peak(y["u"][late]), "mse_dhat": mse(r, _),
                 "guard_time": float(y["guard_time"][-1]),
-                "alpha_end": alpha}
+                "alpha_end": float(r.states[names.index(
+                    "obs_learner_alpha")][-1])
+                if "obs_learner_alpha" in names else None}
 
     def start(r, _):
         y = r.outputs
@@ -162,46 +126,30 @@ def _measures(study):
                 "tau_n_max": float(y["tau_n"].max()),
                 "x1_end": float(y["x1"][-1]),
                 "max_x1_late": m.peak(y["x1"][late])}
-    return mse, sweep, start
-
-
-def cases(study, variants=VARIANTS, type_variants=TYPE_VARIANTS,
-          type_alphas=TYPE_ALPHA):
-    """The three parts' loops and runs (module notes)."""
-    if study.dt:
-        raise ValueError("study: the learner study runs continuous loops; "
-                         f"got dt = {study.dt}")
-    bad = (set(variants) | set(type_variants)) - set(VARIANTS)
-    if bad:
-        raise ValueError(f"variants: choose from {VARIANTS}, got "
-                         f"{sorted(bad)}")
-    mse, sweep, start = _measures(study)
     n, out = study.study_seeds, []
     for v in variants:
-        out += [Case({"part": "sweep", "variant": v, "alpha": a},
-                     partial(_loop, study, partial(make_learner, v, a),
-                             True), snr=(_SWEEP_SNR,), seeds=n,
-                     measure=sweep, noise_measure=mse,
-                     states=v == "adaptive",
-                     stage=f"learner sweep, {v}" if i == 0 else None)
-                for i, a in enumerate(study.learner_alphas)]
+        out += [Case({"part": "sweep", "variant": v, "alpha": a}, partial(
+            _loop, study, partial(make_learner, v, a), True),
+            snr=(_SWEEP_SNR,), seeds=n, measure=sweep, noise_measure=mse,
+            states=v == "adaptive",
+            stage=None if i else f"learner sweep, {v}")
+            for i, a in enumerate(study.learner_alphas)]
     for v in type_variants:
         for i, a in enumerate(type_alphas):
-            for type2, tag in ((False, "type1"), (True, "type2")):
-                head = {"part": "types", "variant": v, "alpha": a}
-                out.append(Case(
-                    head | {"type": tag}, partial(_loop, study, partial(
-                        make_learner, v, a, type2), True), free=not type2,
-                    snr=TYPE_SNR, seeds=n, measure=mse,
-                    power=head | {"type": "type1"} if type2 else None,
-                    stage=f"learner, type 2 against type 1, {v}"
-                    if i == 0 and not type2 else None))
-    out += [Case({"part": "starts", "start": s}, partial(
-        _loop, study, partial(start_learner, s, study.value("alpha"),
-                              study.value("type2")), False),
-        measure=start, stage="learner, its unstated start" if i == 0
-        else None) for i, s in enumerate(STARTS)]
-    return out
+            head = {"part": "types", "variant": v, "alpha": a}
+            out += [Case(head | {"type": f"type{1 + t2}"}, partial(
+                _loop, study, partial(make_learner, v, a, t2), True),
+                free=not t2, snr=TYPE_SNR, seeds=n, measure=mse,
+                power=head | {"type": "type1"} if t2 else None,
+                stage=None if i or t2 else
+                f"learner, type 2 against type 1, {v}")
+                for t2 in (False, True)]
+    v = study.value
+    return out + [Case({"part": "starts", "start": s}, partial(
+        _loop, study, partial(start_learner, s, v("alpha"), v("type2")),
+        False), measure=start,
+        stage=None if i else "learner, its unstated start")
+        for i, s in enumerate(STARTS)]
 
 
 def rows(study, results):
@@ -217,14 +165,12 @@ def rows(study, results):
                    "alpha": lab["alpha"],
                    "above_bound": int(lab["alpha"] > DDOT_BOUND),
                    "late_window": window}
-            if res.free is None:
-                out.append(row | {"diverged": 1})
-                continue
-            got = res.noisy[_SWEEP_SNR]
-            out.append(row | res.free | ci("mse_40db", got) | {
-                "noise_seeds": n,
-                "noise_diverged": sum(v is None for v in got),
-                "diverged": 0})
+            got = res.noisy.get(_SWEEP_SNR, [])
+            out.append(row | {"diverged": 1} if res.free is None else
+                       row | res.free | ci("mse_40db", got) | {
+                           "noise_seeds": n,
+                           "noise_diverged": sum(v is None for v in got),
+                           "diverged": 0})
         elif lab["part"] == "types" and lab["type"] == "type2":
             head = {k: lab[k] for k in ("part", "variant", "alpha")}
             one = find(results, **head, type="type1")
@@ -234,8 +180,8 @@ def rows(study, results):
                     out.append(row | {"diverged": 1})
                     continue
                 got = {"type1": one.noisy[snr], "type2": res.noisy[snr]}
-                row |= dict(zip(("sigma_x1", "sigma_x2"), (
-                    math.sqrt(p / 10 ** (snr / 10)) for p in one.power)))
+                row |= dict(zip(("sigma_x1", "sigma_x2"),
+                                sigma(one.power, snr)))
                 for tag, vals in got.items():
                     row |= ci(f"{tag}_mse", vals) | {
                         f"{tag}_diverged": sum(v is None for v in vals)}
@@ -252,8 +198,7 @@ def rows(study, results):
                 "centres": ", ".join(f"{x:g}" for x in c),
                 "spreads": f"{lo[0]:g} / {up[0]:g}",
                 "alpha": study.value("alpha"), "rms_tau_c_late": tc,
-                "rms_tau_n_late": tn,
-                "takes_over": "yes" if tn > tc else "no",
+                "rms_tau_n_late": tn, "takes_over": "yes" if tn > tc else "no",
                 "q_moving_pct": 100 * f["moving"],
                 "q_adapts": "yes" if f["moving"] > 0.5 else "no"}
                 | {k: f[k] for k in ("tau_n_min", "tau_n_max", "x1_end",
@@ -262,169 +207,110 @@ def rows(study, results):
     return out
 
 
-def learner_study(study, progress=None, *, variants=VARIANTS,
-                  type_variants=TYPE_VARIANTS, type_alphas=TYPE_ALPHA):
-    """The learner study's rows (`rows`) for a study's settings.
-
-    Parameters
-    ----------
-    study : Study
-        The settings; continuous loops only (``study.dt == 0``).
-    progress : Progress, optional
-        Where to report runs and stages; silent by default.
-    variants, type_variants, type_alphas : tuple, optional
-        The sweep's variants, the types part's variants and rates.
-
-    Returns
-    -------
-    list of dict
-        The rows.
-
-    Raises
-    ------
-    ValueError
-        For a discrete study or an unknown variant.
-
-    Examples
-    --------
-    >>> from flc_blocks.reproduce import Study
-    >>> rows = learner_study(Study.quick())   # doctest: +SKIP
-    """
-    part = Part(NAME, partial(cases, variants=variants,
-                              type_variants=type_variants,
-                              type_alphas=type_alphas), rows, markdown)
-    return run_part(part, study, progress)
+def learner_study(study, progress=None, **parts):
+    """The learner study's rows for a study's settings; ``parts``: the
+    ``variants``, ``type_variants``, ``type_alphas`` of `cases`."""
+    return run_part(Part(NAME, partial(cases, **parts), rows, markdown),
+                    study, progress)
 
 
 def start_dependence(rows):
-    """criterion ("takes_over", "q_adapts") -> {start: verdict}.
-
-    Examples
-    --------
-    >>> start_dependence([{"part": "starts", "start": "a",
-    ...                    "takes_over": "no", "q_adapts": "no"}])
-    {'takes_over': {'a': 'no'}, 'q_adapts': {'a': 'no'}}
-    """
+    """criterion ("takes_over", "q_adapts") -> {start: verdict}."""
     starts = [r for r in rows if r["part"] == "starts"]
     return {k: {r["start"]: r[k] for r in starts}
             for k in ("takes_over", "q_adapts")}
 
 
-def _table(rows, columns):
-    """``columns``: (heading, row -> text) pairs."""
-    return markdown_table([{h: f(r) for h, f in columns} for r in rows],
-                          [h for h, _ in columns])
-
-
 def markdown(rows, study=None):
-    """The file learner.md: the three parts as tables.
-
-    Examples
-    --------
-    >>> print(markdown([{"part": "sweep", "variant": "t2nfs",
-    ...                  "alpha": 0.03, "late_window": "45-60 s",
-    ...                  "diverged": 1}]))
-    ... # doctest: +ELLIPSIS
-    # The learner...| t2nfs | 0.03 | no | – |...
-    """
-    get = (lambda k, d=4: lambda r: cell(r.get(k), d))
-    sweep = [r for r in rows if r["part"] == "sweep"]
-    types = [r for r in rows if r["part"] == "types"]
-    starts = [r for r in rows if r["part"] == "starts"]
+    """The file learner.md: the three parts as tables."""
+    part = {p: [r for r in rows if r["part"] == p]
+            for p in ("sweep", "types", "starts")}
+    sweep, starts = part["sweep"], part["starts"]
     out = [f"# {TITLE}\n",
            (configuration(study) + "\n") if study is not None else "",
            f"## Learning rate across Theorem 2's bound (d''* = "
            f"{DDOT_BOUND:g})\n",
            f"Late window {sweep[0]['late_window'] if sweep else ''} (the "
            "multi-sine's last three quarters); takeover when RMS tau_c / "
-           "RMS tau_n < 1.\n"]
-    cols = [("variant", get("variant")), ("alpha", get("alpha")),
-            ("alpha > d''*", lambda r: "yes" if r["alpha"] > DDOT_BOUND
-             else "no"),
-            ("RMS tau_c", get("rms_tau_c_late", 3)),
-            ("RMS tau_n", get("rms_tau_n_late")),
-            ("ratio", get("takeover_ratio")),
-            ("max abs x1 (late)", get("max_x1_late")),
-            ("peak abs u", get("peak_u")),
-            ("peak abs u (late)", get("peak_u_late")),
-            ("MSE dhat 40 dB (95 % CI)",
-             lambda r: ci_text(r, "mse_40db", 4, 3)),
-            ("guard time [s]", get("guard_time")),
-            ("alpha at end", get("alpha_end"))]
-    out.append(_table(sweep, cols))
-    if types:
-        out.append("\n## Type 2 against type 1 (same noise for both; "
-                   "improvement = (type 1 - type 2) / type 1, paired over "
-                   "seeds)\n")
-        cols = [("variant", get("variant")), ("alpha", get("alpha")),
-                ("SNR (dB)", get("snr_db")), ("seeds", get("seeds")),
-                ("type-1 MSE (95 % CI)",
-                 lambda r: ci_text(r, "type1_mse", 4, 3)),
-                ("type-2 MSE (95 % CI)",
-                 lambda r: ci_text(r, "type2_mse", 4, 3)),
-                ("improvement % (95 % CI)",
-                 lambda r: ci_text(r, "improvement", 3,
-                                   mean="improvement_pct")),
-                ("diverged (t1/t2)",
-                 lambda r: f"{cell(r.get('type1_diverged'))}"
-                           f"/{cell(r.get('type2_diverged'))}")]
-        out.append(_table(types, cols))
+           "RMS tau_n < 1.\n",
+           table(sweep, [
+               ("variant", "variant"), ("alpha", "alpha"),
+               ("alpha > d''*", lambda r: "yes" if r["alpha"] > DDOT_BOUND
+                else "no"),
+               ("RMS tau_c", "rms_tau_c_late", 3),
+               ("RMS tau_n", "rms_tau_n_late"), ("ratio", "takeover_ratio"),
+               ("max abs x1 (late)", "max_x1_late"),
+               ("peak abs u", "peak_u"), ("peak abs u (late)", "peak_u_late"),
+               ("MSE dhat 40 dB (95 % CI)",
+                lambda r: ci_text(r, "mse_40db", 4, 3)),
+               ("guard time [s]", "guard_time"),
+               ("alpha at end", "alpha_end")])]
+    if part["types"]:
+        out += ["\n## Type 2 against type 1 (same noise for both; "
+                "improvement = (type 1 - type 2) / type 1, paired over "
+                "seeds)\n", table(part["types"], [
+                    ("variant", "variant"), ("alpha", "alpha"),
+                    ("SNR (dB)", "snr_db"), ("seeds", "seeds"),
+                    ("type-1 MSE (95 % CI)",
+                     lambda r: ci_text(r, "type1_mse", 4, 3)),
+                    ("type-2 MSE (95 % CI)",
+                     lambda r: ci_text(r, "type2_mse", 4, 3)),
+                    ("improvement % (95 % CI)", lambda r: ci_text(
+                        r, "improvement", 3, mean="improvement_pct")),
+                    ("diverged (t1/t2)",
+                     lambda r: f"{cell(r.get('type1_diverged'))}"
+                               f"/{cell(r.get('type2_diverged'))}")])]
     if starts:
         same = {k: len(set(v.values())) == 1
                 for k, v in start_dependence(rows).items()}
-        out.append("\n## The learner's unstated start\n")
-        out.append(
+        out += [
+            "\n## The learner's unstated start\n",
             "The paper gives only q(0) = 0.5.  FLC-SLDO noise-free at alpha "
             f"= {starts[0]['alpha']:g} from three documented starts of the "
             "T2NFS's centres and spreads (`STARTS`; the same for both "
             "inputs, consequents 0): the takeover criterion (RMS tau_n > "
             f"RMS tau_c over {starts[0]['late_window']}) and \"q adapts\" "
             "(q changes in > 50 % of the steps) of REPORT.md's claims.  "
-            "The takeover verdict "
-            + ("is the same from every start" if same["takes_over"] else
-               "depends on the start")
+            "The takeover verdict " + ("is the same from every start"
+                                       if same["takes_over"] else
+                                       "depends on the start")
             + "; the \"q adapts\" verdict "
             + ("is the same from every start." if same["q_adapts"] else
-               "depends on the start.") + "\n")
-        cols = [("start", get("start")), ("centres", get("centres")),
-                ("spreads lower / upper", get("spreads")),
-                ("RMS tau_c", get("rms_tau_c_late")),
-                ("RMS tau_n", get("rms_tau_n_late")),
-                ("takes over", get("takes_over")),
-                ("q changes in % of steps", get("q_moving_pct")),
-                ("q adapts", get("q_adapts")),
-                ("tau_n min", get("tau_n_min")),
-                ("tau_n max", get("tau_n_max")),
-                ("x1 at the end", get("x1_end")),
-                ("max abs x1 (late)", get("max_x1_late"))]
-        out.append(_table(starts, cols))
+               "depends on the start.") + "\n",
+            table(starts, [
+                ("start", "start"), ("centres", "centres"),
+                ("spreads lower / upper", "spreads"),
+                ("RMS tau_c", "rms_tau_c_late"),
+                ("RMS tau_n", "rms_tau_n_late"),
+                ("takes over", "takes_over"),
+                ("q changes in % of steps", "q_moving_pct"),
+                ("q adapts", "q_adapts"), ("tau_n min", "tau_n_min"),
+                ("tau_n max", "tau_n_max"), ("x1 at the end", "x1_end"),
+                ("max abs x1 (late)", "max_x1_late")])]
     return "\n".join(out)
 
 
 def figure(rows, study=None, results=None):
     """Takeover ratio and late max |x1| against alpha (log x), one line per
-    variant, Theorem 2's bound d''* marked: ``{"fig_learner.png": fig}``."""
+    variant, Theorem 2's bound d''* marked."""
     import matplotlib.pyplot as plt
     sweep = [r for r in rows if r["part"] == "sweep" and not r["diverged"]]
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.4))
     for i, v in enumerate(dict.fromkeys(r["variant"] for r in sweep)):
         rs = sorted((r for r in sweep if r["variant"] == v),
                     key=lambda r: r["alpha"])
-        a = [r["alpha"] for r in rs]
-        label = "adaptive (x: alpha(0))" if v == "adaptive" else v
-        style = design_style(i, headline=v == "t2nfs")
         for ax, key in zip(axes, ("takeover_ratio", "max_x1_late")):
-            ax.plot(a, [r[key] for r in rs], label=label, **style)
+            ax.plot([r["alpha"] for r in rs], [r[key] for r in rs],
+                    label="adaptive (x: alpha(0))" if v == "adaptive" else v,
+                    **design_style(i, headline=v == "t2nfs"))
     window = sweep[0]["late_window"] if sweep else ""
     axes[0].axhline(1.0, color="grey", lw=0.8, ls=":")
-    axes[0].set_ylabel(f"RMS tau_c / RMS tau_n ({window})")
-    axes[0].set_yscale("log")
+    axes[0].set(ylabel=f"RMS tau_c / RMS tau_n ({window})", yscale="log")
     axes[1].set_ylabel(f"max |x1| ({window})")
     for ax in axes:
-        ax.set_xscale("log")
         ax.axvline(DDOT_BOUND, color="k", ls="--", lw=1,
                    label=f"d''* = {DDOT_BOUND:g}")
-        ax.set_xlabel("alpha")
+        ax.set(xscale="log", xlabel="alpha")
         ax.grid(True, which="both", alpha=0.3)
     legend_outside(axes[1])
     fig.suptitle("FLC-SLDO: the learner across Theorem 2's bound\n"
@@ -442,35 +328,31 @@ def _claim(claim, evidence, criterion, measured, holds):
 
 def takeover_from(rows, study=None):
     """Theorem 2 and Fig. (e): the paper's T2NFS takes over (ratio < 1)
-    exactly above the bound; a claim row, None without its sweep."""
+    exactly above the bound; None without its sweep."""
     sweep = sorted((r for r in rows if r["part"] == "sweep"
                     and not r["diverged"]), key=lambda r: r["alpha"])
-    if not any(r["variant"] == "t2nfs" for r in sweep):
+    own = [r for r in sweep if r["variant"] == "t2nfs"]
+    if not own:
         return None
 
     def start(variant):
         """The smallest alpha from which every larger one takes over."""
         first = None
         for r in (r for r in sweep if r["variant"] == variant):
-            if r["takeover_ratio"] < 1:
-                first = r["alpha"] if first is None else first
-            else:
-                first = None
+            first = (first if first is not None else r["alpha"]) \
+                if r["takeover_ratio"] < 1 else None
         return first
-
-    own = [r for r in sweep if r["variant"] == "t2nfs"]
-    window = own[0]["late_window"]
     holds = all((r["takeover_ratio"] < 1) == (r["alpha"] > DDOT_BOUND)
                 for r in own)
-    others = "; ".join(
-        f"{v} from {cell(start(v))}" for v in dict.fromkeys(
-            r["variant"] for r in sweep) if v != "t2nfs")
+    others = "; ".join(f"{v} from {cell(start(v))}" for v in dict.fromkeys(
+        r["variant"] for r in sweep) if v != "t2nfs")
     return _claim(
         f"The T2NFS takes over the estimation signal for alpha above "
         f"Theorem 2's bound d''* = {DDOT_BOUND:g}, not below",
         "Theorem 2, eq (52); Section 4 text; Fig. (e)",
-        f"over {window}: RMS tau_c / RMS tau_n < 1 exactly where alpha > "
-        f"d''*, alpha in {', '.join(cell(r['alpha']) for r in own)}",
+        f"over {own[0]['late_window']}: RMS tau_c / RMS tau_n < 1 exactly "
+        f"where alpha > d''*, alpha in "
+        f"{', '.join(cell(r['alpha']) for r in own)}",
         f"the T2NFS takes over from alpha = {cell(start('t2nfs'))} on "
         f"(ratio " + ", ".join(f"{cell(r['takeover_ratio'], 3)} at "
                                f"{cell(r['alpha'])}" for r in own) + ")"
@@ -478,32 +360,31 @@ def takeover_from(rows, study=None):
 
 
 def type2_beats_type1(rows, study=None):
-    """Table 1's claim on the learner study's grid: a claim row per alpha
-    of the T2NFS's types part, holding if at every SNR the paired
-    improvement's 95 % interval is > 0 and the improvement >= 1 %."""
+    """Table 1's claim on the learner study's grid: a row per alpha of the
+    T2NFS's types part, holding if at every SNR the paired improvement's
+    95 % interval is > 0 and the improvement >= 1 %."""
     types = [r for r in rows if r["part"] == "types"
              and r["variant"] == "t2nfs"]
     out = []
     for alpha in dict.fromkeys(r["alpha"] for r in types):
         rs = [r for r in types if r["alpha"] == alpha]
-        ok = all(not r["diverged"] and r["improvement_ci_low"] > 0
-                 and r["improvement_pct"] >= 1 for r in rs)
-        measured = "; ".join(
-            f"{cell(r['snr_db'])} dB: diverged" if r["diverged"] else
-            f"{cell(r['snr_db'])} dB: type-1 {cell(r['type1_mse_mean'])}, "
-            f"type-2 {cell(r['type2_mse_mean'])}, improvement "
-            f"{cell(r['improvement_pct'], 3)} % (95 % interval "
-            f"{cell(r['improvement_ci_low'], 3)} to "
-            f"{cell(r['improvement_ci_high'], 3)} %, {r['seeds']} seeds)"
-            for r in rs)
         out.append(_claim(
             f"At alpha = {cell(alpha)} the type-2 T2NFS's MSE is smaller "
-            "than type-1's",
-            "Table 1; Section 4" + ("" if alpha == 0.03 else
-                                    " (the paper's table is at alpha = 0.03)"),
+            "than type-1's", "Table 1; Section 4" + (
+                "" if alpha == 0.03 else
+                " (the paper's table is at alpha = 0.03)"),
             "MSE of dhat over the run, paired over seeds: 95 % interval of "
             "the improvement > 0 and improvement >= 1 %, at every SNR",
-            measured, ok))
+            "; ".join(
+                f"{cell(r['snr_db'])} dB: diverged" if r["diverged"] else
+                f"{cell(r['snr_db'])} dB: type-1 {cell(r['type1_mse_mean'])}"
+                f", type-2 {cell(r['type2_mse_mean'])}, improvement "
+                f"{cell(r['improvement_pct'], 3)} % (95 % interval "
+                f"{cell(r['improvement_ci_low'], 3)} to "
+                f"{cell(r['improvement_ci_high'], 3)} %, {r['seeds']} seeds)"
+                for r in rs),
+            all(not r["diverged"] and r["improvement_ci_low"] > 0
+                and r["improvement_pct"] >= 1 for r in rs)))
     return out
 
 

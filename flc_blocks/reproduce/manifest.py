@@ -1,13 +1,10 @@
 """The manifest of a reproduction: what made its files, and which they are.
 
-`reproduce` writes ``manifest.json`` into its folder last, from
-`provenance` and the folder's files: the package and its version, the git
-commit when the package runs from a checkout (and whether tracked files
-differ from it), the command line, the full configuration used (every
-field of the `Study`, every loop parameter with its value), the seeds, the
-versions of the libraries that compute, and each file with its SHA-256.
-`flc_blocks.reproduce.folder` reads it back: a later run replaces only the
-files a manifest lists, unchanged since.
+``manifest.json``, written last: the package and its version, the git
+commit of a checkout (or, installed, what was installed), the command
+line, the whole configuration, the seeds, the libraries' versions, each
+file with its SHA-256.  `flc_blocks.reproduce.folder` reads it back: a
+later run replaces only the files it lists, unchanged since.
 """
 
 import dataclasses
@@ -30,16 +27,7 @@ _LIBRARIES = ("control", "numpy", "scipy", "numba", "matplotlib")
 
 
 def sha256(path):
-    """The SHA-256 of a file's bytes, as hex.
-
-    Examples
-    --------
-    >>> import tempfile, pathlib
-    >>> p = pathlib.Path(tempfile.mkdtemp()) / "f"
-    >>> _ = p.write_bytes(b"")
-    >>> sha256(p)[:16]
-    'e3b0c44298fc1c14'
-    """
+    """The SHA-256 of a file's bytes, as hex."""
     h = hashlib.sha256()
     with open(path, "rb") as f:
         for chunk in iter(lambda: f.read(1 << 20), b""):
@@ -100,26 +88,13 @@ def _plain(value):
 
 
 def provenance(study, command=None):
-    """What a reproduction of ``study`` records about itself.
-
-    Parameters
-    ----------
-    study : Study
-        The settings run.
-    command : list of str, optional
-        The command line as given (the program's name first); None when
-        `reproduce` is called from Python.
-
-    Returns
-    -------
-    dict
-        ``package``, ``version``, ``git`` (``commit``, ``dirty``; None
-        outside a checkout, and then ``installed``: the installed
-        distribution's ``version``, ``location`` and ``from``, where it was
-        installed from), ``command``, ``configuration`` (every field of the
-        study), ``parameters`` (every
-        loop parameter's value, the paper's and the overrides), ``seeds``,
-        ``python`` and ``libraries`` (versions).
+    """What a reproduction of ``study`` records about itself: ``package``,
+    ``version``, ``git`` (``commit``, ``dirty``; None outside a checkout,
+    and then ``installed``: the installed distribution's ``version``,
+    ``location`` and ``from``, where pip installed it from), ``command`` (as
+    given, or None from Python), ``configuration`` (every field of the
+    study), ``parameters`` (every loop parameter's value), ``seeds``,
+    ``python`` and ``libraries`` (versions).
 
     Examples
     --------
@@ -150,20 +125,8 @@ def provenance(study, command=None):
 
 
 def write_manifest(folder, info):
-    """Write ``manifest.json``: ``info`` and every file of ``folder`` with
-    its SHA-256.
-
-    Parameters
-    ----------
-    folder : pathlib.Path
-        The finished output folder (files only).
-    info : dict
-        `provenance`.
-
-    Returns
-    -------
-    dict
-        What was written.
+    """Write ``manifest.json`` into ``folder``: ``info`` (`provenance`) and
+    every file of the folder with its SHA-256; what was written.
     """
     folder = Path(folder)
     files = {p.name: sha256(p) for p in sorted(folder.iterdir())
@@ -174,18 +137,9 @@ def write_manifest(folder, info):
 
 
 def read_manifest(folder):
-    """The manifest of an earlier reproduction in ``folder``.
-
-    Parameters
-    ----------
-    folder : pathlib.Path
-        A folder.
-
-    Returns
-    -------
-    dict or None
-        The manifest, or None when the folder has none or it is not one
-        (not JSON, no ``files`` mapping of names to checksums).
+    """The manifest of an earlier reproduction in ``folder``, or None when
+    there is none or it is not one (not JSON, no ``files`` mapping of names to
+    checksums).
     """
     path = Path(folder) / MANIFEST
     try:

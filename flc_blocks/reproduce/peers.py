@@ -16,13 +16,13 @@ import numpy as np
 from .. import metrics as m
 from .figures import design_style, small_multiples
 from .report import claim_row, configuration, markdown_table
-from .runner import Case, Part, find, run_part
+from .runner import Case, Part, find
 from .segments import segment_mask
 from .simulation import scenario
 from .study import Study
 
 __all__ = ["PART", "CONTROLLERS", "SNR", "NAME", "TITLE", "CLAIMS",
-           "peer_metrics", "peer_study", "smc_do_against_flc_sldo"]
+           "peer_metrics", "smc_do_against_flc_sldo"]
 
 NAME = "peers"
 TITLE = "The paper's designs beside SMC-DO (Yang, Li & Yu 2013)"
@@ -50,26 +50,11 @@ def _segment_label(a, b, last):
 
 
 def peer_metrics(T, x1, u, segments, late):
-    """Metrics of one response per segment.
-
-    Parameters
-    ----------
-    T, x1, u : array_like
-        Times and the response's x1 and u at them.
-    segments : sequence of (float, float)
-        The segments (start, stop); all half-open but the last
-        (`segment_mask`).
-    late : (float, float)
-        The window of ``late_max_abs_x1`` (reported in the last segment,
-        None in the others).
-
-    Returns
-    -------
-    list of dict
-        One per segment: ``segment``, ``rms_x1`` and ``peak_abs_x1`` (x1
-        over its samples), ``late_max_abs_x1``, ``peak_abs_u``,
-        ``effort_u2`` (the integral of u^2, trapezoidal on the closed
-        segment).
+    """Metrics of one response (times ``T``, its ``x1`` and ``u``) per
+    segment of ``segments`` (half-open but the last): ``segment``, ``rms_x1``
+    and ``peak_abs_x1`` over its samples, ``late_max_abs_x1`` (over ``late``,
+    in the last segment only, None in the others), ``peak_abs_u``,
+    ``effort_u2`` (the integral of u^2, trapezoidal on the closed segment).
 
     Examples
     --------
@@ -139,29 +124,6 @@ def rows(study, results):
                 row[f"snr{snr:g}_diverged"] = len(got) - len(ok)
         out += [{"controller": label} | row for row in base]
     return out
-
-
-def peer_study(study, progress=None):
-    """The peers study's rows (`rows`) for a study's settings.
-
-    Parameters
-    ----------
-    study : Study
-        The reproduction's settings.
-    progress : Progress, optional
-        Where to report runs and stages; silent by default.
-
-    Returns
-    -------
-    list of dict
-        One row per controller (`CONTROLLERS`) and segment.
-
-    Examples
-    --------
-    >>> from flc_blocks.reproduce import Study
-    >>> rows = peer_study(Study.quick(t_end=0.3))            # doctest: +SKIP
-    """
-    return run_part(PART, study, progress)
 
 
 _WHAT = {"peak_abs_x1": "peak |x1|", "late_max_abs_x1": "late max |x1|",

@@ -1,9 +1,8 @@
 """`reproduce`: run every study, judge the claims, write one folder.
 
 The whole run is one plan (`plan`): the controllers, each study's cases
-(`PARTS`), the claims re-judged at alpha = 1 and with the learner off.
-`planned_runs` counts it, the runner makes exactly those runs; a new study
-is one `flc_blocks.reproduce.runner.Part` in `PARTS`.
+(`PARTS`), the claims re-judged at alpha = 1 and with the learner off;
+`planned_runs` counts it and the runner makes exactly those runs.
 """
 
 import time
@@ -31,13 +30,7 @@ PARTS = [table1.PART, sldo_grid.PART, bandwidth.PART, learner.PART,
 
 
 def output_files(parts=None):
-    """The table files `reproduce` writes, beside the figures.
-
-    Examples
-    --------
-    >>> output_files()[:4]
-    ['metrics.csv', 'metrics.md', 'extremes.csv', 'extremes.md']
-    """
+    """The table files `reproduce` writes, beside the figures."""
     names = ["metrics", "extremes"] + [p.name for p in (parts or PARTS)]
     return [f"{n}.{ext}" for n in names for ext in ("csv", "md")] + \
         [CLAIMS_FILE, "REPORT.md", MANIFEST]
@@ -45,19 +38,9 @@ def output_files(parts=None):
 
 def plan(study):
     """Every case `reproduce` runs, by stage: ``controllers``, each part's
-    name, ``theory`` (FLC-SLDO and Table 1 at alpha = 1 when the study's
+    name, ``theory`` (FLC-SLDO and Table 1 at alpha = 1, when the study's
     alpha is below Theorem 2's bound), ``learner_off`` (FLC-SLDO with the
     learner off).
-
-    Parameters
-    ----------
-    study : Study
-        The settings.
-
-    Returns
-    -------
-    dict
-        stage -> list of `flc_blocks.reproduce.runner.Case`.
     """
     out = {"controllers": controller_cases(
         study, stage="the four controllers on the paper's scenario")}
@@ -76,42 +59,16 @@ def plan(study):
 
 
 def planned_runs(study):
-    """The runs `reproduce` makes, counted before the first (`plan`).
-
-    Examples
-    --------
-    >>> planned_runs(Study()) > planned_runs(Study.quick())
-    True
-    """
+    """The runs `reproduce` makes, counted before the first (`plan`)."""
     return sum(count(cases) for cases in plan(study).values())
 
 
 def theory_check(study, ev, rows, responses, table1_rows):
-    """Re-judge the failing claims that involve the learner at alpha = 1.
-
-    Theorem 2 asks alpha > d''* (0.375 for the paper's multi-sine); the
-    paper runs alpha = 0.03.  Each claim that does not hold at the study's
-    alpha is judged again on FLC-SLDO (and Table 1) at `THEORY_ALPHA`.
-
-    Parameters
-    ----------
-    study : Study
-        The reproduction's settings.
-    ev : Evidence
-        The study's evidence.
-    rows : list of dict
-        Its judged claims; each gets the column ``at_theory_alpha``.
-    responses : dict
-        FLC-SLDO's response at alpha = 1 (empty above the bound).
-    table1_rows : list of dict
-        Table 1 at alpha = 1.
-
-    Returns
-    -------
-    list of dict
-        ``rows`` with ``at_theory_alpha``: "holds" or "does not hold" with
-        the numbers, "no learner involved", a study's own note, or empty
-        where the claim holds.
+    """The claims ``rows`` with ``at_theory_alpha``: each failing claim that
+    involves the learner judged again on FLC-SLDO (``responses``) and Table 1
+    (``table1_rows``) at alpha = `THEORY_ALPHA`, above Theorem 2's bound
+    d''* = 0.375 ("holds" or "does not hold" with the numbers); "no learner
+    involved", a study's own note, or empty where the claim holds.
     """
     alpha = study.value("alpha")
     names = {r["name"] for r in rows if r["holds"] == "no" and r["learner"]
@@ -148,26 +105,10 @@ _OWN_LEARNER_CLAIMS = ("table1_type2_better", "table1_magnitude")
 
 
 def learner_off_check(study, ev, rows, responses):
-    """Judge the paper's claims that involve the learner again with it
-    switched off (alpha = `flc_blocks.reproduce.ablation.OFF`).
-
-    Parameters
-    ----------
-    study : Study
-        The reproduction's settings.
-    ev : Evidence
-        The study's evidence.
-    rows : list of dict
-        Its judged claims; each gets the column ``learner_off``.
-    responses : dict
-        FLC-SLDO's response with the learner off.
-
-    Returns
-    -------
-    list of dict
-        ``rows`` with ``learner_off``: the verdict and numbers without the
-        learner, for the paper's claims on FLC-SLDO's responses; empty for
-        the others.
+    """The claims ``rows`` with ``learner_off``: the verdict and numbers
+    of the paper's claims on FLC-SLDO judged again with its learner off
+    (``responses``, alpha = `flc_blocks.reproduce.ablation.OFF`); empty for
+    the others (Table 1's compare the learners themselves).
     """
     wanted = {r["name"] for r in rows if r["learner"]
               and r["source"] == "paper"
@@ -192,11 +133,10 @@ def learner_off_check(study, ev, rows, responses):
 def reproduce(out, study=None, progress=None, command=None, full_run=None):
     """Run the whole study and write its files into the folder ``out``.
 
-    Everything is written into a hidden folder beside ``out``, moved into
-    place at the end, so a failed or interrupted run leaves ``out`` as it
-    was (`flc_blocks.reproduce.folder`).  An existing ``out`` is replaced
-    only if it is empty or every file in it is one an earlier reproduction
-    wrote, as its manifest.json lists (`flc_blocks.reproduce.manifest`).
+    Everything is written into a hidden folder beside ``out`` and moved into
+    place at the end, so a failed or interrupted run leaves ``out`` as it was;
+    an existing ``out`` is replaced only if it is empty or holds only files an
+    earlier reproduction's manifest.json lists (`flc_blocks.reproduce.folder`).
 
     Parameters
     ----------
@@ -205,20 +145,19 @@ def reproduce(out, study=None, progress=None, command=None, full_run=None):
     study : Study, optional
         The paper's by default.
     progress : {"bar", "lines", "off"} or bool, optional
-        How to show progress on stderr (`flc_blocks.reproduce.Progress`);
-        True is "bar", False "off"; by default a bar on a terminal, a line
-        per stage otherwise.
+        How to show progress on stderr (True "bar", False "off"); by default a
+        bar on a terminal, a line per stage otherwise.
     command : list of str, optional
         The command line that asked for the run, for the manifest.
     full_run : path-like, optional
-        A full run's folder whose claims.csv a shorter run's REPORT.md is
-        compared with; the committed full run (package data) by default.
+        A full run's folder whose verdicts a shorter run's REPORT.md compares
+        with; the committed full run's (package data) by default.
 
     Returns
     -------
     dict
-        ``files`` (names written), ``claims``, ``metrics``, ``extremes``,
-        each study's rows under its name, ``folder`` (the path written),
+        ``files`` (names written), ``claims``, each table's rows under its
+        name (``metrics``, ``extremes``, each study's), ``folder``,
         ``seconds`` (wall time) and ``runs`` (``planned``, ``made``,
         ``skipped``: those a diverged noise-free run left unmade).
 

@@ -1,16 +1,11 @@
 """The designs side by side on real plants (`flc_blocks.plants`).
 
-Each plant runs every design on a disturbance profile of its own scale (a
-step, a ramp and a slow sinusoid), noise-free, with sensor noise at the
-sensors' resolution (one Gaussian sample per step, seed ``study.seed``),
-and with the noise and the actuator limit ``u_max`` in the loop (the
-designs seeing the applied input).  The gains follow one stated rule
-(`design`; docs/reproduction.md, "The real plants", derives it): the
-controller's poles all at the plant's bandwidth, every other parameter the
-paper's, time-scaled.  The SLDO designs run with three learners
-(`_LEARNERS`): the paper's T2NFS scaled by the rule, the same T2NFS on
-signals scaled to the paper's units (`flc_blocks.sldo.learner_scaling`),
-and the learner off.
+Each plant runs every design on a disturbance profile of its own scale,
+noise-free, with sensor noise (one Gaussian sample per step, seed
+``study.seed``), and with the noise and the actuator limit ``u_max`` in
+the loop.  The gains follow one stated rule (`design`, derived in
+docs/reproduction.md, "The real plants"); the SLDO designs run with three
+learners (`_LEARNERS`).
 """
 
 import math
@@ -74,14 +69,11 @@ _SCALED_LEARNER = {"alpha": (1, False), "sgn_delta": (0, False)}
 
 
 def _exponent(name, scaled=False):
-    """(time exponent, scales with d) of a parameter that is not a gain.
-
-    A gain row's entry multiplies x_k in an estimate of
-    :math:`d_j^{(i)}`, so it carries the rate :math:`s^{-(i + 1 + j - k)}`:
-    the BNDO's ``l<k>`` (channel 1's row: the paper's l1, a rate, l2 a
-    number) and ``l<j>_<k>`` (i = 0); the higher-order observer's
-    ``<letter><i>`` (channel 1) and ``<letter><i>_<j>``, the letter a, b,
-    c, ... naming k = 1, 2, 3, ....
+    """(time exponent, scales with d) of a parameter that is not a gain:
+    from `_SCALING`, or for an observer's gain row from its units (an entry
+    multiplying x_k in an estimate of d_j^(i) is a rate s^-(i + 1 + j - k):
+    the BNDO's ``l<k>``, ``l<j>_<k>``; the higher-order observer's
+    ``<letter><i>[_<j>]``, the letter a, b, c, ... naming k = 1, 2, 3, ...).
     """
     channel = re.fullmatch(r"(.+)_\d+", name)    # channel j's SLDO
     base = channel[1] if channel and channel[1] in _SCALING else name
@@ -134,25 +126,8 @@ def scales(plant, setup):
 
 
 def kinds(plant=None):
-    """The designs of `DESIGNS` that `flc_blocks.closed_loop` builds.
-
-    Parameters
-    ----------
-    plant : RealPlant, optional
-        Only those it builds for this plant's model (a kind that
-        closed_loop refuses with a ValueError is left out; every kind of
-        `DESIGNS` builds for every model of the chain form today).
-
-    Returns
-    -------
-    list of str
-        Kinds, in the order of `DESIGNS`.
-
-    Examples
-    --------
-    >>> from flc_blocks.plants import dc_motor
-    >>> kinds(dc_motor())
-    ['flc', 'flc-i', 'flc-bndo', 'flc-sldo', 'flc-sldo-hodo', 'flc-hodo']
+    """The designs of `DESIGNS` that `flc_blocks.closed_loop` builds (for
+    ``plant``'s model, if given), in their order.
     """
     out = []
     for kind in DESIGNS:
@@ -168,35 +143,20 @@ def kinds(plant=None):
 
 
 def design(kind, model, bandwidth, scale, **loop):
-    """The parameters of ``kind`` for a plant, by the module's rule.
+    """The run-time parameters of ``kind`` for a plant, by the rule of
+    docs/reproduction.md ("The real plants"): the controller's poles all at
+    ``-bandwidth``, every other parameter the paper's, time-scaled (a rate by
+    sigma = bandwidth / sqrt 3, a time over it; alpha and sgn_delta also by
+    the disturbance's ``scale``, a number or ``{channel: scale}``, over the
+    paper's step 0.5).
 
-    Parameters
-    ----------
-    kind : str
-        A kind of `flc_blocks.closed_loop`.
-    model : Model
-        The plant's model.
-    bandwidth : float
-        :math:`\\omega` [rad/s], where the controller's poles go.
-    scale : float or dict
-        The plant's disturbance scale (the paper's: 0.5), or each
-        channel's, ``{j: scale}``: a parameter scaled by it takes its
-        channel's (the suffix ``_j``, else the model's first channel).
-    **loop
-        `flc_blocks.closed_loop`'s keywords of the loop to be run (e.g.
-        ``actuator=``, ``applied_u=``), whose parameters it then includes.
-
-    Returns
-    -------
-    dict
-        The loop's parameters (``closed_loop(kind, model=model).params``,
-        the blocks' names), to run it with: ``fb.simulate(loop, ...,
-        params=...)``.  They leave the initial state of a plant at rest at
-        the origin unchanged (observers start from dhat(0) = 0).
+    ``**loop`` are `flc_blocks.closed_loop`'s keywords of the loop to be run
+    (e.g. ``actuator=``), whose parameters are then included.  The values
+    leave a plant at rest at the origin at rest (observers start from
+    dhat(0) = 0).
 
     Examples
     --------
-    >>> from flc_blocks.plants import supply_vessel
     >>> p = design("flc-bndo", supply_vessel().model(), 0.1, 0.5)
     >>> {k: round(v, 4) for k, v in sorted(p.items())}
     {'k1': 0.01, 'k2': 0.2, 'l1': 0.2887, 'l2': 0.0}
@@ -224,18 +184,9 @@ def design(kind, model, bandwidth, scale, **loop):
 
 
 def vessel_current(T):
-    """The current profile of the vessel study [m/s].
-
-    Parameters
-    ----------
-    T : array_like
-        Times [s].
-
-    Returns
-    -------
-    ndarray
-        0.3 m/s from 150 s, a ramp to 0.6 m/s over 600-900 s, held, and
-        0.5 + 0.1 cos(2 pi (t - 1200) / 300) from 1200 s (continuous).
+    """The vessel study's current [m/s]: 0.3 m/s from 150 s, a ramp to
+    0.6 m/s over 600-900 s, held, and 0.5 + 0.1 cos(2 pi (t - 1200) / 300) from
+    1200 s.
 
     Examples
     --------
@@ -249,18 +200,9 @@ def vessel_current(T):
 
 
 def motor_load(T):
-    """The load-torque profile of the DC-motor study [N m].
-
-    Parameters
-    ----------
-    T : array_like
-        Times [s].
-
-    Returns
-    -------
-    ndarray
-        0.02 N m from 0.05 s, a ramp to 0.04 N m over 0.2-0.3 s, held, and
-        0.03 + 0.01 cos(2 pi 5 (t - 0.4)) from 0.4 s (continuous).
+    """The DC-motor study's load torque [N m]: 0.02 N m from 0.05 s, a
+    ramp to 0.04 N m over 0.2-0.3 s, held, and 0.03 + 0.01 cos(2 pi 5 (t -
+    0.4)) from 0.4 s.
 
     Examples
     --------
@@ -274,27 +216,9 @@ def motor_load(T):
 
 
 def plant_loop(kind, plant, **keywords):
-    """A loop of a real plant: ``kind`` designed on ``plant``'s model (the
-    one builder of the real-plant cases).
-
-    Parameters
-    ----------
-    kind : str
-        A kind of `flc_blocks.closed_loop`.
-    plant : RealPlant
-        The plant.
-    **keywords
-        `flc_blocks.closed_loop`'s (``noise``, ``actuator``, ``dt``, ...).
-
-    Returns
-    -------
-    control.InterconnectedSystem
-        The loop.
-
-    Examples
-    --------
-    >>> plant_loop("flc", dc_motor()).input_labels
-    ['d2', 'd3']
+    """A loop of ``kind`` designed on ``plant``'s model, with
+    `flc_blocks.closed_loop`'s ``**keywords``: the one builder of the
+    real-plant cases.
     """
     return build_loop(kind, model=plant.model(), **keywords)
 
@@ -392,20 +316,9 @@ def rows(study, results):
 
 
 def plant_study(study, progress=None):
-    """The plant study's rows (`rows`) for a study's settings.
-
-    Parameters
-    ----------
-    study : Study
-        The settings (its horizon shortens the plants' under ``--quick``;
-        its seed draws the noise).
-    progress : Progress, optional
-        Where to report runs and stages; silent by default.
-
-    Returns
-    -------
-    list of dict
-        The rows.
+    """The plant study's rows (`rows`) for a study's settings (its
+    horizon shortens the plants' under ``--quick``; its seed draws the
+    noise).
     """
     return run_part(PART, study, progress)
 

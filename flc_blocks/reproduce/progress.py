@@ -1,31 +1,19 @@
-"""Progress of a reproduction: a bar on a terminal, a line per stage
-otherwise; and the time a run will take.
+"""Progress of a reproduction, and the time it will take.
 
-`Progress` counts simulation runs and names stages.  Three modes:
-
-* ``"bar"``: a `tqdm` bar (``pip install ".[progress]"``), or a plain
-  one-line bar without tqdm, redrawn in place; the default when stderr is a
-  terminal;
-* ``"lines"``: one line per stage (``[  12 s, ~40 s left] Table 1, 40
-  dB``), nothing redrawn, the default when stderr is not a terminal (a log,
-  CI);
-* ``"off"``: nothing.
-
-The total is the runs the reproduction's cases make, counted before the
-first (`flc_blocks.reproduce.runner.count`).  The time left counts
-compiling apart from running: the runner times each program's first use
-(`timed`), so the estimate is the pace of the runs so far times the runs
-left plus the mean time of a program's first use times the programs not
-used yet; on an empty cache the compiles are most of a run's time.  `note`
-writes a line beside the bar, e.g. that a loop's program was compiled.
-
-`estimate` and `record` keep seconds per simulated second of the runs of
-earlier reproductions on this machine, per loop realization, in the disk
-cache (``reproduce_timings.json``), so the command line can say before a
-long run how long it will take.
+`Progress` counts simulation runs and names stages: a bar on a terminal
+(`tqdm` if installed, ``pip install ".[progress]"``, else a plain one-line
+bar), a line per stage otherwise (``[  12 s, ~40 s left] Table 1``), or
+nothing.  The total is the runs of the reproduction's plan, counted before
+the first; the count is the runs made, never clamped.  The time left counts
+compiling apart: the pace of the runs so far times the runs left, plus the
+mean first use of a program (its compiling or loading, `timed`) times the
+programs not used yet.  `estimate` and `record` keep the seconds per
+simulated second of this machine's last reproduction per realization, in
+the disk cache (``reproduce_timings.json``).
 """
 
 import json
+import os
 import sys
 import time
 
@@ -53,32 +41,10 @@ def duration(seconds):
 
 
 class Progress:
-    """Runs done and the current stage, on stderr.
-
-    Parameters
-    ----------
-    total : int
-        Number of simulation runs expected, all of them: it never changes.
-    mode : {"bar", "lines", "off"}, optional
-        See the module's docstring; by default ``"bar"`` when the stream is a
-        terminal, else ``"lines"``.
-    stream : file, optional
-        Where to write; ``sys.stderr`` by default.
-    programs : collection, optional
-        The programs (`flc_blocks.reproduce.runner.program_key`) the runs
-        use, for the time left.
-
-    Examples
-    --------
-    >>> import io
-    >>> out = io.StringIO()
-    >>> p = Progress(3, mode="lines", stream=out)
-    >>> p.stage("Table 1")
-    >>> p.advance(3)
-    >>> p.close()
-    >>> out.getvalue().split("] ")[1]
-    'Table 1\\n'
-    """
+    """Runs done and the current stage, on ``stream`` (stderr): ``total``
+    the runs expected, ``mode`` "bar" (default on a terminal), "lines"
+    (otherwise) or "off", ``programs`` the programs the runs use
+    (`flc_blocks.reproduce.runner.program_key`), for the time left."""
 
     def __init__(self, total, mode=None, stream=None, programs=()):
         self.stream = sys.stderr if stream is None else stream
@@ -87,12 +53,11 @@ class Progress:
             mode = "bar" if tty else "lines"
         if mode not in MODES:
             raise ValueError(f"mode: must be one of {MODES}, got {mode!r}")
-        self.mode, self.label = mode, ""
-        self.total, self.done, self.start = int(total), 0, time.time()
-        self.skipped, self.programs = 0, set(programs)
+        self.mode, self.label, self.start = mode, "", time.time()
+        self.total, self.done, self.skipped = int(total), 0, 0
+        self.programs, self._used = set(programs), set()
         self._runs = [0.0, 0]           # seconds and runs of known programs
         self._first = [0.0, 0]          # seconds and count of first uses
-        self._used = set()
         self._tqdm, self._width = None, 0
         if mode == "bar":
             try:
@@ -101,18 +66,10 @@ class Progress:
                 pass
             else:
                 self._tqdm = tqdm(total=self.total, file=self.stream,
-                                  unit="run", dynamic_ncols=True,
-                                  leave=True)
+                                  unit="run", dynamic_ncols=True, leave=True)
 
     def left(self):
-        """Seconds left, or None before a run of a program used already.
-
-        Returns
-        -------
-        float or None
-            The runs' pace times the runs left, plus the mean first use of
-            a program times the programs not used yet.
-        """
+        """Seconds left, or None before a run of a program used already."""
         if not self._runs[1]:
             return None
         first = self._first[0] / self._first[1] if self._first[1] else 0.0
@@ -121,19 +78,9 @@ class Progress:
             first * len(self.programs - self._used)
 
     def timed(self, seconds, runs, program=None):
-        """Count ``runs`` made in ``seconds``; ``program``: the key of a
-        program they used first (its compiling or loading is then the
-        time beyond the pace so far).
-
-        Parameters
-        ----------
-        seconds : float
-            Wall time of the runs.
-        runs : int
-            Their number.
-        program : hashable, optional
-            The program first used by them.
-        """
+        """Count ``runs`` made in ``seconds``; with ``program``, the key of
+        a program they used first, the time beyond the pace so far is its
+        compiling or loading."""
         if program is None:
             self._runs[0] += seconds
             self._runs[1] += runs
@@ -144,19 +91,12 @@ class Progress:
         self._first[1] += 1
 
     def _when(self):
-        left = self.left()
-        elapsed = f"{time.time() - self.start:4.0f} s"
+        left, elapsed = self.left(), f"{time.time() - self.start:4.0f} s"
         return elapsed if left is None else \
             f"{elapsed}, ~{duration(left)} left"
 
     def stage(self, label):
-        """Name what comes next (a study, a cell of it).
-
-        Parameters
-        ----------
-        label : str
-            Shown beside the bar, or written as one line, whole.
-        """
+        """Name what comes next, whole."""
         self.label = label
         if self.mode == "lines":
             self._line(f"[{self._when()}] {label}")
@@ -166,13 +106,7 @@ class Progress:
             self._draw()
 
     def note(self, text):
-        """A line of its own (above the bar), e.g. a compile.
-
-        Parameters
-        ----------
-        text : str
-            The line.
-        """
+        """A line of its own (above the bar), e.g. a compile."""
         if self._tqdm is not None:
             self._tqdm.write(text, file=self.stream)
         elif self.mode == "bar":
@@ -186,54 +120,41 @@ class Progress:
         self.stream.flush()
 
     def advance(self, n=1):
-        """Count ``n`` more runs done.
-
-        Parameters
-        ----------
-        n : int
-            Runs finished since the last call.
-        """
+        """Count ``n`` more runs done."""
         self.done += int(n)
-        if self._tqdm is not None:
-            self._tqdm.update(int(n))
-        elif self.mode == "bar":
-            self._draw()
+        self._moved(n)
 
     def skip(self, n):
         """Count ``n`` runs that cannot be made (their noise-free run
-        diverged): the bar still ends full.
-
-        Parameters
-        ----------
-        n : int
-            The runs.
-        """
+        diverged): the bar still ends full."""
         self.skipped += int(n)
+        self._moved(n)
+
+    def _moved(self, n):
         if self._tqdm is not None:
             self._tqdm.update(int(n))
         elif self.mode == "bar":
-            self._draw()
+            done = self.done + self.skipped
+            k = min(30, int(30 * done / max(self.total, 1)))
+            text = (f"\r[{'#' * k}{'.' * (30 - k)}] {done}/{self.total} "
+                    f"runs, {self._when()}: {self.label}")
+            self.stream.write(text.ljust(self._width))
+            self._width = max(self._width, len(text))
+            self.stream.flush()
 
     def _draw(self):
-        done = self.done + self.skipped
-        k = min(30, int(30 * done / max(self.total, 1)))
-        text = (f"\r[{'#' * k}{'.' * (30 - k)}] {done}/{self.total} "
-                f"runs, {self._when()}: {self.label}")
-        self.stream.write(text.ljust(self._width))
-        self._width = max(self._width, len(text))
-        self.stream.flush()
+        self._moved(0)
 
     def close(self):
-        """End the bar (or write nothing more)."""
+        """End the bar."""
         if self._tqdm is not None:
             self._tqdm.close()
         elif self.mode == "bar":
-            self.stream.write("\n")
-            self.stream.flush()
+            self._line("")
 
 
 def null_progress():
-    """A `Progress` that writes nothing (for the studies run alone)."""
+    """A `Progress` that writes nothing."""
     return Progress(1, mode="off")
 
 
@@ -252,21 +173,8 @@ def _timings():
 
 
 def estimate(study, runs):
-    """Seconds a reproduction of ``study`` making ``runs`` runs will take,
-    by the last one timed on this machine with the same realization.
-
-    Parameters
-    ----------
-    study : Study
-        The settings.
-    runs : int
-        The runs it will make.
-
-    Returns
-    -------
-    float or None
-        None when no reproduction with this realization was timed here.
-    """
+    """Seconds a reproduction of ``study`` making ``runs`` runs takes at the
+    pace of the last one timed here with its realization, or None."""
     rate = _timings()[1].get(_key(study))
     if not isinstance(rate, (int, float)) or isinstance(rate, bool):
         return None
@@ -274,22 +182,13 @@ def estimate(study, runs):
 
 
 def record(study, runs, seconds):
-    """Keep a finished reproduction's seconds per simulated second.
-
-    Parameters
-    ----------
-    study : Study
-        The settings run.
-    runs : int
-        The runs it made.
-    seconds : float
-        Its wall time.
-    """
-    from ..simulation.cache import _replace_text
+    """Keep a finished reproduction's seconds per simulated second."""
     path, data = _timings()
     data[_key(study)] = seconds / max(runs * study.t_end, 1e-9)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        _replace_text(path, json.dumps(data, indent=1, sort_keys=True))
+        part = path.with_name(f".{path.name}.{os.getpid()}")
+        part.write_text(json.dumps(data, indent=1, sort_keys=True))
+        os.replace(part, path)                  # whole or not at all
     except OSError:
         pass                            # no writable cache: no estimate

@@ -1,12 +1,9 @@
 """Writing: CSV and Markdown tables, and the rows every study shares.
 
-`markdown_table` and `write_csv` write any list of rows (dicts with the
-same keys); `claim_row` is a judged claim's row, `tuning_text` a
-derivative realization's tuning as text, `configuration` the line that
-names what a table or figure shows.  This module imports no study: every
-study imports it (`flc_blocks.reproduce.summary` composes REPORT.md).
-Citations of this project's choices point to docs/deviations.md by section
-title.
+`markdown_table` and `write_csv` write any list of rows (dicts), every
+value through `cell` (a missing value one way: "–" in Markdown, an empty
+CSV cell); `claim_row` is a judged claim's row, `configuration` the line
+that names what a table or figure shows.  This module imports no study.
 """
 
 import csv
@@ -14,7 +11,7 @@ import math
 
 import numpy as np
 
-__all__ = ["markdown_table", "write_csv", "cell", "ci_text",
+__all__ = ["markdown_table", "table", "write_csv", "cell", "ci_text",
            "metrics_markdown", "extremes_markdown", "claim_row",
            "tuning_text", "configuration", "SOURCES"]
 
@@ -27,37 +24,11 @@ SOURCES = ("paper", "project")
 
 def claim_row(claim, evidence, criterion, measured, holds, learner,
               source="paper"):
-    """A judged claim's row.
-
-    Parameters
-    ----------
-    claim : str
-        The statement.
-    evidence : str
-        Where it is made (the paper's remark, equation, figure; or this
-        project's study).
-    criterion : str
-        What is measured, over which window, and the threshold.
-    measured : str
-        The numbers.
-    holds : bool
-        The verdict.
-    learner : bool
-        Whether the SLDO's learner is involved (re-judged above Theorem 2's
-        bound when it fails).
-    source : {"paper", "project"}
-        The paper's own sentence, or this project's finding.
-
-    Returns
-    -------
-    dict
-        ``claim``, ``evidence``, ``criterion``, ``measured``, ``holds``
-        ("yes" or "no"), ``learner``, ``source``.
-
-    Examples
-    --------
-    >>> claim_row("x", "Remark 1", "x1 small", "0.1", True, False)["holds"]
-    'yes'
+    """A judged claim's row: ``claim`` (the statement), ``evidence`` (where
+    it is made), ``criterion`` (what is measured, where, the threshold),
+    ``measured`` (the numbers), ``holds`` ("yes" or "no"), ``learner``
+    (whether the SLDO's learner is involved), ``source`` ("paper", its own
+    sentence, or "project", this project's finding).
     """
     if source not in SOURCES:
         raise ValueError(f"source: must be one of {SOURCES}, got {source!r}")
@@ -69,11 +40,6 @@ def claim_row(claim, evidence, criterion, measured, holds, learner,
 def tuning_text(entry):
     """A derivative realization's tuning as text, e.g. ``wf = 50, zeta =
     0.7`` (every key of ``entry`` but ``derivative``).
-
-    Examples
-    --------
-    >>> tuning_text({"derivative": "hodo", "wo": 50.0})
-    'wo = 50'
     """
     return ", ".join(f"{k} = {v:g}" for k, v in entry.items()
                      if k != "derivative")
@@ -81,21 +47,9 @@ def tuning_text(entry):
 
 def configuration(study, kinds=("flc-sldo",)):
     """The line that names what a table or figure shows: the loops'
-    realization, and for each SLDO design its derivative realization with
-    the tuning it uses, the learner and alpha (no parameter the loops do
-    not take).
-
-    Parameters
-    ----------
-    study : Study
-        The reproduction's settings.
-    kinds : sequence of str
-        The designs shown.
-
-    Returns
-    -------
-    str
-        One sentence.
+    realization, and for each design of ``kinds`` its derivative realization
+    with its tuning, the learner and alpha (no parameter the loops do not
+    take).
 
     Examples
     --------
@@ -134,13 +88,8 @@ def configuration(study, kinds=("flc-sldo",)):
 
 def cell(v, digits=4, missing="–"):
     """A value as every table shows it: ``digits`` significant digits,
-    booleans 1/0, infinity "inf", and ``missing`` for None or NaN (no
-    value: not computed, or every run of it diverged).
-
-    Examples
-    --------
-    >>> cell(0.123456), cell(None), cell(float("nan"), missing=""), cell(3)
-    ('0.1235', '–', '', '3')
+    booleans 1/0, infinity "inf", ``missing`` for None or NaN (not computed,
+    or every run of it diverged).
     """
     if v is None or (isinstance(v, (float, np.floating)) and math.isnan(v)):
         return missing
@@ -154,13 +103,8 @@ def cell(v, digits=4, missing="–"):
 
 
 def ci_text(r, key, digits=4, ci_digits=None, mean=None):
-    """A mean and its interval, ``"m (low to high)"``, from a row's
-    `flc_blocks.reproduce.simulation.ci` columns; "–" without the mean.
-
-    Examples
-    --------
-    >>> ci_text({"x_mean": 1.0, "x_ci_low": 0.5, "x_ci_high": 1.5}, "x")
-    '1 (0.5 to 1.5)'
+    """A mean and its interval, ``"m (low to high)"``, from a row's `ci`
+    columns; "–" without the mean.
     """
     m = r.get(mean or f"{key}_mean")
     if cell(m) == "–":
@@ -171,26 +115,9 @@ def ci_text(r, key, digits=4, ci_digits=None, mean=None):
 
 
 def write_csv(path, rows):
-    """Rows (dicts with the same keys) as CSV, 8 significant digits.
-
-    Parameters
-    ----------
-    path : path-like
-        The file to write.
-    rows : list of dict
-        None, NaN (no value: the mean of runs that all diverged, the
-        interval of fewer than two) or a missing key is written as an
-        empty cell, booleans as
-        0/1; the columns are every row's keys, in the order they first
-        appear.
-
-    Examples
-    --------
-    >>> import tempfile, pathlib
-    >>> p = pathlib.Path(tempfile.mkdtemp()) / "t.csv"
-    >>> write_csv(p, [{"a": 1.0, "b": None}])
-    >>> p.read_text()
-    'a,b\\n1,\\n'
+    """Rows as CSV, 8 significant digits, the columns every row's keys in
+    the order they first appear (`cell`; booleans 0/1, a missing value
+    empty).
     """
     with open(path, "w", newline="") as f:
         w = csv.writer(f, lineterminator="\n")
@@ -201,26 +128,8 @@ def write_csv(path, rows):
 
 
 def markdown_table(rows, columns=None):
-    """Rows as a Markdown table.
-
-    Parameters
-    ----------
-    rows : list of dict
-        Table rows, dicts with the same keys.
-    columns : list of str, optional
-        The columns to show; all of the first row's by default.
-
-    Returns
-    -------
-    str
-        4 significant digits, "–" for None, "|" in a cell escaped.
-
-    Examples
-    --------
-    >>> print(markdown_table([{"x": 0.123456, "y": "a|b"}]), end="")
-    | x | y |
-    | --- | --- |
-    | 0.1235 | a\\|b |
+    """Rows as a Markdown table of ``columns`` (all of the first row's by
+    default), 4 significant digits (`cell`), "|" in a cell escaped.
     """
     columns = columns or list(rows[0])
     lines = ["| " + " | ".join(columns) + " |",
@@ -232,20 +141,18 @@ def markdown_table(rows, columns=None):
     return "\n".join(lines) + "\n"
 
 
-def metrics_markdown(rows, study=None):
-    """The file metrics.md: the metrics table and its definitions.
-
-    Parameters
-    ----------
-    rows : list of dict
-        `flc_blocks.reproduce.segment_metrics` rows.
-    study : Study, optional
-
-    Returns
-    -------
-    str
-        The text.
+def table(rows, spec):
+    """Rows as a Markdown table by ``spec``: (heading, key[, digits]) shows
+    a row's value (`cell`), (heading, function) what the function makes of
+    the row.
     """
+    return markdown_table(
+        [{h: k(r) if callable(k) else cell(r.get(k), *d) for h, k, *d in spec}
+         for r in rows], [s[0] for s in spec])
+
+
+def metrics_markdown(rows, study=None):
+    """The file metrics.md: the metrics table and its definitions."""
     from .segments import METRIC_NOTES
     notes = "\n".join(f"- `{k}`: {v}" for k, v in METRIC_NOTES.items())
     return ("# Metrics of x1 per controller and segment\n\n"
@@ -261,19 +168,7 @@ def metrics_markdown(rows, study=None):
 
 
 def extremes_markdown(rows, study=None):
-    """The file extremes.md: every plotted signal's min and max.
-
-    Parameters
-    ----------
-    rows : list of dict
-        `flc_blocks.reproduce.signal_extremes` rows.
-    study : Study, optional
-
-    Returns
-    -------
-    str
-        The text.
-    """
+    """The file extremes.md: every plotted signal's min and max."""
     return ("# Extremes of the plotted signals\n\n"
             + ("" if study is None else configuration(
                 study, ("flc-bndo", "flc-sldo")) + "\n\n")

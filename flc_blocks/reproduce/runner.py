@@ -1,18 +1,16 @@
 """The runner: every study is a list of `Case` run by `run_cases`.
 
-A `Case` is data: a loop, its run-time parameters and its runs (one
-noise-free, a sweep of parameters, seeds at noise levels), with the
-measure kept of each run.  A study (`Part`) is a function giving its cases
-and one making its table rows from their `Result`; its Markdown, figure
-and claims are written on those rows.  `count` gives the runs a list of
-cases makes and `run_cases` makes exactly those, through
-`flc_blocks.simulate_batch`, so the progress total is exact by
-construction.  A run that stops at a non-finite value is diverged: its
-measure is None, counted, never averaged.
+A `Case` is data: a loop, its run-time parameters, its runs (noise-free, a
+sweep, seeds at noise levels) and the measure kept of each.  A study
+(`Part`) gives its cases and makes its rows from their `Result`; `count`
+is the runs of a list of cases, `run_cases` makes exactly those through
+`flc_blocks.simulate_batch`.  A run that stops at a non-finite value is
+diverged: its measure None, counted, never averaged.
 """
 
 import time
 from dataclasses import dataclass, field
+from functools import partial
 
 import numpy as np
 
@@ -29,12 +27,9 @@ _SEEN = set()          # programs run in this process (compiled or loaded)
 
 @dataclass(frozen=True, eq=False)
 class Scenario:
-    """A time grid and inputs other than the paper's (the real plants).
-
-    ``signals``: input name -> values (inputs not named are zero);
-    ``x0``: the plant's initial state; ``hold``: how inputs are realized
-    between samples (`flc_blocks.simulate`'s ``input_hold``).
-    """
+    """A time grid and inputs other than the paper's (the real plants):
+    ``signals`` input name -> values (others zero), the plant's ``x0``,
+    ``hold`` as `flc_blocks.simulate`'s ``input_hold``."""
 
     T: np.ndarray
     signals: dict
@@ -49,10 +44,9 @@ class Case:
     Parameters
     ----------
     labels : dict
-        What the case is (the leading columns of its rows); `find` looks
-        cases up by them.
+        What the case is (its rows' leading columns; `find` looks it up).
     loop : callable
-        ``loop() -> system``; cases that share one callable share the loop.
+        ``loop() -> system``; cases that share the callable share the loop.
     params : dict, optional
         Run-time parameters of every run.
     free : bool
@@ -62,21 +56,17 @@ class Case:
     snr, seeds : tuple of float, int
         ``seeds`` noise runs (seeds 0 .. seeds-1) at each SNR (dB).
     power : dict, optional
-        The labels of the case whose noise-free powers scale this one's
-        noise; its own by default.
-    measure : callable, optional
-        ``measure(response, labels) -> value`` kept of each run (``labels``:
-        the run's, e.g. ``{"snr": 20.0, "seed": 0}``); the response itself
-        by default.
-    noise_measure : callable, optional
-        The noise runs' measure, if not ``measure``.
-    failed : callable, optional
-        ``failed(response, labels) -> value`` kept of a run that stopped
-        (the response up to the fault); None by default.
+        The labels of the case whose noise-free powers scale the noise;
+        its own by default.
+    measure, noise_measure, failed : callable, optional
+        ``f(response, labels) -> value`` kept of a run (``labels`` the
+        run's, e.g. ``{"snr": 20.0, "seed": 0}``): ``measure`` (by default
+        the response itself), ``noise_measure`` of the noise runs if not
+        ``measure``, ``failed`` of a run that stopped (None by default).
     scenario : Scenario, optional
         The paper's scenario on the study's horizon by default.
     states : bool
-        Keep the states (``response.states``).
+        Keep the states.
     stage : str, optional
         Shown by the progress when the case starts.
     """
@@ -106,8 +96,8 @@ class Case:
 class Result:
     """What a `Case` gave: ``free`` the noise-free run's measure, ``power``
     its channel powers, ``sweep`` a measure per entry, ``noisy`` SNR -> a
-    measure per seed; None where a run diverged (or, for the noise runs,
-    could not be made: their noise-free run diverged, ``ran`` False)."""
+    measure per seed; ``ran`` False when the noise runs could not be made
+    (their noise-free run diverged)."""
 
     case: Case
     free: object = None
@@ -123,28 +113,12 @@ class Result:
 
 @dataclass(frozen=True)
 class Part:
-    """One study of the reproduction.
-
-    Parameters
-    ----------
-    name : str
-        Its files are ``name.csv`` and ``name.md``.
-    cases : callable
-        ``cases(study) -> list of Case``.
-    rows : callable
-        ``rows(study, results) -> list of dict``, the table.
-    markdown : callable
-        ``markdown(rows, study) -> str``, the text of ``name.md``.
-    figure : callable, optional
-        ``figure(rows, study, results) -> dict`` of file name -> figure.
-    claims : tuple of callable
-        ``claim(rows, study) -> row, list of rows or None``
-        (`flc_blocks.reproduce.report.claim_row`).
-    title : str, optional
-        Its section's heading in REPORT.md.
-    summary : callable, optional
-        ``summary(rows, study) -> str``, Markdown under that heading.
-    """
+    """One study: ``name`` (its files ``name.csv``, ``name.md``),
+    ``cases(study)``, ``rows(study, results)`` (the table),
+    ``markdown(rows, study)``, and optionally ``figure(rows, study,
+    results) -> {file: figure}``, ``claims`` (``claim(rows, study) -> row,
+    rows or None``), the ``title`` of its section in REPORT.md and
+    ``summary(rows, study)``, Markdown under it."""
 
     name: str
     cases: object
@@ -157,114 +131,47 @@ class Part:
 
 
 def count(cases):
-    """The runs ``cases`` make.
-
-    Examples
-    --------
-    >>> count([Case({}, None, snr=(20.0, 40.0), seeds=5)])
-    11
-    """
+    """The runs ``cases`` make."""
     return sum(c.runs for c in cases)
 
 
 def find(results, **labels):
-    """The first result whose case has ``labels``, or None.
-
-    Examples
-    --------
-    >>> r = Result(Case({"kind": "flc"}, None))
-    >>> find([r], kind="flc") is r, find([r], kind="x")
-    (True, None)
-    """
-    for r in results:
-        if all(r.labels.get(k) == v for k, v in labels.items()):
-            return r
-    return None
+    """The first result whose case has ``labels``, or None."""
+    return next((r for r in results if all(
+        r.labels.get(k) == v for k, v in labels.items())), None)
 
 
 def program_key(loop):
-    """What tells two loops' programs apart for the progress: name, size,
-    time base, outputs."""
+    """What tells two loops' programs apart for the time left."""
     return (loop.name, loop.nstates, loop.ninputs, loop.dt,
             tuple(loop.output_labels))
 
 
 def controller_cases(study, kinds=None, stage=None):
-    """The study's controllers (or ``kinds``) on the scenario, noise-free,
-    each keeping its response."""
-    from functools import partial
+    """The study's controllers (or ``kinds``) noise-free, each keeping its
+    response."""
     return [Case({"kind": k}, partial(study.loop, k),
                  stage=stage if i == 0 else None)
             for i, k in enumerate(kinds or study.controllers)]
 
 
 def run_controllers(study, progress=None, controllers=None):
-    """Simulate the study's controllers on the scenario.
-
-    Parameters
-    ----------
-    study : Study
-        The reproduction's settings.
-    progress : Progress, optional
-        Where to report runs and stages; silent by default.
-    controllers : sequence of str, optional
-        A subset to run; ``study.controllers`` by default.
-
-    Returns
-    -------
-    dict
-        kind -> `control.TimeResponseData` (the loop's outputs).
-
-    Examples
-    --------
-    >>> from flc_blocks.reproduce import Study
-    >>> s = Study.quick(controllers=("flc",), input_hold="linear")
-    >>> list(run_controllers(s))
-    ['flc']
+    """kind -> response of the study's controllers (or ``controllers``) on
+    the scenario.
     """
     return {r.labels["kind"]: r.free for r in run_cases(
         study, controller_cases(study, controllers), progress)}
 
 
 def run_part(part, study, progress=None):
-    """A study's table rows: its cases run (`run_cases`), then its rows.
-
-    Parameters
-    ----------
-    part : Part
-        The study.
-    study : Study
-        The reproduction's settings.
-    progress : Progress, optional
-        Where to report runs and stages; silent by default.
-
-    Returns
-    -------
-    list of dict
-        ``part.rows(study, results)``.
-    """
+    """A study's rows: ``part.rows(study, run_cases(...))``."""
     return part.rows(study, run_cases(study, part.cases(study), progress))
 
 
 def run_cases(study, cases, progress=None, loops=None):
-    """Make the runs of ``cases``, each through `simulate_batch`.
-
-    Parameters
-    ----------
-    study : Study
-        The reproduction's settings (horizon, seeds, initial state, input
-        hold).
-    cases : list of Case
-        What to run, in order.
-    progress : Progress, optional
-        Told each run done, each case's stage, each program's first use.
-    loops : dict, optional
-        ``case.loop`` -> a system built already.
-
-    Returns
-    -------
-    list of Result
-        One per case, in order.
+    """The `Result` of each case, in order, its runs made through
+    `simulate_batch` (``loops``: ``case.loop`` -> its system, built already);
+    ``progress`` is told each run, stage and program's first use.
     """
     progress = progress or null_progress()
     T, d = scenario(study)
@@ -276,12 +183,11 @@ def run_cases(study, cases, progress=None, loops=None):
             progress.stage(case.stage)
         if case.loop not in loops:
             loops[case.loop] = case.loop()
-        loop, sc = loops[case.loop], case.scenario or paper
-        res = Result(case)
+        loop, sc, res = loops[case.loop], case.scenario or paper, Result(case)
         fixed = _inputs(loop, sc)
         if case.free:
-            res.free, r = _batch(loop, sc, [fixed], [case.params], case,
-                                 [{}], progress)[0]
+            res.free, r = _batch(loop, sc, [fixed], case.params, case, [{}],
+                                 progress)[0]
             if r is not None and "n1" in loop.input_labels:
                 res.power = (m.mse(r.outputs["x1"]), m.mse(r.outputs["x2"]))
         if case.sweep:
@@ -292,23 +198,24 @@ def run_cases(study, cases, progress=None, loops=None):
         if case.snr:
             power = res.power if case.power is None else \
                 find(out, **case.power).power
-            if power is None:              # its noise-free run diverged
+            if power is None:                  # the noise-free run diverged
                 res.ran = False
                 progress.skip(len(case.snr) * case.seeds)
-            else:
-                runs = [(s, i) for s in case.snr for i in range(case.seeds)]
-                k = {s: sigma(power, s) for s in case.snr}
+                out.append(res)
+                continue
+            runs = [(s, i) for s in case.snr for i in range(case.seeds)]
+            scale = {s: sigma(power, s) for s in case.snr}
 
-                def noisy(j):
-                    s, i = runs[j]
-                    z = normal(study, i, T.size)
-                    return np.vstack([fixed[0], k[s][0] * z[0],
-                                      k[s][1] * z[1]])
-                got = _batch(loop, sc, noisy, [case.params], case,
-                             [{"snr": s, "seed": i} for s, i in runs],
-                             progress, len(runs), case.noise_measure)
-                for (s, _), (v, _) in zip(runs, got):
-                    res.noisy.setdefault(s, []).append(v)
+            def noisy(j):
+                s, i = runs[j]
+                z = normal(study, i, T.size)
+                return np.vstack([fixed[0], scale[s][0] * z[0],
+                                  scale[s][1] * z[1]])
+            got = _batch(loop, sc, noisy, case.params, case,
+                         [{"snr": s, "seed": i} for s, i in runs], progress,
+                         len(runs), case.noise_measure)
+            for (s, _), (v, _) in zip(runs, got):
+                res.noisy.setdefault(s, []).append(v)
         out.append(res)
     return out
 
@@ -329,18 +236,15 @@ def _hold(loop, how):
 
 def _batch(loop, sc, Us, params, case, labels, progress, nruns=None,
            measure=None):
-    """(measure, response or None) of each run, as they finish, through
-    `simulate_batch`; the first run of a program is timed as its
-    compiling (`Progress.timed`)."""
+    """(measure, response or None) of each run; the first use of a program
+    is timed apart (`Progress.timed`)."""
     from ..loops import initial_state
-    from ..simulate import simulate_batch
+    from ..simulate import program_info, simulate_batch
     key = program_key(loop)
-    new = key not in _SEEN
-    start = time.perf_counter()
+    new, start = key not in _SEEN, time.perf_counter()
     if new:
         _SEEN.add(key)
-        from ..simulate import program_info            # compiles or loads
-        info = program_info(loop)
+        info = program_info(loop)                     # compiles or loads
         if info["origin"] == "compiled":
             progress.note(f"compiled the {loop.name} program ({loop.nstates}"
                           f" states) in {info['seconds']:.1f} s; later runs "
@@ -349,14 +253,11 @@ def _batch(loop, sc, Us, params, case, labels, progress, nruns=None,
     out = [None] * n
     measure = measure or case.measure or (lambda r, _: r)
     for i, r in simulate_batch(
-            loop, sc.T, Us, initial_state(loop, *sc.x0),
-            params[0] if len(params) == 1 else params, nruns=nruns,
-            stream=True, ignore_errors=True, keep_states=case.states,
-            **_hold(loop, sc.hold)):
-        if r.success:
-            out[i] = measure(r, labels[i]), r
-        else:
-            out[i] = case.failed and case.failed(r, labels[i]), None
+            loop, sc.T, Us, initial_state(loop, *sc.x0), params,
+            nruns=nruns, stream=True, ignore_errors=True,
+            keep_states=case.states, **_hold(loop, sc.hold)):
+        out[i] = (measure(r, labels[i]), r) if r.success else \
+            (case.failed and case.failed(r, labels[i]), None)
         progress.advance(1)
     progress.timed(time.perf_counter() - start, n, key if new else None)
     return out

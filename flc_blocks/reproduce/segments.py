@@ -1,17 +1,11 @@
 """Segment metrics and signal extremes.
 
-Segments are the paper's three: no disturbance, the step, the multi-sine
-(0-20, 20-40, 40-60 s at the paper's horizon).  Each is half-open,
-[a, b): the sample at b belongs to the next segment (where d has already
-switched), so no statistic of a segment sees the next one's first sample.
-The last segment ends with the run and keeps its last sample, [a, t_end].
-
-The problem is regulation, so the final value is 0 in every segment, for
-every controller; FLC under the step goes to k2 d / k1 instead, and its
-numbers show that (a settling time equal to the segment's length means "does
-not settle to 0").  The first segment is read as a step from x1(0)
-(``response="step"``), the others as disturbances being rejected
-(``response="return"``), see `flc_blocks.metrics`.
+The paper's three segments (no disturbance, the step, the multi-sine) are
+half-open, [a, b): the sample at b, where d has switched, belongs to the
+next one; the last keeps the run's last sample.  The problem is
+regulation: the final value is 0 everywhere (FLC under the step goes to k2
+d / k1 instead).  The first segment is read as a step from x1(0), the
+others as disturbances rejected (`flc_blocks.metrics`).
 """
 
 import numpy as np
@@ -47,21 +41,8 @@ EXTREME_SIGNALS = ("x1", "x2", "u", "dhat", "tau_c", "tau_n", "q")
 
 
 def segment_mask(T, a, b, last=False):
-    """The samples of the segment [a, b), or [a, b] for the last one.
-
-    Parameters
-    ----------
-    T : numpy.ndarray
-        Time points.
-    a, b : float
-        The segment's start and end.
-    last : bool
-        Keep the sample at b (the run's end).
-
-    Returns
-    -------
-    numpy.ndarray of bool
-        True on the segment's samples.
+    """The samples of the segment [a, b) of ``T``, or [a, b] for the last
+    one (``last``: keep the sample at b, the run's end).
 
     Examples
     --------
@@ -83,31 +64,8 @@ def _masks(study, T):
 
 
 def segment_metrics(responses, study):
-    """The metrics table: one row per controller and segment.
-
-    Parameters
-    ----------
-    responses : dict
-        kind -> response, as `flc_blocks.reproduce.run_controllers` gives.
-    study : Study
-        The reproduction's settings.
-
-    Returns
-    -------
-    list of dict
-        Rows with ``controller``, ``segment`` and the columns of
-        `METRIC_NOTES`.  Final value 0 (regulation) everywhere; segment 1
-        read as a step from x1(0), segments 2 and 3 as disturbances being
-        rejected.
-
-    Examples
-    --------
-    >>> from flc_blocks.reproduce import Study, run_controllers
-    >>> s = Study.quick(controllers=("flc", "flc-i"), input_hold="linear")
-    >>> responses = run_controllers(s)
-    >>> rows = segment_metrics(responses, s)
-    >>> [r["segment"] for r in rows][:3]
-    ['0-1 s', '1-2 s', '2-3 s']
+    """The metrics table of ``responses`` (kind -> response): a row per
+    controller and segment, the columns of `METRIC_NOTES`.
     """
     T, d = scenario(study)
     rows = []
@@ -131,33 +89,9 @@ def segment_metrics(responses, study):
 
 
 def signal_extremes(responses, study):
-    """Smallest and largest value of every plotted signal, with their times.
-
-    The figures are drawn from every sample, so each figure's lines reach
-    exactly these values (a test checks it).
-
-    Parameters
-    ----------
-    responses : dict
-        kind -> response.
-    study : Study
-        The reproduction's settings.
-
-    Returns
-    -------
-    list of dict
-        ``controller``, ``signal``, ``min``, ``t_min_s``, ``max``,
-        ``t_max_s``, for each signal of `EXTREME_SIGNALS` a loop has, and
-        the disturbance ``d`` itself (controller "-").
-
-    Examples
-    --------
-    >>> from flc_blocks.reproduce import Study, run_controllers
-    >>> s = Study.quick(controllers=("flc", "flc-i"), input_hold="linear")
-    >>> responses = run_controllers(s)
-    >>> row = signal_extremes(responses, s)[1]
-    >>> row["controller"], row["signal"], round(row["max"], 4), row["t_max_s"]
-    ('FLC', 'x1', 1.0804, 0.189)
+    """Smallest and largest value, with their times, of every plotted
+    signal (`EXTREME_SIGNALS`) and of d itself (controller "-"): the figures,
+    drawn from every sample, reach exactly these.
     """
     T, d = scenario(study)
     rows = []
@@ -177,25 +111,7 @@ def signal_extremes(responses, study):
 
 
 def find_row(rows, **match):
-    """The first row whose entries equal ``match``, or None.
-
-    Parameters
-    ----------
-    rows : list of dict
-        Table rows, dicts with the same keys.
-    **match
-        Column -> value.
-
-    Returns
-    -------
-    dict or None
-        The row, or None.
-
-    Examples
-    --------
-    >>> find_row([{"a": 1, "b": 2}, {"a": 3, "b": 4}], a=3)
-    {'a': 3, 'b': 4}
-    """
+    """The first row whose entries equal ``match``, or None."""
     for r in rows:
         if all(r.get(k) == v for k, v in match.items()):
             return r

@@ -1,13 +1,11 @@
-"""The paper's scenario (Section 4), the noise of the Monte Carlo, and the
+"""The paper's scenario (Section 4), the Monte Carlo's noise, the
 statistics of its seeds.
 
-Noise (docs/deviations.md, "Measurement noise"): white Gaussian noise on
-the measured x1 and x2, one sample per simulation step, with
-:math:`\\sigma_k = \\sqrt{P_k / 10^{SNR/10}}`, :math:`P_k` the mean power of
-x_k over a noise-free run of the same loop (MATLAB ``awgn(...,
-'measured')``).  Seed i draws the same standard normal sequence for every
-loop, SNR and parameter (common random numbers), so differences between
-designs are paired.
+The noise (docs/deviations.md, "Measurement noise"): white Gaussian noise
+on the measured x1 and x2, one sample per step, sigma_k = sqrt(P_k /
+10^(SNR/10)), P_k the mean power of x_k over the same loop's noise-free
+run; seed i draws the same standard normals for every loop, SNR and
+parameter (common random numbers), so differences are paired.
 """
 
 import math
@@ -22,20 +20,9 @@ __all__ = ["scenario", "sigma", "normal", "interval", "ci",
 
 
 def scenario(study):
-    """Time grid and disturbance of Section 4 on the study's horizon.
-
-    d = 0, then the step 0.5 from ``t_end/3``, then the multi-sine
+    """Time grid (step ``study.step``) and disturbance of Section 4 on the
+    study's horizon: d = 0, the step 0.5 from ``t_end/3``, the multi-sine
     0.25 + 0.15 (sin 0.5t + sin 1.5t) from ``2 t_end/3``.
-
-    Parameters
-    ----------
-    study : Study
-        The reproduction's settings.
-
-    Returns
-    -------
-    T, d : numpy.ndarray
-        Time points (step ``study.step``) and the disturbance at them.
 
     Examples
     --------
@@ -50,43 +37,19 @@ def scenario(study):
 
 
 def sigma(power, snr):
-    """The noise's standard deviations for the channel powers ``power`` at
-    ``snr`` dB.
-
-    Examples
-    --------
-    >>> sigma((1.0, 4.0), 20.0)
-    [0.1, 0.2]
-    """
+    """The noise's standard deviations for the channel powers at ``snr`` dB."""
     return [math.sqrt(p / 10 ** (snr / 10)) for p in power]
 
 
 def normal(study, i, n):
-    """Seed i's standard normal noise, shape (2, n): the same for every
-    loop, SNR and parameter of the study.
-
-    Examples
-    --------
-    >>> from flc_blocks.reproduce import Study
-    >>> normal(Study(), 0, 3).shape
-    (2, 3)
-    """
+    """Seed i's standard normal noise, shape (2, n)."""
     rng = np.random.default_rng(np.random.SeedSequence([study.seed, i]))
     return rng.standard_normal((2, n))
 
 
 def interval(values):
-    """Mean and 95 % Student-t interval of the mean.
-
-    Parameters
-    ----------
-    values : sequence of float
-        The samples.
-
-    Returns
-    -------
-    mean, low, high : float
-        NaN for the interval with fewer than 2 values.
+    """Mean and 95 % Student-t interval of the mean (NaN for the interval
+    of fewer than 2 values).
 
     Examples
     --------
@@ -104,12 +67,7 @@ def interval(values):
 def ci(name, values, mean=None):
     """The interval columns of ``values`` (None, a diverged run, left out):
     ``<mean>`` (``<name>_mean`` by default), ``<name>_ci_low``,
-    ``<name>_ci_high``: the one naming of every study's intervals.
-
-    Examples
-    --------
-    >>> sorted(ci("mse", [1.0, None, 3.0]))
-    ['mse_ci_high', 'mse_ci_low', 'mse_mean']
+    ``<name>_ci_high``, the one naming of every study's intervals.
     """
     m, lo, hi = interval([v for v in values if v is not None])
     return {mean or f"{name}_mean": m, f"{name}_ci_low": lo,
@@ -117,21 +75,8 @@ def ci(name, values, mean=None):
 
 
 def paired_improvement(first, second, base):
-    """Improvement of ``second`` over ``first``, paired over seeds, in %.
-
-    Parameters
-    ----------
-    first, second : sequence of float or None
-        Per seed, e.g. the type-1 and type-2 MSEs (None where a run
-        diverged; such a seed is left out of the pairs).
-    base : float
-        What 100 % is, e.g. the mean of ``first``.
-
-    Returns
-    -------
-    mean, low, high : float
-        100 (first - second) / base, mean over the pairs and its 95 %
-        Student-t interval (`interval`).
+    """100 (first - second) / base, paired over seeds (a seed where either
+    diverged, None, left out): its mean and 95 % interval.
 
     Examples
     --------

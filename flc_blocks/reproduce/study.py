@@ -145,48 +145,16 @@ LEARNER_ALPHAS = (0.03, 0.1, 0.4, 1.0, 3.0)
 
 
 def build_loop(kind, **keywords):
-    """A loop of the reproduction: the one place that builds one.
-
-    Parameters
-    ----------
-    kind : str
-        The design, as `flc_blocks.closed_loop` takes it.
-    **keywords
-        `flc_blocks.closed_loop`'s keywords (``learner=`` a learner block
-        in the SLDO in place of the T2NFS).
-
-    Returns
-    -------
-    control.InterconnectedSystem
-        The loop.
-
-    Examples
-    --------
-    >>> build_loop("flc-bndo").input_labels
-    ['d']
+    """A loop of the reproduction, `flc_blocks.closed_loop` with its
+    keywords (``learner=`` a learner block in place of the T2NFS): the one
+    place that builds one.
     """
     from ..loops import closed_loop
     return closed_loop(kind, **keywords)
 
 
 def format_value(v):
-    """A parameter value as ``--set`` spells it.
-
-    Parameters
-    ----------
-    v : float, int, str, bool or tuple
-        The value.
-
-    Returns
-    -------
-    str
-        The text.
-
-    Examples
-    --------
-    >>> format_value((1.0, 1.0)), format_value(0.03), format_value("sldo")
-    ('1,1', '0.03', 'sldo')
-    """
+    """A parameter value as ``--set`` spells it."""
     if isinstance(v, tuple):
         return ",".join(f"{x:g}" for x in v)
     return f"{v:g}" if isinstance(v, float) else str(v)
@@ -261,22 +229,7 @@ class Study:
     @classmethod
     def quick(cls, **kw):
         """A short study for CI: 3 s horizon, 2 seeds, two bandwidths, two
-        learning rates.
-
-        Parameters
-        ----------
-        **kw
-            Other fields of `Study`.
-
-        Returns
-        -------
-        Study
-            The new settings.
-
-        Examples
-        --------
-        >>> Study.quick().t_end
-        3.0
+        learning rates; ``**kw`` other fields.
         """
         return cls(**({"t_end": 3.0, "seeds": 2, "study_seeds": 2,
                        "bandwidths": (20.0, 50.0),
@@ -355,62 +308,17 @@ class Study:
         return t2 + (self.t_end - t2) / 4, self.t_end
 
     def value(self, name):
-        """A parameter's value in this study.
-
-        Parameters
-        ----------
-        name : str
-            A key of `PAPER_PARAMETERS`.
-
-        Returns
-        -------
-        object
-            The override, or the paper's value.
-
-        Examples
-        --------
-        >>> Study(params={"alpha": 1.0}).value("alpha"), Study().value("l1")
-        (1.0, 5.0)
-        """
+        """A parameter's value in this study: the override, or the paper's."""
         return self.params.get(name, PAPER_PARAMETERS[name])
 
     def with_params(self, **params):
-        """This study with more parameter overrides.
-
-        Parameters
-        ----------
-        **params
-            Values for keys of `PAPER_PARAMETERS`.
-
-        Returns
-        -------
-        Study
-            The new settings.
-
-        Examples
-        --------
-        >>> Study().with_params(alpha=1.0).command()
-        'flc-blocks reproduce --set alpha=1'
-        """
+        """This study with more parameter overrides."""
         return replace(self, params=self.params | params)
 
     def loop(self, kind, *, noise=False, **override):
-        """The closed loop of ``kind`` with this study's parameters.
-
-        Parameters
-        ----------
-        kind : str
-            One of `flc_blocks.KINDS`, `flc_blocks.DESIGN_KINDS` or
-            `flc_blocks.PEER_KINDS`.
-        noise : bool
-            Add the measurement-noise inputs ``n1``, ``n2``.
-        **override
-            Parameters for this loop only.
-
-        Returns
-        -------
-        control.InterconnectedSystem
-            As `flc_blocks.closed_loop` builds it.
+        """The closed loop of ``kind`` with this study's parameters (those the
+        kind takes) and ``**override``; ``noise`` adds the inputs ``n1``, ``n2``
+        (`build_loop`).
 
         Examples
         --------
@@ -429,38 +337,13 @@ class Study:
                           sampled=self.sampled, **p)
 
     def x0(self, loop):
-        """Initial state of a loop: the plant at ``x0``.
-
-        Parameters
-        ----------
-        loop : control.InterconnectedSystem
-            A loop of `loop`.
-
-        Returns
-        -------
-        numpy.ndarray
-            The full initial state (`flc_blocks.initial_state`).
-
-        Examples
-        --------
-        >>> Study().x0(Study().loop("flc-bndo")).tolist()
-        [1.0, 1.0, -5.0]
-        """
+        """The full initial state of a loop: the plant at ``x0``."""
         from ..loops import initial_state
         return initial_state(loop, *self.value("x0"))
 
     def realization(self):
-        """A short name of the loop realization.
-
-        Returns
-        -------
-        str
-            The text.
-
-        Examples
-        --------
-        >>> Study().realization()
-        'continuous (RK4, 1 ms)'
+        """A short name of the loop realization, e.g. "continuous (RK4, 1
+        ms)".
         """
         if not self.dt:
             return "continuous (RK4, 1 ms)"
@@ -468,17 +351,8 @@ class Study:
                                          else "whole loop (RK4)")
 
     def command(self, **changes):
-        """The command line that runs this study (with ``changes``).
-
-        Parameters
-        ----------
-        **changes
-            Fields of `Study` to change first.
-
-        Returns
-        -------
-        str
-            The text.
+        """The command line that runs this study (with ``changes`` to its
+        fields).
 
         Examples
         --------

@@ -1,13 +1,11 @@
 """REPORT.md: the paper's claims, this project's findings, every study.
 
-`report_markdown` composes the report from the judged claims and every
-study's rows.  It keeps two tables apart: "The paper's claims" (only the
-paper's own sentences, each judged on the paper's design; the headline
-counts these alone) and "This project's findings" (inferences from the
-theorems and the studies' results, each named as the project's).  A search
-over realizations is a table, never a claim that holds.  A study run
-shorter or with fewer seeds than the full run (``--quick``) begins with a
-sentence that says so, and marks the claims whose verdict differs from the
+Two tables apart: "The paper's claims" (only the paper's own sentences,
+each judged on the paper's design; the headline counts these alone) and
+"This project's findings" (inferences from the theorems, the studies'
+results; a search over realizations is a table, never a claim that
+holds).  A run shorter or with fewer seeds than the full one begins with a
+sentence that says so and marks each claim whose verdict differs from the
 full run's (`full_run_verdicts`).
 """
 
@@ -82,18 +80,9 @@ def quick_caveat(study):
 
 
 def full_run_verdicts(folder=None):
-    """A full run's verdicts, by (function name, claim).
-
-    Parameters
-    ----------
-    folder : path-like, optional
-        A full run's folder (its ``claims.csv``); the committed full run
-        (`COMMITTED`, installed with the package) by default.
-
-    Returns
-    -------
-    dict
-        (name, claim) -> "yes" or "no"; empty if the file is absent.
+    """A full run's verdicts, (function name, claim) -> "yes" or "no", from
+    ``folder``'s claims.csv, or from the committed full run's installed with
+    the package (`COMMITTED`); empty if the file is absent.
 
     Examples
     --------
@@ -200,35 +189,11 @@ def _findings_table(rows, results):
 
 def report_markdown(study, claim_rows, results, figures, sections=None,
                     part_claims=None, full=None):
-    """The text of REPORT.md.
-
-    Parameters
-    ----------
-    study : Study
-        The reproduction's settings.
-    claim_rows : list of dict
-        Judged claims (`flc_blocks.reproduce.judge`, each with ``source``
-        "paper" or "project"), with the columns ``at_theory_alpha`` and
-        ``learner_off``.
-    results : dict
-        Study name -> rows (``metrics``, ``table1``, ``sldo_grid``,
-        ``bandwidth_noise``, and any added study's; ``ablation`` and
-        ``table1_by_realization`` if run).
-    figures : list of str
-        The figure files written.
-    sections : dict, optional
-        Study name -> (title, its figure files[, its summary]): a section
-        each, linking its files, then the summary's Markdown
-        (`flc_blocks.reproduce.Part` ``title``, ``summary``).
-    part_claims : dict, optional
-        Study name -> the names of its claim functions.
-    full : dict, optional
-        A full run's verdicts (`full_run_verdicts`), for a shorter run.
-
-    Returns
-    -------
-    str
-        The text.
+    """The text of REPORT.md from the judged claims (each with
+    ``at_theory_alpha`` and ``learner_off``), every study's rows
+    (``results``), the figure files, each titled study's section (name ->
+    (title, its figures[, summary])), each study's claim names, and the full
+    run's verdicts ``full`` (`full_run_verdicts` by default).
     """
     from . import ablation, learner
     grid, table1 = results["sldo_grid"], results["table1"]

@@ -67,25 +67,7 @@ def rows(study, results):
 
 
 def noise_study(study, progress=None):
-    """Table 1's rows (`rows`) for a study's settings.
-
-    Parameters
-    ----------
-    study : Study
-        The reproduction's settings.
-    progress : Progress, optional
-        Where to report runs and stages; silent by default.
-
-    Returns
-    -------
-    list of dict
-        One row per SNR.
-
-    Examples
-    --------
-    >>> from flc_blocks.reproduce import Study
-    >>> rows = noise_study(Study.quick())       # doctest: +SKIP
-    """
+    """Table 1's rows (`rows`) for a study's settings."""
     return run_part(PART, study, progress)
 
 
