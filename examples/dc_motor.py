@@ -52,7 +52,7 @@ load = motor_load(T)                 # N m
 signals = motor.inputs(load)         # by the loops' input names: d2, d3
 step_end = np.searchsorted(T, 0.2) - 1
 
-fig, ax = plt.subplots(3, 1, sharex=True, figsize=(8, 9))
+fig, ax = plt.subplots(3, 1, sharex=True, figsize=(9.5, 9))
 ax[0].plot(T, load, "k")
 scales = {i: abs(c) * 0.02 for i, c in motor.channels.items()}  # d2, d3
 print(f"{'design':24s} {'theta at 0.2 s [rad]':>21s} {'peak |V|':>9s}")
@@ -72,8 +72,10 @@ for kind in kinds(motor):           # flc, flc-i, flc-bndo, flc-sldo, ...
         r = fb.simulate(loop, T, U, x0, params=params)
     print(f"{label:24s} {r.outputs['x1'][step_end]:21.4g} "
           f"{np.abs(r.outputs['u']).max():9.4g}")
-    ax[1].plot(T, r.outputs["x1"], label=label)
-    ax[2].plot(T, r.outputs["u"], label=label)
+    style = {"lw": 2.2 if kind.startswith("flc-sldo") else 1.3,
+             "ls": "--" if kind == "flc-sldo-hodo" else "-", "label": label}
+    ax[1].semilogy(T, np.maximum(np.abs(r.outputs["x1"]), 1e-9), **style)
+    ax[2].plot(T, r.outputs["u"], **style)
 k = design("flc", model, 250.0, scales)
 d2, d3 = (motor.channels[i] * 0.02 for i in (2, 3))
 print(f"FLC's offset under 0.02 N m, (k3 d2 + d3) / k1 = "
@@ -81,15 +83,16 @@ print(f"FLC's offset under 0.02 N m, (k3 d2 + d3) / k1 = "
       f"R T_L / K = {R * 0.02 / K:.4g} V")
 
 ax[0].set_ylabel("load torque T_L [N m]")
-ax[1].set_ylabel("shaft angle theta [rad]")
+ax[1].set_ylabel("|shaft angle theta| [rad] (floor 1e-9)")
 ax[2].set_ylabel("voltage V [V]")
 for s in (1, -1):
     ax[2].axhline(s * motor.u_max, color="r", ls="--", lw=0.8)
-ax[1].legend()
+ax[1].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
 for a in ax:
     a.grid(True)
 ax[-1].set_xlabel("time [s]")
 fig.suptitle("DC motor under a load torque, noise-free (red: 12 V supply)")
+fig.tight_layout()
 # beside this script (sphinx-gallery runs it without __file__)
 out = Path(globals().get("__file__", sys.argv[0])).with_suffix(".png")
 fig.savefig(out, dpi=120)

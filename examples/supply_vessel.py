@@ -46,7 +46,7 @@ current = vessel_current(T)          # m/s, the disturbance d = V_c
 rng = np.random.default_rng(0)       # position and speed-log noise
 noise = rng.standard_normal((2, T.size)) * np.array(vessel.noise)[:, None]
 
-fig, ax = plt.subplots(3, 1, sharex=True, figsize=(8, 9))
+fig, ax = plt.subplots(3, 1, sharex=True, figsize=(9.5, 9))
 ax[0].plot(T, current, "k")
 print(f"{'design':10s} {'x1 at 600 s':>12s} {'peak |tau| [kN]':>16s} "
       f"{'over limit, noisy':>18s}")
@@ -62,22 +62,26 @@ for kind in ("flc", "flc-i", "flc-bndo", "flc-sldo"):
     x1_600 = r.outputs["x1"][np.searchsorted(T, 600.0) - 1]
     print(f"{kind:10s} {x1_600:12.4g} "
           f"{np.abs(r.outputs['u']).max() / 1e3:16.4g} {over:18.1%}")
-    ax[1].plot(T, r.outputs["x1"], label=kind.upper())
-    ax[2].plot(T, r.outputs["u"] / 1e3, label=kind.upper())
+    style = {"lw": 1.8 if kind == "flc-sldo" else 1.3, "label": kind.upper()}
+    ax[1].semilogy(T, np.maximum(np.abs(r.outputs["x1"]), 1e-6), **style)
+    ax[2].plot(T, r.outputs["u"] / 1e3, **style)
 k = design("flc", model, 0.1, 0.5)
 print(f"FLC's offset under 0.3 m/s, k2 d / k1 = {k['k2'] * 0.3 / k['k1']:g} m")
 
 ax[0].set_ylabel("current V_c [m/s]")
-ax[1].set_ylabel("position x_N [m]")
+ax[1].set_ylabel("|position x_N| [m] (floor 1e-6)")
 ax[2].set_ylabel("thrust tau [kN]")
+ax[2].set_yscale("symlog", linthresh=10.0)      # nothing clipped
 for s in (1, -1):
     ax[2].axhline(s * vessel.u_max / 1e3, color="r", ls="--", lw=0.8)
-ax[2].set_ylim(-2 * vessel.u_max / 1e3, 2 * vessel.u_max / 1e3)
-ax[1].legend()
+ax[1].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
 for a in ax:
     a.grid(True)
 ax[-1].set_xlabel("time [s]")
-fig.suptitle("Supply vessel in a current, noise-free (red: thrust limit)")
+fig.suptitle("Supply vessel in a current, noise-free (red: the thrust limit; "
+             "the thrust axis linear\nwithin 10 kN, logarithmic beyond, so "
+             "FLC-SLDO's peak is shown, not clipped)")
+fig.tight_layout()
 # beside this script (sphinx-gallery runs it without __file__)
 out = Path(globals().get("__file__", sys.argv[0])).with_suffix(".png")
 fig.savefig(out, dpi=120)

@@ -26,15 +26,15 @@ __all__ = ["FIGURES", "draw_figures", "save_figures", "clip_limit",
 #: Line style of each of the paper's loops: its colour, width and dashes,
 #: so that lines that coincide (FLC, FLC-BNDO and FLC-SLDO before the
 #: step) stay distinguishable, the widest below; FLC-SLDO on top.
-STYLE = {"flc": {"color": "C0", "lw": 4.2, "ls": "-", "zorder": 2},
+STYLE = {"flc": {"color": "C0", "lw": 5.0, "ls": "-", "zorder": 2},
          "flc-i": {"color": "C1", "lw": 1.4, "ls": "-", "zorder": 3},
-         "flc-bndo": {"color": "C2", "lw": 3.0, "ls": (0, (4, 2)),
+         "flc-bndo": {"color": "C2", "lw": 3.4, "ls": (0, (3, 1.5)),
                       "zorder": 4},
-         "flc-sldo": {"color": "C3", "lw": 2.0, "ls": "-", "zorder": 5}}
+         "flc-sldo": {"color": "C3", "lw": 1.8, "ls": "-", "zorder": 5}}
 
 #: Colours of the designs of a study's figure, in order (tab10 without the
 #: red of the headline design).
-_PALETTE = ("C0", "C1", "C2", "C4", "C5", "C6", "C7", "C8", "C9", "k")
+_PALETTE = ("C0", "C1", "C2", "C4", "C5", "C6", "C8", "C9", "k", "C7")
 
 
 def design_style(i, headline=False):

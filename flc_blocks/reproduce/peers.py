@@ -239,7 +239,7 @@ def figure(rows, study, results):
                  "the paper's FLC-SLDO)", fontsize=11, fontweight="bold")
     fig.text(0.5, 0.005, configuration(study, ("flc-bndo", "flc-sldo",
                                                "smc-do")),
-             ha="center", va="bottom", fontsize=7.5, wrap=True)
+             ha="center", va="bottom", fontsize=8, wrap=True)
     fig.tight_layout(rect=(0, 0.05, 1, 1))
     return {"fig_peers_x1.png": fig}
 

@@ -371,11 +371,10 @@ def markdown(rows, study):
 
 
 def figure(rows, study, results):
-    """Each plant's designs noise-free, one row of panels a design: x1,
-    and u on a scale linear within the actuator limit and logarithmic
-    beyond it (no value clipped); ``plants_<name>.png`` -> figure."""
-    figs = {}
-    styles = {"t2nfs": "-", "-": "-", "scaled": "--", "off": ":"}
+    """Each plant's designs noise-free, a row of panels each: x1, and u
+    (linear within a tenth of the actuator limit, logarithmic beyond, when
+    it passes the limit: nothing clipped)."""
+    figs, styles = {}, {"-": "-", "t2nfs": "-", "scaled": "--", "off": ":"}
     for name, setup in setups().items():
         plant = setup.make()
         T, w = horizon(study, setup)
@@ -389,22 +388,24 @@ def figure(rows, study, results):
         axes[1].set_visible(False)
         for i, kind in enumerate(designs):
             ax_x, ax_u = axes[2 + 2 * i], axes[3 + 2 * i]
-            gone = []
+            gone, own = [], "C3" if kind == "flc-sldo" else f"C{i}"
             for res in (r for r in mine if r.labels["kind"] == kind):
                 learner = res.labels["learner"]
-                label = kind if learner == "-" else f"learner {learner}"
                 if res.free is None:
-                    gone.append(label)
+                    gone.append(f"learner {learner}")
                     continue
-                style = {"color": f"C{i}" if kind != "flc-sldo" else "C3",
-                         "ls": styles[learner], "lw": 1.4, "label": label}
+                style = {"ls": styles[learner], "lw": 1.4, "color": {
+                    "scaled": "k", "off": "0.45"}.get(learner, own),
+                    "label": kind if learner == "-" else f"learner {learner}"}
                 ax_x.plot(T, res.free[1], **style)
                 ax_u.plot(T, res.free[2], **style)
             ax_x.set_title(kind + (f" (diverged: {', '.join(gone)})"
                                    if gone else ""), fontsize=9)
             ax_x.set_ylabel(plant.states[0].split(": ")[1], fontsize=8)
             ax_u.set_ylabel(plant.u, fontsize=8)
-            ax_u.set_yscale("symlog", linthresh=plant.u_max)
+            if max([m.peak(ln.get_ydata()) for ln in ax_u.get_lines()]
+                   + [0.0]) > plant.u_max:
+                ax_u.set_yscale("symlog", linthresh=plant.u_max / 10)
             for s in (1, -1):
                 ax_u.axhline(s * plant.u_max, color="r", lw=0.8, ls="--")
             if kind in _LEARNERS:
@@ -414,12 +415,13 @@ def figure(rows, study, results):
             ax.grid(True, lw=0.4)
         for ax in axes[-2:]:
             ax.set_xlabel("time [s]")
-        fig.suptitle(f"{plant.name}, noise-free: x1 (left) and u (right, "
-                     f"red: the actuator limit ±{plant.u_max:g}; linear "
-                     f"inside it, logarithmic beyond, nothing clipped)\n"
-                     f"Configuration: each design placed at "
-                     f"{setup.bandwidth:g} rad/s, a {setup.dt:g} s step, "
-                     f"from rest at the origin", fontsize=9)
+        fig.suptitle(f"{plant.name}, noise-free: x1 (left) and u (right; red:"
+                     f" the actuator limit ±{plant.u_max:.3g})\na u beyond "
+                     "the limit on a scale linear within a tenth of it, "
+                     "logarithmic beyond: nothing clipped\nConfiguration: "
+                     f"each design placed at {setup.bandwidth:g} rad/s, a "
+                     f"{setup.dt:g} s step, from rest at the origin",
+                     fontsize=9)
         fig.tight_layout()
         figs[f"plants_{name}.png"] = fig
     return figs
