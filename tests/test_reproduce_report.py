@@ -189,13 +189,15 @@ def test_learner_starts_in_learner_md(short):
 @pytestmark_short
 def test_no_legend_covers_data_in_any_saved_figure(short):
     """Every figure the reproduction saves, drawn again from its rows: no
-    plotted point inside a legend's box (`figures.legend_overlaps`)."""
+    plotted point inside a legend's or a note's box
+    (`figures.legend_overlaps`)."""
     study, res, out = short
-    from flc_blocks.reproduce.simulation import run_controllers
+    from flc_blocks.reproduce.runner import run_cases, run_controllers
     figs = figures.draw_figures(study, run_controllers(study))
     for part in PARTS:
         if part.figure is not None:
-            figs |= part.figure(res[part.name], study)
+            results = run_cases(study, part.cases(study))
+            figs |= part.figure(part.rows(study, results), study, results)
     saved = {p.name for p in out.glob("*.png")}
     assert set(figs) == saved
     import matplotlib.pyplot as plt

@@ -90,18 +90,9 @@ def _plain(value):
 def provenance(study, command=None):
     """What a reproduction of ``study`` records about itself: ``package``,
     ``version``, ``git`` (``commit``, ``dirty``; None outside a checkout,
-    and then ``installed``: the installed distribution's ``version``,
-    ``location`` and ``from``, where pip installed it from), ``command`` (as
-    given, or None from Python), ``configuration`` (every field of the
-    study), ``parameters`` (every loop parameter's value), ``seeds``,
-    ``python`` and ``libraries`` (versions).
-
-    Examples
-    --------
-    >>> from flc_blocks.reproduce import Study
-    >>> p = provenance(Study.quick(), ["flc-blocks", "reproduce", "--quick"])
-    >>> p["configuration"]["t_end"], p["seeds"]["table1"]
-    (3.0, 2)
+    and then ``installed``: version, folder, where pip installed it from),
+    ``command`` (None from Python), ``configuration`` (every field of the
+    study), ``parameters``, ``seeds``, ``python``, ``libraries``.
     """
     from .. import __version__
     from .study import PAPER_PARAMETERS

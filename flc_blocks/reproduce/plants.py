@@ -143,25 +143,17 @@ def kinds(plant=None):
 
 
 def design(kind, model, bandwidth, scale, **loop):
-    """The run-time parameters of ``kind`` for a plant, by the rule of
-    docs/reproduction.md ("The real plants"): the controller's poles all at
-    ``-bandwidth``, every other parameter the paper's, time-scaled (a rate by
-    sigma = bandwidth / sqrt 3, a time over it; alpha and sgn_delta also by
-    the disturbance's ``scale``, a number or ``{channel: scale}``, over the
-    paper's step 0.5).
-
-    ``**loop`` are `flc_blocks.closed_loop`'s keywords of the loop to be run
-    (e.g. ``actuator=``), whose parameters are then included.  The values
-    leave a plant at rest at the origin at rest (observers start from
-    dhat(0) = 0).
+    """The run-time parameters of ``kind`` for a plant by the rule of
+    docs/reproduction.md ("The real plants"): the poles all at ``-bandwidth``,
+    every other parameter the paper's, time-scaled; alpha and sgn_delta also
+    by the disturbance's ``scale`` (a number, or ``{channel: scale}``).
+    ``**loop``: `flc_blocks.closed_loop`'s keywords of the loop to be run.
 
     Examples
     --------
     >>> p = design("flc-bndo", supply_vessel().model(), 0.1, 0.5)
     >>> {k: round(v, 4) for k, v in sorted(p.items())}
     {'k1': 0.01, 'k2': 0.2, 'l1': 0.2887, 'l2': 0.0}
-    >>> round(design("flc-sldo", supply_vessel().model(), 0.1, 0.5)["eta"], 2)
-    173.21
     """
     w, sigma = bandwidth, bandwidth / _PAPER_W
     p = build_loop(kind, model=model, **loop).params

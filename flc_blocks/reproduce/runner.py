@@ -41,34 +41,17 @@ class Scenario:
 class Case:
     """One loop of a study and the runs made with it.
 
-    Parameters
-    ----------
-    labels : dict
-        What the case is (its rows' leading columns; `find` looks it up).
-    loop : callable
-        ``loop() -> system``; cases that share the callable share the loop.
-    params : dict, optional
-        Run-time parameters of every run.
-    free : bool
-        One noise-free run (its measure; the channel powers of the noise).
-    sweep : tuple of (dict, dict)
-        A run per entry: its labels and its run-time parameters.
-    snr, seeds : tuple of float, int
-        ``seeds`` noise runs (seeds 0 .. seeds-1) at each SNR (dB).
-    power : dict, optional
-        The labels of the case whose noise-free powers scale the noise;
-        its own by default.
-    measure, noise_measure, failed : callable, optional
-        ``f(response, labels) -> value`` kept of a run (``labels`` the
-        run's, e.g. ``{"snr": 20.0, "seed": 0}``): ``measure`` (by default
-        the response itself), ``noise_measure`` of the noise runs if not
-        ``measure``, ``failed`` of a run that stopped (None by default).
-    scenario : Scenario, optional
-        The paper's scenario on the study's horizon by default.
-    states : bool
-        Keep the states.
-    stage : str, optional
-        Shown by the progress when the case starts.
+    ``labels`` say what the case is (its rows' leading columns; `find`
+    looks it up); ``loop()`` builds the system (cases sharing the callable
+    share it); ``params`` are the run-time parameters of every run.  The
+    runs: one noise-free (``free``; its measure, and the channel powers of
+    the noise), one per ``sweep`` entry (its labels and run-time parameters),
+    ``seeds`` at each SNR of ``snr`` (dB), the noise scaled by the noise-free
+    powers of the case with labels ``power`` (its own by default).  Of each
+    run the runner keeps ``measure(response, labels)`` (the response by
+    default; ``noise_measure`` for the noise runs, ``failed`` for a run that
+    stopped).  ``scenario`` replaces the paper's, ``states`` keeps the
+    states, ``stage`` is shown when the case starts.
     """
 
     labels: dict
