@@ -170,7 +170,7 @@ def run_cases(study, cases, progress=None, loops=None):
         fixed = _inputs(loop, sc)
         if case.free:
             res.free, r = _batch(loop, sc, [fixed], case.params, case, [{}],
-                                 progress)[0]
+                                 progress, keep=True)[0]
             if r is not None and "n1" in loop.input_labels:
                 res.power = (m.mse(r.outputs["x1"]), m.mse(r.outputs["x2"]))
         if case.sweep:
@@ -218,9 +218,9 @@ def _hold(loop, how):
 
 
 def _batch(loop, sc, Us, params, case, labels, progress, nruns=None,
-           measure=None):
-    """(measure, response or None) of each run; the first use of a program
-    is timed apart (`Progress.timed`)."""
+           measure=None, keep=False):
+    """(measure, the response if ``keep`` and the run did not stop) of each
+    run; the first use of a program is timed apart (`Progress.timed`)."""
     from ..loops import initial_state
     from ..simulate import program_info, simulate_batch
     key = program_key(loop)
@@ -239,8 +239,8 @@ def _batch(loop, sc, Us, params, case, labels, progress, nruns=None,
             loop, sc.T, Us, initial_state(loop, *sc.x0), params,
             nruns=nruns, stream=True, ignore_errors=True,
             keep_states=case.states, **_hold(loop, sc.hold)):
-        out[i] = (measure(r, labels[i]), r) if r.success else \
-            (case.failed and case.failed(r, labels[i]), None)
+        out[i] = (measure(r, labels[i]), r if keep else None) \
+            if r.success else (case.failed and case.failed(r, labels[i]), None)
         progress.advance(1)
     progress.timed(time.perf_counter() - start, n, key if new else None)
     return out
