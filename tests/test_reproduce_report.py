@@ -207,3 +207,12 @@ def test_no_legend_covers_data_in_any_saved_figure(short):
     finally:
         for fig in figs.values():
             plt.close(fig)
+
+
+def test_every_public_name_of_the_package_resolves():
+    """Each name of ``flc_blocks.reproduce.__all__`` imports from the
+    module the lazy table names."""
+    import importlib
+    package = importlib.import_module("flc_blocks.reproduce")
+    for name in package.__all__:
+        assert getattr(package, name) is not None, name
