@@ -25,6 +25,11 @@ name                meaning
 ``c_s1`` ...        the sliding surface's gains for n >= 3
 ==================  =========================================================
 
+A design's structure is set by blocks (`flc_blocks.controller`'s
+``front=``, ``learner=``): where a study or the command line names it with
+a word (``--set derivative=levant``, ``--set type2=false``), the word is a
+`Setting` (`SETTINGS`), declared here the same way.
+
 This module imports nothing but the standard library, so that the command
 line checks its arguments without importing numpy.
 """
@@ -35,8 +40,10 @@ import numbers
 import re
 from typing import Callable
 
-__all__ = ["Parameter", "Rule", "PARAMETERS", "lookup", "check", "finite",
-           "defaults", "table", "POSITIVE", "REAL", "ABOVE_MINUS_ONE", "WHOLE",
+from .sldo_options import DERIVATIVES, INNOVATIONS
+
+__all__ = ["Parameter", "Rule", "PARAMETERS", "Setting", "SETTINGS",
+           "lookup", "check", "check_setting", "finite", "defaults", "table", "POSITIVE", "REAL", "ABOVE_MINUS_ONE", "WHOLE",
            "UNIT_INTERVAL"]
 
 
@@ -331,6 +338,86 @@ def defaults(*names):
     return out
 
 
+def _bool(name, v):
+    if not isinstance(v, bool):
+        raise TypeError(f"{name}: expected True or False, got {v!r}")
+    return v
+
+
+def _counts(name, v):
+    if not isinstance(v, tuple) or len(v) != 2:
+        raise ValueError(f"{name}: expected two values, got {v!r}")
+    for x in v:
+        if isinstance(x, bool) or not isinstance(x, numbers.Integral):
+            raise TypeError(f"{name}: expected integers, got {v!r}")
+        if x < 1:
+            raise ValueError(f"{name}: must be positive integers, got {v!r}")
+    return v
+
+
+def _reals(name, v):
+    if not isinstance(v, tuple) or len(v) != 2:
+        raise ValueError(f"{name}: expected two values, got {v!r}")
+    return tuple(finite(name, x) for x in v)
+
+
+def _choice(*options):
+    def rule(name, v):
+        if v not in options:
+            raise ValueError(f"{name}: must be one of {options}, got {v!r}")
+        return v
+    return rule
+
+
+@dataclass(frozen=True)
+class Setting:
+    """A design's structure, or the scenario's start, named by a word: its
+    default, rule (a check returning the value), the designs it concerns
+    and a line of doc."""
+    name: str
+    default: object
+    check: Callable
+    rule: str
+    designs: str
+    doc: str
+
+
+#: The settings a study and the command line name beside the parameters.
+SETTINGS = {s.name: s for s in (
+    Setting("x0", (1.0, 1.0), _reals, "two reals", "the scenario",
+            "the plant's initial state x(0) (Section 4)"),
+    Setting("derivative", "filter", _choice(*DERIVATIVES),
+            f"one of {', '.join(DERIVATIVES)}", "FLC-SLDO, SMC-SLDO",
+            "the SLDO's front by name: the BNDO and the filter "
+            "(differentiator), the BNDO and Levant's differentiator, or the "
+            "higher-order observer (hodo(model, wo))"),
+    Setting("n_mf", (3, 3), _counts, "two positive integers", _SLDO,
+            "membership functions per input of the T2NFS, I and J"),
+    Setting("type2", True, _bool, "True or False", _SLDO,
+            "the T2NFS of type 2 (the paper's), else its type-1 downgrade"),
+    Setting("learn_q", True, _bool, "True or False", _SLDO,
+            "q adapted by (34), else held at q(0)"),
+    Setting("innovation", "sldo", _choice(*INNOVATIONS),
+            f"one of {', '.join(INNOVATIONS)}", _SLDO,
+            "what the SLDO's inner BNDO subtracts: its own estimate (under "
+            "which (43) holds) or the BNDO's (the literal reading)"),
+)}
+
+
+def check_setting(name, value):
+    """A value of a parameter (`check`) or of a setting (`SETTINGS`),
+    checked by its rule.
+
+    Examples
+    --------
+    >>> check_setting("n_mf", (2, 3)), check_setting("eta", 5)
+    ((2, 3), 5.0)
+    """
+    if name in SETTINGS:
+        return SETTINGS[name].check(name, value)
+    return check(name, value)
+
+
 def table():
     """The parameters as a markdown table (docs/parameters.md).
 
@@ -344,4 +431,9 @@ def table():
         default = "-" if p.default is None else f"{p.default:g}"
         rows.append(f"| `{p.name}` | {default} | {p.rule.text} | {p.unit} | "
                     f"{p.designs} | {p.doc} |")
+    rows += ["", "| setting | default | rule | designs | meaning |",
+             "| --- | --- | --- | --- | --- |"]
+    for s in SETTINGS.values():
+        rows.append(f"| `{s.name}` | `{s.default!r}` | {s.rule} | "
+                    f"{s.designs} | {s.doc} |")
     return "\n".join(rows) + "\n"

@@ -234,9 +234,9 @@ class RealPlant(Model):
         return out
 
     @property
-    def channels(self):
+    def channel_factors(self):
         """Chain-form channel i -> factor c_i, :math:`d_i = c_i w`, at the
-        plant's parameters."""
+        plant's parameters (`channels` are the channels, as a `Model`'s)."""
         return self.factors(**self.params)
 
     @property
@@ -507,7 +507,7 @@ def supply_vessel(params=None):
     >>> p = supply_vessel()
     >>> round(p.params["M11"]), round(p.params["D11"])
     (6764400, 77071)
-    >>> p.channels, p.u_max, p.lag
+    >>> p.channel_factors, p.u_max, p.lag
     ({1: 1.0}, 1597440.0, 1.0)
     >>> supply_vessel(params={"M11": 7e6}).parameters["M11"].value
     7000000.0
@@ -641,10 +641,10 @@ def dc_motor(params=None):
     >>> p = dc_motor()
     >>> p.to_chain([0.0, 0.0, 1.0]).round(1).tolist()     # 1 A, at rest
     [0.0, 0.0, 8487.2]
-    >>> {i: float(f"{c:.4g}") for i, c in p.channels.items()}
+    >>> {i: float(f"{c:.4g}") for i, c in p.channel_factors.items()}
     {2: -309800.0, 3: 336500.0}
     >>> heavy = dc_motor(params={"J_m": 2 * 3.2284e-6})
-    >>> {i: float(f"{c:.4g}") for i, c in heavy.channels.items()}
+    >>> {i: float(f"{c:.4g}") for i, c in heavy.channel_factors.items()}
     {2: -154900.0, 3: 84140.0}
     """
     return RealPlant(

@@ -125,8 +125,8 @@ def test_dc_motor_map_carries_the_physical_equations():
                                    atol=1e-9 * np.abs(want).max())
         np.testing.assert_allclose(p.to_physical(p.to_chain(xp)), xp,
                                    rtol=1e-12)
-    assert p.channels[3] == pytest.approx(-CTMS["b"] / CTMS["J"]
-                                          * p.channels[2], rel=1e-15)
+    assert p.channel_factors[3] == pytest.approx(-CTMS["b"] / CTMS["J"]
+                                          * p.channel_factors[2], rel=1e-15)
 
 
 def _step_analytic(num, t):
@@ -318,7 +318,7 @@ def test_motor_study_rows(study_rows):
     assert {k for k, _ in rows} == {"flc", "flc-i", "flc-bndo", "flc-sldo",
                                     "flc-sldo-hodo", "flc-hodo"}
     k = _design("flc", p, 250.0, 1.0)
-    d2, d3 = p.channels[2] * 0.02, p.channels[3] * 0.02
+    d2, d3 = p.channel_factors[2] * 0.02, p.channel_factors[3] * 0.02
     offset = (k["k3"] * d2 + d3) / k["k1"]
     assert rows["flc", False]["x1_step_end"] == pytest.approx(offset,
                                                               rel=1e-9)
@@ -370,7 +370,7 @@ def test_motor_flc_offset_is_the_derived_one(motor_runs):
     1e-9 relative."""
     p, out = motor_runs
     r, k = out["flc"]
-    d2, d3 = p.channels[2] * 0.02, p.channels[3] * 0.02
+    d2, d3 = p.channel_factors[2] * 0.02, p.channel_factors[3] * 0.02
     assert r.outputs["x1"][-1] == pytest.approx((k["k3"] * d2 + d3)
                                                 / k["k1"], rel=1e-9)
     assert r.outputs["x3"][-1] == pytest.approx(-d2, rel=1e-9)
@@ -488,9 +488,9 @@ def test_overrides_at_construction_and_the_channels_follow():
     heavy = dc_motor(params={"J_m": J})
     assert heavy.params["J_m"] == J and heavy.params["K_m"] == CTMS["K"]
     assert heavy.parameters["J_m"].source.startswith("given")
-    assert heavy.channels[2] == -1.0 / J
-    assert heavy.channels[3] == pytest.approx(-CTMS["b"] / J
-                                              * heavy.channels[2], rel=1e-15)
+    assert heavy.channel_factors[2] == -1.0 / J
+    assert heavy.channel_factors[3] == pytest.approx(-CTMS["b"] / J
+                                              * heavy.channel_factors[2], rel=1e-15)
     assert dc_motor().chain_disturbances(1.0, params={"J_m": J}) == \
         heavy.chain_disturbances(1.0)
     v = supply_vessel(params={"M11": 2 * supply_vessel().params["M11"]})

@@ -8,14 +8,14 @@ values with the names ``loop.params`` uses (``l1``, ``l2``, not
 """
 
 import math
-import numbers
 from dataclasses import dataclass, field, replace
 
-from ..sldo_options import DERIVATIVES, INNOVATIONS, TUNING_NAMES
+from ..parameters import PARAMETERS, SETTINGS, check_setting
+from ..sldo_options import DERIVATIVES, TUNING_NAMES
 
 __all__ = ["Study", "PAPER_PARAMETERS", "OTHER_TUNING", "PAPER_TABLE1", "STEP",
            "LABEL", "INPUT_HOLDS", "THEORY_ALPHA", "D2_BOUND", "LEARNER_ALPHAS",
-           "format_value"]
+           "format_value", "build_loop", "check_setting"]
 
 #: The paper's loops, as `flc_blocks.KINDS` (this module imports no
 #: simulation code, so the command line checks its arguments fast).
@@ -28,19 +28,14 @@ PEER_KINDS = ("smc-do", "smc-sldo")
 #: study).
 DESIGN_KINDS = ("flc-sldo-hodo", "flc-hodo")
 
-#: The paper's parameters (Section 4) and this project's realization
-#: choices (``derivative``, the paper's BNDO and filter, tuned by ``l2``,
-#: ``wf``, ``zeta``; ``wo`` tunes ``derivative="hodo"``, ``L`` and ``h``
-#: ``derivative="levant"``: `flc_blocks.sldo_options`; ``innovation``;
-#: ``sgn_delta`` is delta of (56)); ``x0`` is the plant's initial state.
-#: The same values as the loops' defaults (`flc_blocks.closed_loop`, a test
-#: checks it).
-PAPER_PARAMETERS = {"k1": 3.0, "k2": 5.0, "ki": 3.0, "x0": (1.0, 1.0),
-                    "l1": 5.0, "l2": 0.0, "eta": 10.0, "alpha": 0.03,
-                    "derivative": "filter", "wo": 50.0, "wf": 50.0,
-                    "zeta": 0.7, "n_mf": (3, 3), "type2": True,
-                    "learn_q": True, "innovation": "sldo",
-                    "sgn_delta": 0.05, "L": 10.0, "h": 0.01}
+#: The names a study sets (``--set name=value``), the paper's values
+#: (Section 4) and this project's realization choices by default: the
+#: parameters' and the settings' declarations (`flc_blocks.parameters`).
+PAPER_PARAMETERS = {k: PARAMETERS[k].default if k in PARAMETERS else
+                    SETTINGS[k].default for k in (
+                        "k1", "k2", "ki", "x0", "l1", "l2", "eta", "alpha",
+                        "derivative", "wo", "wf", "zeta", "n_mf", "type2",
+                        "learn_q", "innovation", "sgn_delta", "L", "h")}
 
 #: Each derivative realization's view of the others' tuning parameters:
 #: not to be set with it (``l2`` is also FLC-BNDO's, so it may be; ``wo``
@@ -49,74 +44,12 @@ OTHER_TUNING = {kind: tuple(n for n in TUNING_NAMES
                             if n not in own and n not in ("l2", "wo"))
                 for kind, own in DERIVATIVES.items()}
 
-#: The loops that take each parameter.
-_OBSERVED = ("flc-bndo", "flc-sldo") + PEER_KINDS
+#: The kinds with an SLDO; those whose front the setting ``derivative``
+#: names; those built with the observers' bandwidth ``wo``.
 _SLDO = ("flc-sldo", "smc-sldo", "flc-sldo-hodo")
-_TAKES = {"k1": KINDS + DESIGN_KINDS, "k2": KINDS + DESIGN_KINDS,
-          "ki": ("flc-i",), "l1": _OBSERVED + ("flc-sldo-hodo",),
-          "l2": _OBSERVED, "x0": (), "wo": _SLDO + ("flc-hodo",),
-          "derivative": ("flc-sldo", "smc-sldo")} | \
-    {k: _SLDO for k in PAPER_PARAMETERS
-     if k not in ("k1", "k2", "ki", "x0", "l1", "l2", "wo", "derivative")}
+_FRONTED = ("flc-sldo", "smc-sldo")
+_WO = ("flc-hodo", "flc-sldo-hodo")
 
-
-def check_finite(name, v):
-    """A finite real number (the rule of `flc_blocks.validation`, without
-    importing numpy, so the command line checks its arguments fast)."""
-    if isinstance(v, bool) or not isinstance(v, numbers.Real):
-        raise TypeError(f"{name}: expected a real number, got "
-                        f"{type(v).__name__}")
-    if not math.isfinite(v):
-        raise ValueError(f"{name}: must be finite, got {v}")
-    return float(v)
-
-
-def check_positive(name, v):
-    """A finite number > 0."""
-    if check_finite(name, v) <= 0:
-        raise ValueError(f"{name}: must be positive, got {float(v)}")
-    return float(v)
-
-
-def check_count(name, v):
-    """A positive integer."""
-    if isinstance(v, bool) or not isinstance(v, numbers.Integral) or v < 1:
-        raise ValueError(f"{name}: must be a positive integer, got {v!r}")
-    return int(v)
-
-
-def _bool(name, v):
-    if not isinstance(v, bool):
-        raise TypeError(f"{name}: expected True or False, got {v!r}")
-
-
-def _pair(check):
-    def rule(name, v):
-        if not isinstance(v, tuple) or len(v) != 2:
-            raise ValueError(f"{name}: expected two values, got {v!r}")
-        for x in v:
-            check(name, x)
-    return rule
-
-
-def _choice(*options):
-    def rule(name, v):
-        if v not in options:
-            raise ValueError(f"{name}: must be one of {options}, got {v!r}")
-    return rule
-
-
-#: The rule each parameter's value obeys (the factories check the same
-#: again when the loops are built).
-PARAMETER_RULES = {
-    "k1": check_positive, "k2": check_positive, "ki": check_positive,
-    "x0": _pair(check_finite), "l1": check_positive, "l2": check_finite,
-    "eta": check_positive, "alpha": check_positive,
-    "derivative": _choice(*DERIVATIVES), "wo": check_positive,
-    "wf": check_positive, "L": check_positive, "h": check_positive,
-    "zeta": check_positive, "n_mf": _pair(check_count), "type2": _bool,
-    "learn_q": _bool, "innovation": _choice(*INNOVATIONS),
-    "sgn_delta": check_positive}
 
 #: Table 1 of the paper: SNR (dB) -> (type-1 MSE, type-2 MSE, the paper's
 #: "performance" in percent).
@@ -144,24 +77,34 @@ LABEL = {"flc": "FLC", "flc-i": "FLC-I", "flc-bndo": "FLC-BNDO",
 LEARNER_ALPHAS = (0.03, 0.1, 0.4, 1.0, 3.0)
 
 
-def format_value(v):
-    """A parameter value as ``--set`` spells it.
-
-    Parameters
-    ----------
-    v : float, int, str, bool or tuple
-        The value.
-
-    Returns
-    -------
-    str
-        The text.
-
-    Examples
-    --------
-    >>> format_value((1.0, 1.0)), format_value(0.03), format_value("sldo")
-    ('1,1', '0.03', 'sldo')
+def build_loop(design, *, plant=None, noise=False, actuator=None,
+               sensor=None, delay=None, dt=0, sampled=False, rate=None,
+               name=None):
+    """A loop of the reproduction, the one place that builds one: the
+    design (a `flc_blocks.Controller`, or a kind's with the paper's
+    parameters) with ``plant`` (the design's model by default), the
+    measurement noise's inputs ``n1``, ... (``noise``), the hardware
+    (``actuator``, a quantizer of resolution ``sensor``, ``delay``), in
+    discrete time as `flc_blocks.sample` takes it (``dt``; ``sampled``
+    every block on its own; ``rate`` a sampled-data controller), named
+    ``name`` (the design's kind by default).
     """
+    from ..actuators import quantizer
+    from ..loops import closed_loop, controller, sample
+    from ..plant import measurement_noise
+    ctrl = controller(design) if isinstance(design, str) else design
+    chain = ([measurement_noise(ctrl.model.n)] if noise else []) + (
+        [] if sensor is None else [quantizer(
+            sensor, signals=list(ctrl.model.states))])
+    loop = closed_loop(ctrl, plant, actuator=actuator, sensor=chain or None,
+                       delay=delay, name=name)
+    if dt and (sampled or rate is not None):
+        return sample(loop, dt, rate=rate, per_block=rate is None)
+    return sample(loop, dt) if dt else loop
+
+
+def format_value(v):
+    """A parameter value as ``--set`` spells it."""
     if isinstance(v, tuple):
         return ",".join(f"{x:g}" for x in v)
     return f"{v:g}" if isinstance(v, float) else str(v)
@@ -236,22 +179,7 @@ class Study:
     @classmethod
     def quick(cls, **kw):
         """A short study for CI: 3 s horizon, 2 seeds, two bandwidths, two
-        learning rates.
-
-        Parameters
-        ----------
-        **kw
-            Other fields of `Study`.
-
-        Returns
-        -------
-        Study
-            The new settings.
-
-        Examples
-        --------
-        >>> Study.quick().t_end
-        3.0
+        learning rates; ``**kw`` other fields.
         """
         return cls(**({"t_end": 3.0, "seeds": 2, "study_seeds": 2,
                        "bandwidths": (20.0, 50.0),
@@ -263,7 +191,7 @@ class Study:
             raise ValueError(f"params: unknown parameter(s) {sorted(unknown)};"
                              f" known: {sorted(PAPER_PARAMETERS)}")
         for name, value in self.params.items():
-            PARAMETER_RULES[name](name, value)
+            check_setting(name, value)
         realization = self.value("derivative")
         for name in OTHER_TUNING[realization]:
             if name in self.params:
@@ -330,113 +258,76 @@ class Study:
         return t2 + (self.t_end - t2) / 4, self.t_end
 
     def value(self, name):
-        """A parameter's value in this study.
-
-        Parameters
-        ----------
-        name : str
-            A key of `PAPER_PARAMETERS`.
-
-        Returns
-        -------
-        object
-            The override, or the paper's value.
-
-        Examples
-        --------
-        >>> Study(params={"alpha": 1.0}).value("alpha"), Study().value("l1")
-        (1.0, 5.0)
-        """
+        """A parameter's value in this study: the override, or the paper's."""
         return self.params.get(name, PAPER_PARAMETERS[name])
 
     def with_params(self, **params):
-        """This study with more parameter overrides.
+        """This study with more parameter overrides."""
+        return replace(self, params=self.params | params)
 
-        Parameters
-        ----------
-        **params
-            Values for keys of `PAPER_PARAMETERS`.
-
-        Returns
-        -------
-        Study
-            The new settings.
+    def design(self, kind, model=None, *, learner=None, applied_u=False,
+               **override):
+        """The design of ``kind`` with this study's parameters and settings
+        (those the kind takes) and ``**override``: the front the setting
+        ``derivative`` names, the T2NFS of ``n_mf``, ``type2``,
+        ``learn_q`` (or the ``learner`` block given, its parameters its
+        own), the ``innovation``.
 
         Examples
         --------
-        >>> Study().with_params(alpha=1.0).command()
-        'flc-blocks reproduce --set alpha=1'
+        >>> Study(params={"l1": 6.0}).design("flc-bndo").params["l1"]
+        6.0
         """
-        return replace(self, params=self.params | params)
+        from ..derivatives import hodo, levant_differentiator
+        from ..loops import controller
+        from ..model import paper_model
+        from ..t2nfs import t2nfs
+        values = self.params | override
+
+        def value(k):
+            return values.get(k, PAPER_PARAMETERS[k])
+        front, own = None, learner is None
+        if kind in _FRONTED:
+            front = {"filter": None, "levant": levant_differentiator,
+                     "hodo": lambda: hodo(model or paper_model(),
+                                          value("wo"))}[value("derivative")]
+            front = front and front()
+        if kind in _SLDO and learner is None:
+            learner = t2nfs(n_mf=value("n_mf"), type2=value("type2"),
+                            learn_q=value("learn_q"))
+        structure = dict(front=front, learner=learner,
+                         innovation=value("innovation")) \
+            if kind in _SLDO else {}
+        names = set(controller(kind, model, applied_u=applied_u,
+                               **structure).params)
+        if not own:
+            names -= set(learner.params)
+        names = names & set(PAPER_PARAMETERS) | (
+            {"wo"} if kind in _WO else set())
+        return controller(kind, model, applied_u=applied_u, params={
+            k: value(k) for k in PAPER_PARAMETERS if k in names}, **structure)
 
     def loop(self, kind, *, noise=False, **override):
-        """The closed loop of ``kind`` with this study's parameters.
-
-        Parameters
-        ----------
-        kind : str
-            One of `flc_blocks.KINDS`, `flc_blocks.DESIGN_KINDS` or
-            `flc_blocks.PEER_KINDS`.
-        noise : bool
-            Add the measurement-noise inputs ``n1``, ``n2``.
-        **override
-            Parameters for this loop only.
-
-        Returns
-        -------
-        control.InterconnectedSystem
-            As `flc_blocks.closed_loop` builds it.
+        """The closed loop of ``kind`` with this study's design (`design`)
+        and realization (``dt``, ``sampled``); ``noise`` adds the inputs
+        ``n1``, ``n2`` (`build_loop`).
 
         Examples
         --------
         >>> Study().loop("flc-bndo").input_labels
         ['d']
         """
-        from ..loops import closed_loop
-        _TUNING, _TUNING_NAMES = DERIVATIVES, TUNING_NAMES
-        p = {k: v for k, v in (self.params | override).items()
-             if kind in _TAKES[k]}
-        if kind in _SLDO:              # only the realization's own tuning
-            own = _TUNING["hodo" if kind == "flc-sldo-hodo" else p.get(
-                "derivative", PAPER_PARAMETERS["derivative"])]
-            p = {k: v for k, v in p.items()
-                 if k not in _TUNING_NAMES or k in own}
-        return closed_loop(kind, noise=noise, dt=self.dt,
-                           sampled=self.sampled, **p)
+        return build_loop(self.design(kind, **override), noise=noise,
+                          dt=self.dt, sampled=self.sampled)
 
     def x0(self, loop):
-        """Initial state of a loop: the plant at ``x0``.
-
-        Parameters
-        ----------
-        loop : control.InterconnectedSystem
-            A loop of `loop`.
-
-        Returns
-        -------
-        numpy.ndarray
-            The full initial state (`flc_blocks.initial_state`).
-
-        Examples
-        --------
-        >>> Study().x0(Study().loop("flc-bndo")).tolist()
-        [1.0, 1.0, -5.0]
-        """
+        """The full initial state of a loop: the plant at ``x0``."""
         from ..loops import initial_state
         return initial_state(loop, *self.value("x0"))
 
     def realization(self):
-        """A short name of the loop realization.
-
-        Returns
-        -------
-        str
-            The text.
-
-        Examples
-        --------
-        >>> Study().realization()
-        'continuous (RK4, 1 ms)'
+        """A short name of the loop realization, e.g. "continuous (RK4, 1
+        ms)".
         """
         if not self.dt:
             return "continuous (RK4, 1 ms)"
@@ -444,17 +335,8 @@ class Study:
                                          else "whole loop (RK4)")
 
     def command(self, **changes):
-        """The command line that runs this study (with ``changes``).
-
-        Parameters
-        ----------
-        **changes
-            Fields of `Study` to change first.
-
-        Returns
-        -------
-        str
-            The text.
+        """The command line that runs this study (with ``changes`` to its
+        fields).
 
         Examples
         --------

@@ -1,13 +1,11 @@
 """REPORT.md: the paper's claims, this project's findings, every study.
 
-`report_markdown` composes the report from the judged claims and every
-study's rows.  It keeps two tables apart: "The paper's claims" (only the
-paper's own sentences, each judged on the paper's design; the headline
-counts these alone) and "This project's findings" (inferences from the
-theorems and the studies' results, each named as the project's).  A search
-over realizations is a table, never a claim that holds.  A study run
-shorter or with fewer seeds than the full run (``--quick``) begins with a
-sentence that says so, and marks the claims whose verdict differs from the
+Two tables apart: "The paper's claims" (only the paper's own sentences,
+each judged on the paper's design; the headline counts these alone) and
+"This project's findings" (inferences from the theorems, the studies'
+results; a search over realizations is a table, never a claim that
+holds).  A run shorter or with fewer seeds than the full one begins with a
+sentence that says so and marks each claim whose verdict differs from the
 full run's (`full_run_verdicts`).
 """
 
@@ -31,8 +29,10 @@ __all__ = ["report_markdown", "quick_caveat", "full_run_verdicts",
 #: The claims' machine-readable file in the output folder.
 CLAIMS_FILE = "claims.csv"
 
-#: The committed full run, read by a shorter run to mark its differences.
-COMMITTED = Path(__file__).resolve().parents[2] / "docs" / "reproduction"
+#: The committed full run's verdicts (docs/reproduction/claims.csv's name,
+#: claim and holds), package data, read by a shorter run to mark its
+#: differences; a test keeps it equal to docs/reproduction/claims.csv.
+COMMITTED = Path(__file__).resolve().parent / "full_run_claims.csv"
 
 #: The fields that make a study shorter or smaller than the full run.
 _SIZE = ("t_end", "seeds", "study_seeds", "bandwidths", "learner_alphas")
@@ -79,21 +79,19 @@ def quick_caveat(study):
               "marked in the table.")
 
 
-def full_run_verdicts(folder=COMMITTED):
-    """The committed full run's verdicts, by (function name, claim).
+def full_run_verdicts(folder=None):
+    """A full run's verdicts, (function name, claim) -> "yes" or "no", from
+    ``folder``'s claims.csv, or from the committed full run's installed with
+    the package (`COMMITTED`); empty if the file is absent.
 
-    Parameters
-    ----------
-    folder : path-like
-        A full run's folder (its ``claims.csv``).
-
-    Returns
-    -------
-    dict
-        (name, claim) -> "yes" or "no"; empty if the file is absent (an
-        installed package has no docs/).
+    Examples
+    --------
+    >>> full_run_verdicts()[("flc_steady_state_error",
+    ...                      "FLC keeps a steady-state error k2 d / k1 "
+    ...                      "under a mismatched step")]
+    'yes'
     """
-    path = Path(folder) / CLAIMS_FILE
+    path = COMMITTED if folder is None else Path(folder) / CLAIMS_FILE
     if not path.is_file():
         return {}
     with open(path, newline="") as f:
@@ -190,34 +188,12 @@ def _findings_table(rows, results):
 
 
 def report_markdown(study, claim_rows, results, figures, sections=None,
-                    part_claims=None):
-    """The text of REPORT.md.
-
-    Parameters
-    ----------
-    study : Study
-        The reproduction's settings.
-    claim_rows : list of dict
-        Judged claims (`flc_blocks.reproduce.judge`, each with ``source``
-        "paper" or "project"), with the columns ``at_theory_alpha`` and
-        ``learner_off``.
-    results : dict
-        Study name -> rows (``metrics``, ``table1``, ``sldo_grid``,
-        ``bandwidth_noise``, and any added study's; ``ablation`` and
-        ``table1_by_realization`` if run).
-    figures : list of str
-        The figure files written.
-    sections : dict, optional
-        Study name -> (title, its figure files[, its summary]): a section
-        each, linking its files, then the summary's Markdown
-        (`flc_blocks.reproduce.Part` ``title``, ``summary``).
-    part_claims : dict, optional
-        Study name -> the names of its claim functions.
-
-    Returns
-    -------
-    str
-        The text.
+                    part_claims=None, full=None):
+    """The text of REPORT.md from the judged claims (each with
+    ``at_theory_alpha`` and ``learner_off``), every study's rows
+    (``results``), the figure files, each titled study's section (name ->
+    (title, its figures[, summary])), each study's claim names, and the full
+    run's verdicts ``full`` (`full_run_verdicts` by default).
     """
     from . import ablation, learner
     grid, table1 = results["sldo_grid"], results["table1"]
@@ -231,7 +207,7 @@ def report_markdown(study, claim_rows, results, figures, sections=None,
     held = sum(c["holds"] == "yes" for c in paper)
     l1, eta = study.value("l1"), study.value("eta")
     caveat = quick_caveat(study)
-    paper, extra = _marked(paper, study)
+    paper, extra = _marked(paper, study, full)
     design = "the paper's" if study.value("derivative") == "filter" else \
         "the observer's (--set derivative=hodo, not the paper's)"
     text = ["# Reproduction of Kayacan & Fossen (2019)", ""]
