@@ -161,8 +161,10 @@ FACTORIES = {
 }
 #: The blocks' own keywords each needs (sample_hold's step, always given).
 FACTORY_KW = {fb.sample_hold: {"dt": 0.001}}
-#: A second block with parameters, for factories whose default has none.
-WITH_PARAMS = {fb.closed_loop: ("flc-bndo",)}
+#: The arguments of a system with parameters, where FACTORIES' has none,
+#: and the design verb (no **kwargs, but params=).
+WITH_PARAMS = {fb.closed_loop: ("flc-bndo",), fb.controller: ("flc-sldo",)}
+TUNED = list(FACTORIES) + [fb.controller]
 
 
 def make(fn, **kw):
@@ -215,7 +217,7 @@ def _params_of(fn):
         if fn in WITH_PARAMS else (lambda **kw: make(fn, **kw))
 
 
-@pytest.mark.parametrize("fn", list(FACTORIES), ids=lambda f: f.__name__)
+@pytest.mark.parametrize("fn", TUNED, ids=lambda f: f.__name__)
 def test_every_parameter_is_in_the_schema(fn):
     """Each parameter a factory's block has is in the schema
     (`flc_blocks.parameters`), with its default there where the schema
@@ -233,7 +235,7 @@ def test_every_parameter_is_in_the_schema(fn):
     pytest.param(f, marks=pytest.mark.xfail(
         strict=True, raises=AttributeError, reason="sldo(model, params=[1.0]) raises AttributeError "
         "'list' object has no attribute 'items' (sldo.py, tune)"))
-    if f is fb.sldo else f for f in FACTORIES], ids=lambda f: f.__name__)
+    if f is fb.sldo else f for f in TUNED], ids=lambda f: f.__name__)
 def test_params_keyword_checked(fn):
     """params= takes a dict (else TypeError naming params) of the block's
     own parameters (else ValueError naming the unknown one)."""
@@ -259,7 +261,7 @@ def _bad_value(name):
     return math.nan
 
 
-@pytest.mark.parametrize("fn", list(FACTORIES), ids=lambda f: f.__name__)
+@pytest.mark.parametrize("fn", TUNED, ids=lambda f: f.__name__)
 def test_bad_parameter_values_and_types_named(fn):
     """Every parameter of every factory: a value breaking its rule (or not
     finite) is a ValueError naming it, a string a TypeError naming it."""
