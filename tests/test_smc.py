@@ -41,7 +41,7 @@ def test_block_hand_computed(model, x1, x2, dhat, sat):
     at c = 2, k = 3, phi = 0.2; the sat value computed by hand (0.75 for
     the third point)."""
     c, k, phi = 2.0, 3.0, 0.2
-    ctrl = fb.smc_do(model, c, k, boundary=phi)
+    ctrl = fb.smc_do(model, params=params(c, k, phi))
     s = x2 + c * x1 + dhat
     sat = s / phi if sat is None else sat
     assert abs(sat) <= 1.0
@@ -77,11 +77,12 @@ def test_block_guards_b():
 
 
 @pytest.mark.parametrize("kw, error, match", [
-    ({"c": 0.0}, ValueError, "c \\(c_s\\): must be positive"),
-    ({"k": -1.0}, ValueError, "k \\(k_s\\): must be positive"),
-    ({"boundary": 0.0}, ValueError, "boundary \\(phi_s\\): must be positive"),
-    ({"c": math.inf}, ValueError, "c \\(c_s\\): must be finite"),
-    ({"k": "4"}, TypeError, "k \\(k_s\\): expected a real number"),
+    ({"params": {"c_s": 0.0}}, ValueError, "c_s: must be positive"),
+    ({"params": {"k_s": -1.0}}, ValueError, "k_s: must be positive"),
+    ({"params": {"phi_s": 0.0}}, ValueError, "phi_s: must be positive"),
+    ({"params": {"c_s": math.inf}}, ValueError, "c_s: must be finite"),
+    ({"params": {"k_s": "4"}}, TypeError, "k_s: expected a real number"),
+    ({"params": {"c_s1": 1.0}}, ValueError, "c_s1"),
     ({"rate": 1}, TypeError, "rate: expected True or False"),
 ])
 def test_block_validation(model, kw, error, match):
@@ -95,8 +96,8 @@ def test_loop_parameters_are_unique_and_named():
     names = [n for s in loop.syslist for n in s.params]
     assert len(names) == len(set(names))
     assert {"c_s", "k_s", "phi_s"} <= set(names)
-    with pytest.raises(TypeError, match="unknown parameter"):
-        fb.closed_loop("smc-do", k1=3.0)
+    with pytest.raises(ValueError, match=r"parameter\(s\) \['k1'\]"):
+        fb.closed_loop("smc-do", params={"k1": 3.0})
 
 
 # ------------------------------------------------------- reaching, sliding
