@@ -22,19 +22,21 @@ LATE = 5.0       # between samples is then 100x smaller than at 1 ms
 
 def sldo_loop(kind, value, *, dt=0, sampled=False, h=0.01, tau_lag=0.01):
     """FLC-SLDO (the paper's gains, the T2NFS) with the derivative
-    realization ``kind`` tuned to ``value``, by `fb.closed_loop`'s
-    ``derivative=`` and ``front=``: the filter (wf), Levant's (L), the HODO
-    in front (wo)."""
-    given = {"filter": lambda: {"derivative": "filter", "wf": value},
-             "levant": lambda: {"derivative": levant_differentiator(value,
-                                                                    h=h)},
-             "hodo": lambda: {"front": hodo(fb.paper_model(), value,
-                                            tau_lag=tau_lag)}}[kind]()
-    return fb.closed_loop("flc-sldo", dt=dt, sampled=sampled, **given)
+    realization ``kind`` tuned to ``value`` as the design's ``front``: the
+    filter (wf), Levant's (L), the HODO in front (wo); discretized at
+    ``dt`` as one block, or block by block (``sampled``)."""
+    front = {"filter": lambda: fb.differentiator(params={"wf": value}),
+             "levant": lambda: levant_differentiator(params={"L": value,
+                                                             "h": h}),
+             "hodo": lambda: hodo(fb.paper_model(), value,
+                                  params={"tau_lag": tau_lag})}[kind]()
+    loop = fb.closed_loop(fb.controller("flc-sldo", front=front))
+    return fb.sample(loop, dt, per_block=sampled) if dt else loop
 
 
 def levant_run(v, T, L=10.0, h=0.01):
-    return simulate(levant_differentiator(L, h=h), T, v, [0.0, 0.0, 0.0])
+    return simulate(levant_differentiator(params={"L": L, "h": h}), T, v,
+                    [0.0, 0.0, 0.0])
 
 
 # ------------------------------------------------------------------ Levant
@@ -106,7 +108,7 @@ def test_levant_discrete_1ms_is_stable():
     held input, w^2 A dt / 2 = 5.6e-4, plus the layers' error, < 1e-3."""
     A, w, dt = 0.5, 1.5, 1e-3
     T = np.arange(0.0, 10.0, dt)
-    diff = levant_differentiator(10.0, h=0.01, dt=dt)
+    diff = levant_differentiator(params={"L": 10.0, "h": 0.01}, dt=dt)
     r = simulate(diff, T, A * np.sin(w * T), [0.0, 0.0, 0.0])
     late = T > LATE
     e1 = np.abs(r.outputs["xi1"] - A * w * np.cos(w * T))[late].max()
@@ -114,12 +116,14 @@ def test_levant_discrete_1ms_is_stable():
 
 
 def test_levant_bad_arguments():
-    with pytest.raises(ValueError, match="L"):
-        levant_differentiator(0.0)
-    with pytest.raises(ValueError, match="h"):
-        levant_differentiator(1.0, h=-1.0)
-    with pytest.raises(ValueError, match="lambdas"):
-        levant_differentiator(1.0, lambdas=(1.1, -1.5, 2.0))
+    with pytest.raises(ValueError, match="^L: must be positive"):
+        levant_differentiator(params={"L": 0.0})
+    with pytest.raises(ValueError, match="^h: must be positive"):
+        levant_differentiator(params={"L": 1.0, "h": -1.0})
+    with pytest.raises(ValueError, match="^lam1: must be positive"):
+        levant_differentiator(params={"L": 1.0, "lam1": -1.5})
+    with pytest.raises(TypeError, match="^lam0: expected a real number"):
+        levant_differentiator(params={"lam0": "1.1"})
 
 
 def levant_loop_quartic(L, h, l1=L1, eta=ETA):
@@ -163,7 +167,7 @@ def test_hodo_error_polynomial_from_gains():
     """The z-part of the HODO's state matrix, [[-a0, 1, 0], [-a1, 0, 1],
     [-a2, 0, 0]] (held inputs), has the characteristic polynomial
     s^3 + a0 s^2 + a1 s + a2 = (s + wo)^3; w's pole is -1/tau_lag."""
-    obs = hodo(fb.paper_model(), 7.0, tau_lag=0.02)
+    obs = hodo(fb.paper_model(), 7.0, params={"tau_lag": 0.02})
     lin = ct.linearize(obs, np.zeros(4), np.zeros(5))
     np.testing.assert_allclose(np.poly(lin.A[:3, :3]), hodo_polynomial(7.0),
                                rtol=1e-9)
@@ -176,7 +180,7 @@ def plant_and_hodo(wo, d_of_t, T):
     -0.1) and estimates 0; RK4 at 1 ms (local error ~ (wo dt)^5 / 120)."""
     model = fb.paper_model()
     blocks = [fb.plant(model), hodo(model, wo, name="front"),
-              fb.flc(model, K1, K2, name="ctrl")]
+              fb.flc(model, params={"k1": K1, "k2": K2}, name="ctrl")]
     loop = ct.interconnect(
         blocks, connections=[["plant.u", "ctrl.u"], ["ctrl.x1", "plant.x1"],
                              ["ctrl.x2", "plant.x2"],
@@ -214,7 +218,7 @@ def test_hodo_exact_for_a_quadratic_disturbance():
 
 def test_hodo_bad_gains():
     with pytest.raises(ValueError, match="Hurwitz"):
-        hodo(fb.paper_model(), gains=(1.0, 1.0, 2.0))
+        hodo(fb.paper_model(), params={"a0": 1.0, "a1": 1.0, "a2": 2.0})
     with pytest.raises(ValueError, match="wo"):
         hodo(fb.paper_model(), 0.0)
 
@@ -264,20 +268,21 @@ def test_hodo_in_the_sldo_disturbance_tf():
 
 def test_sldo_rejects_a_mismatched_front():
     model = fb.paper_model()
-    with pytest.raises(ValueError, match="derivative"):
-        fb.sldo(model, derivative=fb.bndo(model))
+    with pytest.raises(ValueError, match="front"):
+        fb.sldo(model, front=fb.bndo(model))
     with pytest.raises(ValueError, match="front"):
         fb.sldo(model, front=hodo(model), innovation="bndo")
 
 
 def test_default_derivative_is_the_papers_filter():
-    """sldo() is sldo(derivative=differentiator(50, 0.7)), the BNDO (7) and
-    the filter, and sldo(derivative="hodo") is sldo(front=hodo(model, 50)):
-    the same states and, at a point, the same rates and outputs."""
+    """sldo() is sldo(front=differentiator(wf=50, zeta=0.7)), the BNDO (7)
+    and the filter, and sldo(front=hodo(model)) is sldo(front=hodo(model,
+    50)): the same states and, at a point, the same rates and outputs."""
     model = fb.paper_model()
     pairs = [(fb.sldo(model),
-              fb.sldo(model, derivative=fb.differentiator(50.0, 0.7))),
-             (fb.sldo(model, derivative="hodo"),
+              fb.sldo(model, front=fb.differentiator(
+                  params={"wf": 50.0, "zeta": 0.7}))),
+             (fb.sldo(model, front=hodo(model)),
               fb.sldo(model, front=hodo(model, 50.0)))]
     u = [0.1, -0.2, 0.3]
     for a, b in pairs:
@@ -294,19 +299,19 @@ def test_default_derivative_is_the_papers_filter():
 
 
 def test_sldo_refuses_another_realizations_tuning():
+    """A parameter of a front the SLDO does not hold is refused, naming
+    it: the HODO's bandwidth wo (a design parameter of hodo(model, wo)), the
+    filter's wf, zeta and the BNDO's l2 beside the HODO."""
     model = fb.paper_model()
-    with pytest.raises(ValueError, match="wo: not a parameter of "
-                       "derivative='filter'"):
-        fb.sldo(model, wo=20.0)
-    for bad in ({"wf": 20.0}, {"zeta": 1.0}, {"l2": 1.0}):
-        with pytest.raises(ValueError, match=f"{next(iter(bad))}: not a "
-                           "parameter of derivative='hodo'"):
-            fb.sldo(model, derivative="hodo", **bad)
-    with pytest.raises(ValueError, match="derivative: must be"):
-        fb.sldo(model, derivative="spline")
-    with pytest.raises(ValueError, match="wf: not a parameter"):
-        fb.sldo(model, derivative="hodo", params={"wf": 20.0})
-    assert fb.sldo(model, derivative="hodo", wo=20.0).params["a2"] == \
+    with pytest.raises(ValueError, match=r"no parameter\(s\) \['wo'\]"):
+        fb.sldo(model, params={"wo": 20.0})
+    for bad in ("wf", "zeta", "l2"):
+        with pytest.raises(ValueError,
+                           match=rf"no parameter\(s\) \['{bad}'\]"):
+            fb.sldo(model, front=hodo(model), params={bad: 1.0})
+    with pytest.raises(TypeError, match="front: expected a block"):
+        fb.sldo(model, front="spline")
+    assert fb.sldo(model, front=hodo(model, 20.0)).params["a2"] == \
         8000.0                                              # wo^3
 
 
