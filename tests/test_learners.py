@@ -9,7 +9,6 @@ import control as ct
 import flc_blocks as fb
 from flc_blocks.learners import (adaptive_integrator, consequent_learner,
                                  reduction_rate, sign_integrator)
-from flc_blocks.loops import learner_loop
 from flc_blocks.realization import Kernel, block
 
 ALPHA, DELTA = 0.03, 0.05
@@ -20,6 +19,13 @@ DT = T[1] - T[0]
 
 def run(loop, t=T, d=D, **kw):
     return fb.simulate(loop, t, d, fb.initial_state(loop, 1.0, 1.0), **kw)
+
+
+def with_learner(learner, front=None):
+    """FLC-SLDO's loop with the learner given (and the front, the paper's
+    filter by default)."""
+    return fb.closed_loop(fb.controller("flc-sldo", learner=learner,
+                                        front=front))
 
 
 def sg(s):
@@ -61,13 +67,15 @@ def scaled_spread_rate(learner, scale):
 @pytest.fixture(scope="module")
 def reduced():
     """FLC-SLDO on the paper's scenario with the reduced learner (k = 1)."""
-    return run(learner_loop(sign_integrator(ALPHA, learn_q=False)))
+    return run(with_learner(sign_integrator(learn_q=False,
+                                            params={"alpha": ALPHA})))
 
 
-def test_learner_loop_is_closed_loop():
-    """learner_loop(t2nfs()) is closed_loop("flc-sldo"), to rounding."""
+def test_the_t2nfs_given_is_the_default_loop():
+    """controller("flc-sldo", learner=t2nfs()) is closed_loop("flc-sldo"),
+    to rounding."""
     a = run(fb.closed_loop("flc-sldo"), t=T[:2001], d=D[:2001])
-    b = run(learner_loop(fb.t2nfs()), t=T[:2001], d=D[:2001])
+    b = run(with_learner(fb.t2nfs()), t=T[:2001], d=D[:2001])
     for k in ("x1", "u", "dhat", "tau_n", "s", "q"):
         np.testing.assert_allclose(b.outputs[k], a.outputs[k], rtol=0,
                                    atol=1e-12)
@@ -81,7 +89,8 @@ def test_t2nfs_equals_sign_integrator(reduced, type2):
     keeps the invariant "normalized firing constant" only to its own
     accuracy; measured 2e-13).  No guard acts (guard_time = 0), so the rules
     are the paper's exactly."""
-    full = run(learner_loop(fb.t2nfs(ALPHA, type2=type2, learn_q=False)))
+    full = run(with_learner(fb.t2nfs(type2=type2, learn_q=False,
+                                     params={"alpha": ALPHA})))
     assert full.outputs["guard_time"][-1] == 0.0
     assert np.ptp(full.outputs["tau_n"]) > 0.05     # it did learn something
     np.testing.assert_allclose(full.outputs["tau_n"], reduced.outputs["tau_n"],
@@ -106,8 +115,8 @@ def test_type2_with_q_free_is_the_integrator_plus_d_dq():
     the rest of the time, so |int D dq| <= alpha (60 - guard_time), no
     spread guard acting here (the held runs have guard_time 0)."""
     from scipy.integrate import cumulative_simpson
-    nf = fb.t2nfs(ALPHA)
-    loop = learner_loop(nf)
+    nf = fb.t2nfs(params={"alpha": ALPHA})
+    loop = with_learner(nf)
     r = run(loop, return_states=True)
     labels = loop.state_labels
     x = r.states[[labels.index(f"obs_t2nfs_{s}") for s in nf.state_labels]]
@@ -146,11 +155,11 @@ def test_a_perturbed_premise_rule_breaks_the_reduction(reduced):
     tolerance 1e-9 (measured 1.06e-6: at alpha = 0.03 the consequents, and
     so what the firing weighs, stay small); the kernel with scale 1 passes
     it (so the wrapper is sound)."""
-    base = fb.t2nfs(ALPHA, type2=False)
-    same = run(learner_loop(scaled_spread_rate(base, 1.0)))
+    base = fb.t2nfs(type2=False, params={"alpha": ALPHA})
+    same = run(with_learner(scaled_spread_rate(base, 1.0)))
     np.testing.assert_allclose(same.outputs["tau_n"],
                                reduced.outputs["tau_n"], rtol=0, atol=1e-9)
-    off = run(learner_loop(scaled_spread_rate(base, 1.5)))
+    off = run(with_learner(scaled_spread_rate(base, 1.5)))
     gap = np.max(np.abs(off.outputs["tau_n"] - reduced.outputs["tau_n"]))
     assert gap > 1e-7, gap
 
@@ -164,7 +173,8 @@ def test_a_perturbed_premise_rule_breaks_the_reduction(reduced):
 def test_sign_integrator_rate(type2, learn_q, k):
     """tau_n' = -k alpha s/(|s| + delta): at s = 0.05, -k alpha / 2; outputs
     tau_n = state, q = q0, guard 0."""
-    nf = sign_integrator(ALPHA, type2=type2, learn_q=learn_q, q0=0.25)
+    nf = sign_integrator(type2=type2, learn_q=learn_q, q0=0.25,
+                         params={"alpha": ALPHA})
     assert reduction_rate(type2, learn_q) == k
     np.testing.assert_allclose(nf.dynamics(0, [0.7, 0.0], [9.0, -9.0, 0.05]),
                                [-k * ALPHA / 2, 0.0], rtol=1e-14)
@@ -175,8 +185,8 @@ def test_sign_integrator_rate(type2, learn_q, k):
 def test_adaptive_rate_rule_and_bound():
     """alpha' = gamma |s| below the bound; at alpha_max the rate is 0 and the
     guard counted; tau_n' = -k alpha sgn(s) with the state's alpha."""
-    nf = adaptive_integrator(0.03, 0.5, alpha_bounds=(0.01, 2.0),
-                             learn_q=False)
+    nf = adaptive_integrator(0.03, alpha_bounds=(0.01, 2.0), learn_q=False,
+                             params={"gamma": 0.5})
     np.testing.assert_allclose(nf.dynamics(0, [0, 0.4, 0], [0, 0, -0.15]),
                                [0.4 * 0.75, 0.5 * 0.15, 0.0], rtol=1e-14)
     np.testing.assert_allclose(nf.dynamics(0, [0, 2.0, 0], [0, 0, 0.05]),
@@ -193,7 +203,8 @@ def test_adaptive_rate_trajectory_by_hand():
     alpha_max; tau_n(t) = -k sgn(0.1) int alpha dt, a parabola then a line
     (k = 2: type 2 with q free).  python-control, tight tolerances."""
     a0, g, amax = 0.05, 0.5, 0.3          # the bound is reached at t = 5 s
-    nf = adaptive_integrator(a0, g, alpha_bounds=(0.01, amax))
+    nf = adaptive_integrator(a0, alpha_bounds=(0.01, amax),
+                             params={"gamma": g})
     t = np.linspace(0, 8, 81)
     r = ct.input_output_response(nf, t, [0 * t, 0 * t, 0.1 + 0 * t],
                                  fb.initial_state(nf, 0, 0),
@@ -226,8 +237,8 @@ def test_consequent_learner_point():
     up, lo = np.array([2.0, 2.0]), np.array([1.6, 1.6])
     Wu = firing_by_hand(0.3, -0.2, c, up, c, up)
     Wl = firing_by_hand(0.3, -0.2, c, lo, c, lo)
-    nf2 = consequent_learner(ALPHA, (2, 2), consequents=F, q0=0.3)
-    nf1 = consequent_learner(ALPHA, (2, 2), type2=False, consequents=F)
+    nf2 = consequent(initial={"consequents": F, "q0": 0.3})
+    nf1 = consequent(type2=False, initial={"consequents": F})
     x2 = np.concatenate([F.ravel(), [0.3, 0.0]])
     x1 = np.concatenate([F.ravel(), [0.0]])
     u = [0.3, -0.2, 0.0]
@@ -237,14 +248,21 @@ def test_consequent_learner_point():
                                rtol=1e-13)
 
 
+def consequent(n_mf=(2, 2), **kw):
+    """The consequent learner at the paper's alpha."""
+    return consequent_learner(n_mf=n_mf, params={"alpha": ALPHA}, **kw)
+
+
 def random_case(rng, type2, I=3, J=2):
     F = rng.uniform(-2, 2, (I, J))
-    kw = dict(consequents=F, centres=(rng.uniform(-1, 1, I),
-                                      rng.uniform(-1, 1, J)),
-              sigma_upper=(rng.uniform(0.5, 2, I), rng.uniform(0.5, 2, J)))
-    kw["sigma_lower"] = (kw["sigma_upper"][0] * rng.uniform(0.3, 0.9, I),
-                         kw["sigma_upper"][1] * rng.uniform(0.3, 0.9, J))
-    nf = consequent_learner(ALPHA, (I, J), type2=type2, q0=0.4, **kw)
+    start = dict(consequents=F, centres=(rng.uniform(-1, 1, I),
+                                         rng.uniform(-1, 1, J)),
+                 sigma_upper=(rng.uniform(0.5, 2, I),
+                              rng.uniform(0.5, 2, J)), q0=0.4)
+    start["sigma_lower"] = (
+        start["sigma_upper"][0] * rng.uniform(0.3, 0.9, I),
+        start["sigma_upper"][1] * rng.uniform(0.3, 0.9, J))
+    nf = consequent((I, J), type2=type2, initial=start)
     return nf, fb.initial_state(nf, 0, 0), F
 
 
@@ -283,15 +301,16 @@ def test_type1_and_type2_differ_only_through_the_footprint():
     lower and upper spreads: they agree for any q (M = W)."""
     F = np.array([[1.0, -1.0, 2.0], [0.0, 3.0, -2.0], [1.5, 0.5, -1.0]])
     u = [0.35, -0.6, 0.0]
-    t1 = consequent_learner(ALPHA, (3, 3), type2=False, consequents=F)
+    t1 = consequent((3, 3), type2=False, initial={"consequents": F})
     y1 = t1.output(0, fb.initial_state(t1, 0, 0), u)[0]
-    t2 = consequent_learner(ALPHA, (3, 3), consequents=F, q0=0.4)
+    t2 = consequent((3, 3), initial={"consequents": F, "q0": 0.4})
     y2 = t2.output(0, fb.initial_state(t2, 0, 0), u)[0]
     assert abs(y2 - y1) > 1e-3, (y1, y2)
     sig = (np.full(3, 1.0), np.full(3, 1.0))
     for q in (0.0, 0.4, 1.0):
-        eq = consequent_learner(ALPHA, (3, 3), consequents=F, q0=q,
-                                sigma_upper=sig, sigma_lower=sig)
+        eq = consequent((3, 3), initial={"consequents": F, "q0": q,
+                                         "sigma_upper": sig,
+                                         "sigma_lower": sig})
         np.testing.assert_allclose(eq.output(0, fb.initial_state(eq, 0, 0),
                                              u)[0], y1, rtol=1e-13)
 
@@ -326,18 +345,19 @@ def test_q_projection_and_fixed_rule():
     """At q = 1 an outward q' is set to 0 and counted; q_rule='fixed' holds
     q (q' = 0, no guard); bad q_rule is named."""
     F = np.ones((2, 2)) * np.array([[1.0], [-1.0]])
-    nf = consequent_learner(ALPHA, (2, 2), consequents=F, q0=1.0)
+    nf = consequent(initial={"consequents": F, "q0": 1.0})
     x = fb.initial_state(nf, 0, 0)
     for s in (0.1, -0.1):
         dx, y = nf.dynamics(0, x, [0.9, 0.1, s]), nf.output(0, x, [0.9, 0.1, s])
         assert dx[4] <= 0.0 and (dx[4] < 0) == (y[2] == 0.0)
-    fixed = consequent_learner(ALPHA, (2, 2), consequents=F, q_rule="fixed")
+    fixed = consequent(initial={"consequents": F}, q_rule="fixed")
     xf = fb.initial_state(fixed, 0, 0)
     assert fixed.dynamics(0, xf, [0.9, 0.1, 0.1])[4] == 0.0
     with pytest.raises(ValueError, match="q_rule"):
         consequent_learner(q_rule="paper")
     with pytest.raises(ValueError, match="sigma_lower"):
-        consequent_learner(sigma_lower=(np.zeros(3), np.ones(3)))
+        consequent_learner(initial={"sigma_lower": (np.zeros(3),
+                                                    np.ones(3))})
 
 
 def test_consequent_learner_at_fixed_inputs_is_an_integrator():
@@ -345,7 +365,7 @@ def test_consequent_learner_at_fixed_inputs_is_an_integrator():
     alpha int sgn(s) dt exactly (python-control, tight tolerances)."""
     rng = np.random.default_rng(6)
     F = rng.uniform(-1, 1, (3, 3))
-    nf = consequent_learner(ALPHA, (3, 3), consequents=F, q_rule="fixed")
+    nf = consequent((3, 3), initial={"consequents": F}, q_rule="fixed")
     t = np.linspace(0, 5, 501)
     s = 0.08 * np.sin(2 * t) + 0.02
     r = ct.input_output_response(nf, t, [np.full_like(t, 0.3),
@@ -379,7 +399,8 @@ def test_adaptive_rate_takes_over_from_003_over_600_s(derivative):
     t = fb.paper_time(P * N)
     d = fb.paper_disturbance(t % P)
     nf = adaptive_integrator(0.03)
-    loop = learner_loop(nf, derivative=derivative)
+    loop = with_learner(nf, front=fb.hodo(fb.paper_model())
+                        if derivative == "hodo" else None)
     r = run(loop, t=t, d=d, return_states=True)
     assert np.all(np.isfinite(r.states))
     a = r.states[loop.state_labels.index("obs_learner_alpha")]
@@ -402,8 +423,7 @@ def test_adaptive_rate_takes_over_from_003_over_600_s(derivative):
 FACTORIES = [sign_integrator, adaptive_integrator, consequent_learner]
 
 
-@pytest.mark.parametrize("fn", FACTORIES + [learner_loop],
-                         ids=lambda f: f.__name__)
+@pytest.mark.parametrize("fn", FACTORIES, ids=lambda f: f.__name__)
 def test_arguments_are_documented(fn):
     import inspect
     doc = inspect.getdoc(fn)
@@ -419,34 +439,38 @@ def test_unknown_keywords_rejected(fn):
 
 
 @pytest.mark.parametrize("fn, kwargs, name", [
-    (sign_integrator, {"alpha": 0.0}, "alpha"),
-    (sign_integrator, {"sgn_delta": -1.0}, "sgn_delta"),
+    (sign_integrator, {"params": {"alpha": 0.0}}, "alpha"),
+    (sign_integrator, {"params": {"sgn_delta": -1.0}}, "sgn_delta"),
     (sign_integrator, {"q0": 1.5}, "q0"),
-    (adaptive_integrator, {"gamma": 0.0}, "gamma"),
+    (adaptive_integrator, {"params": {"gamma": 0.0}}, "gamma"),
     (adaptive_integrator, {"alpha_bounds": (0.0, 1.0)}, "alpha_bounds"),
-    (consequent_learner, {"alpha": np.nan}, "alpha"),
+    (consequent_learner, {"params": {"alpha": np.nan}}, "alpha"),
     (consequent_learner, {"n_mf": (3, 0)}, "n_mf"),
-    (consequent_learner, {"q_eps": 0.0}, "q_eps"),
-    (consequent_learner, {"centres": (np.zeros(2), np.zeros(3))}, "centres"),
-    (consequent_learner, {"consequents": np.zeros((2, 2))}, "consequents"),
+    (consequent_learner, {"params": {"q_eps": 0.0}}, "q_eps"),
+    (consequent_learner, {"initial": {"centres": (np.zeros(2),
+                                                  np.zeros(3))}}, "centres"),
+    (consequent_learner, {"initial": {"consequents": np.zeros((2, 2))}},
+     "consequents"),
+    (consequent_learner, {"initial": {"sigma": 1.0}}, "initial"),
 ])
 def test_bad_arguments_are_named(fn, kwargs, name):
-    with pytest.raises((ValueError, TypeError), match=name):
+    with pytest.raises(ValueError, match=name):
         fn(**kwargs)
 
 
-def test_learner_loop_rejects_a_learner_without_the_signals():
+def test_design_rejects_a_learner_without_the_signals():
     bad = fb.conventional_law()
     with pytest.raises(ValueError, match="learner"):
-        learner_loop(bad)
+        fb.controller("flc-sldo", learner=bad)
 
 
 @pytest.mark.parametrize("make", [
-    lambda: consequent_learner(ALPHA, (3, 2), consequents=np.arange(6.0)
-                               .reshape(3, 2) / 5 - 0.5),
-    lambda: consequent_learner(ALPHA, (3, 2), type2=False),
-    lambda: adaptive_integrator(0.05, 0.5, alpha_bounds=(0.01, 0.08)),
-    lambda: sign_integrator(ALPHA),
+    lambda: consequent((3, 2), initial={"consequents": np.arange(6.0)
+                                        .reshape(3, 2) / 5 - 0.5}),
+    lambda: consequent((3, 2), type2=False),
+    lambda: adaptive_integrator(0.05, alpha_bounds=(0.01, 0.08),
+                                params={"gamma": 0.5}),
+    lambda: sign_integrator(params={"alpha": ALPHA}),
 ], ids=["consequent", "consequent-type1", "adaptive", "integrator"])
 def test_compiled_kernel_equals_the_python_one(make):
     """The kernel as fb.simulate compiles it (numba, with the `both` fast
