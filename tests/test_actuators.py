@@ -24,7 +24,7 @@ def test_rate_limited_step_is_ramp_then_exponential():
     then 1 - (R/w) exp(-w (t - t1)); RK4 at 0.1 ms, 1e-6."""
     R, w = 10.0, 200.0
     T = np.linspace(0, 0.2, 2001)
-    y = fb.simulate(actuator(5.0, rate_max=R, w_act=w), T,
+    y = fb.simulate(actuator(5.0, rate_max=R, params={"w_act": w}), T,
                     np.ones_like(T), 0.0).outputs
     t1 = (1 - R / w) / R
     exact = np.where(T < t1, R * T, 1 - R / w * np.exp(-w * (T - t1)))
@@ -38,7 +38,7 @@ def test_rate_limited_step_is_ramp_then_exponential():
 def test_delay_of_a_sampled_sine_is_exactly_k_samples(k, compile):
     T = np.arange(0, 1, 0.001)
     u = np.sin(7 * T)
-    y = fb.simulate(sample_hold(1, delay=k, dt=0.001), T, u,
+    y = fb.simulate(sample_hold(1, n_delay=k, dt=0.001), T, u,
                     compile=compile).outputs
     assert np.array_equal(y[k:], u[:-k]) and not y[:k].any()
 
@@ -48,13 +48,13 @@ def test_hold_holds_the_last_sample_k_samples_late():
     N, k = 4, 2
     T = np.arange(0, 0.2, 0.001)
     u = np.cos(30 * T)
-    y = fb.simulate(sample_hold(N, delay=k, dt=0.001), T, u).outputs
+    y = fb.simulate(sample_hold(N, n_delay=k, dt=0.001), T, u).outputs
     j = np.arange(T.size) // N - k
     assert np.array_equal(y, np.where(j >= 0, u[np.maximum(j, 0) * N], 0.0))
     held = fb.simulate(sample_hold(N, dt=0.001), T, u).outputs
     assert np.array_equal(held, u[np.arange(T.size) // N * N])
     with pytest.raises(ValueError, match="n_delay"):
-        sample_hold(N, delay=2, params={"n_delay": 3}, dt=0.001)
+        sample_hold(N, n_delay=2, params={"n_delay": 3}, dt=0.001)
     with pytest.raises(ValueError, match="dt: sample_hold is discrete"):
         sample_hold(N, dt=0)
 
@@ -98,8 +98,8 @@ def test_back_calculation_integrator_against_its_closed_form():
     model = fb.paper_model()
     k1, k2, ki, Tt, U = 3.0, 5.0, 3.0, 0.5, 1.0
     e, x2 = -0.8, -0.5          # u = 2.94 at z = 0, beyond U
-    ctrl = fb.flc_i(model, k1, k2, ki, anti_windup=True, t_aw=Tt,
-                    name="ctrl")
+    ctrl = fb.flc_i(model, anti_windup=True, name="ctrl",
+                    params={"k1": k1, "k2": k2, "ki": ki, "t_aw": Tt})
     diagram = ct.interconnect(
         [ctrl, actuator(U), ct.summing_junction(["ua", "-u"], "du",
                                                  name="excess")],
@@ -116,7 +116,7 @@ def test_back_calculation_integrator_against_its_closed_form():
     assert np.all(resp.outputs[1] == U)             # at the limit throughout
     assert np.max(np.abs(resp.states[0] - z)) < 1e-9
     # the windup it prevents: without it z grows as e t
-    plain = fb.flc_i(model, k1, k2, ki)
+    plain = fb.flc_i(model, params={"k1": k1, "k2": k2, "ki": ki})
     assert plain.dynamics(0, [5.0], [e, x2])[0] == e
 
 
@@ -129,13 +129,16 @@ def test_model_error_is_the_perturbed_plant():
                     lambda x1, x2: 0.8 * base.b(x1, x2))
     T = fb.paper_time(10.0, 0.001)
     d = fb.paper_disturbance(T)
-    runs = [fb.closed_loop("flc-bndo", plant_error=(eps_a, eps_b), dt=0.001),
-            fb.closed_loop("flc-bndo", plant_model=true, dt=0.001)]
-    x1 = [fb.simulate(r, T, d, fb.initial_state(r), compile=False)
+    error = fb.perturbed_plant(base, params={"eps_a": eps_a,
+                                             "eps_b": eps_b})
+    design = fb.controller("flc-bndo", base)
+    runs = [fb.sample(fb.closed_loop(design, plant), 0.001)
+            for plant in (error, true)]
+    x1 = [fb.simulate(r, T, d, fb.initial_state(r, 1.0, 1.0), compile=False)
           .outputs[0] for r in runs]
     assert np.max(np.abs(x1[0] - x1[1])) < 1e-12
-    with pytest.raises(ValueError, match="eps_b: must exceed -1"):
-        model_error(base, eps_b=-1.0)
+    with pytest.raises(ValueError, match="eps_b: must be greater than -1"):
+        model_error(base, params={"eps_b": -1.0})
 
 
 KINDS = ("flc", "flc-i", "flc-bndo", "flc-sldo", "flc-sldo-hodo", "flc-hodo",
@@ -143,7 +146,7 @@ KINDS = ("flc", "flc-i", "flc-bndo", "flc-sldo", "flc-sldo-hodo", "flc-hodo",
 
 
 def _run(loop, T, d):
-    return fb.simulate(loop, T, d, fb.initial_state(loop))
+    return fb.simulate(loop, T, d, fb.initial_state(loop, 1.0, 1.0))
 
 
 @pytest.mark.parametrize("kind", KINDS)
@@ -153,11 +156,12 @@ def test_unreached_limit_is_todays_loop_bit_for_bit(kind):
     continuous and sampled at the plant's step."""
     T = fb.paper_time(30.0, 0.001)
     d = fb.paper_disturbance(T)
-    for extra, rate in (({"dt": 0.001}, None), ({"dt": 0.001,
-                                                 "sampled": True}, 1000)):
-        ref = _run(fb.closed_loop(kind, **extra), T, d)
-        new = _run(fb.closed_loop(kind, actuator=1e6, applied_u=True,
-                                  rate=rate, **extra), T, d)
+    paper = fb.closed_loop(kind)
+    real = fb.closed_loop(fb.controller(kind, applied_u=True), actuator=1e6)
+    for ref, new in ((fb.sample(paper, 0.001), fb.sample(real, 0.001)),
+                     (fb.sample(paper, 0.001, per_block=True),
+                      fb.sample(real, 0.001, rate=1000))):
+        ref, new = _run(ref, T, d), _run(new, T, d)
         for s in ref.output_labels:
             assert np.array_equal(ref.outputs[s], new.outputs[s]), s
         assert np.array_equal(new.outputs["u"], new.outputs["ua"])
@@ -167,8 +171,8 @@ def test_sampled_loop_delay_and_hold():
     """rate = 100 Hz at dt = 1 ms: the applied u is the command held over
     10 steps, one sample (10 ms) late; the designs see x held alike."""
     T = fb.paper_time(10.0, 0.001)
-    loop = fb.closed_loop("flc-bndo", dt=0.001, rate=100, delay=0.01,
-                          applied_u=True)
+    loop = fb.sample(fb.closed_loop(fb.controller("flc-bndo", applied_u=True),
+                                    delay=0.01), 0.001, rate=100)
     assert loop.params["n_hold"] == 10 and loop.params["n_delay"] == 1
     r = _run(loop, T, 0 * T)
     u, ua = r.outputs["u"], r.outputs["ua"]
@@ -180,17 +184,19 @@ def test_sampled_loop_delay_and_hold():
 
 
 def test_insertion_arguments_checked():
+    loop = fb.closed_loop("flc")
     with pytest.raises(ValueError, match="rate: 1/\\(rate dt\\)"):
-        fb.closed_loop("flc", dt=0.001, rate=300)
-    with pytest.raises(ValueError, match="sampled: needs a sample time"):
-        fb.closed_loop("flc", rate=100)
+        fb.sample(loop, 0.001, rate=300)
+    with pytest.raises(ValueError, match="dt: sample needs a step"):
+        fb.sample(loop, 0, rate=100)
     with pytest.raises(ValueError, match="delay: must be a whole number"):
-        fb.closed_loop("flc", dt=0.001, rate=100, delay=0.015)
-    with pytest.raises(TypeError, match="actuator: expected a number"):
+        fb.sample(fb.closed_loop("flc", delay=0.015), 0.001, rate=100)
+    with pytest.raises(TypeError, match="actuator: expected a block"):
         fb.closed_loop("flc", actuator="5")
-    with pytest.raises(TypeError, match="t_aw"):
-        fb.closed_loop("flc-i", t_aw=2.0)
-    loop = fb.closed_loop("flc-i", actuator=2.0, applied_u=True, t_aw=2.0)
+    with pytest.raises(ValueError, match="t_aw"):
+        fb.closed_loop("flc-i", params={"t_aw": 2.0})
+    loop = fb.closed_loop(fb.controller("flc-i", applied_u=True),
+                          actuator=2.0, params={"t_aw": 2.0})
     assert loop.params["t_aw"] == 2.0 and "excess" in [
         s.name for s in loop.syslist]
     cont = fb.closed_loop("flc-bndo", delay=0.01)
