@@ -35,7 +35,16 @@ def loop_for(kind, g):
         p["ki"] = g["ki"]
     if kind == "flc-bndo":
         p["l1"] = g["l1"]
-    return fb.closed_loop(kind, **p)
+    return fb.closed_loop(kind, params=p)
+
+
+def sldo_loop(kind, p):
+    """The loop of an SLDO kind with the parameters of ``p`` and the
+    T2NFS's structure (``type2``, ``n_mf``) where ``p`` gives it."""
+    p = dict(p)
+    structure = {k: p.pop(k) for k in ("type2", "n_mf") if k in p}
+    learner = fb.t2nfs(**structure) if structure else None
+    return fb.closed_loop(fb.controller(kind, learner=learner, params=p))
 
 
 def assert_same_roots(actual, expected, rtol):
@@ -124,7 +133,8 @@ def test_operating_points_are_analytic_equilibria(d, gains):
         if kind == "flc-bndo":
             assert y["dhat"] == pytest.approx(d, abs=1e-9)
     # with l2 != 0 the BNDO's state moves, its estimate does not
-    op = fb.operating_point(fb.closed_loop("flc-bndo", l1=5.0, l2=2.0),
+    op = fb.operating_point(fb.closed_loop("flc-bndo", params={"l1": 5.0,
+                                                               "l2": 2.0}),
                             d=0.5)
     np.testing.assert_allclose(op.states, [0.0, -0.5, 0.5 + 2.0 * 0.5],
                                atol=1e-9)
@@ -153,7 +163,7 @@ def test_operating_point_reports_failure():
     true = fb.Model(a=lambda x1, x2: a(x1, x2) + x1 * x1 + 3.0,
                     b=lambda x1, x2: 1.0)
     with pytest.raises(RuntimeError, match="no equilibrium"):
-        fb.operating_point(fb.closed_loop("flc", plant_model=true))
+        fb.operating_point(fb.closed_loop(fb.controller("flc"), true))
     with pytest.raises(ValueError, match="ki: must be positive"):
         fb.operating_point(fb.closed_loop("flc-i"), d=0.5,
                            params={"ki": 0.0})
@@ -241,7 +251,7 @@ def test_bad_input_names_the_parameter():
     with pytest.raises(ValueError, match="^input:"):
         fb.operating_point(loop, d=0.5, input="n1")
     with pytest.raises(ValueError, match="^loop:"):
-        fb.closed_loop_equation(fb.closed_loop("flc", dt=0.01))
+        fb.closed_loop_equation(fb.sample(fb.closed_loop("flc"), 0.01))
     with pytest.raises(ValueError, match="^output:"):
         fb.disturbance_tf(loop, output="dhat")
     with pytest.raises(ValueError, match="^input:"):
@@ -264,7 +274,8 @@ def test_noise_inputs_are_held_at_zero():
     """A loop with noise inputs linearizes to the same d -> x1 transfer
     function as without (1e-8 relative, at 1 rad/s)."""
     G = fb.disturbance_tf(fb.closed_loop("flc-bndo"))
-    Gn = fb.disturbance_tf(fb.closed_loop("flc-bndo", noise=True))
+    Gn = fb.disturbance_tf(fb.closed_loop("flc-bndo",
+                                          sensor=fb.measurement_noise(2)))
     assert complex(Gn(1j)) == pytest.approx(complex(G(1j)), rel=1e-8)
 
 
@@ -350,7 +361,7 @@ def test_sldo_poles_are_roots_of_derived_polynomial(case):
     are not spread by sqrt(rounding)); the others are > 1e-2.
     """
     p, delta = SLDO_SETS[case], SLDO_DELTA[case]
-    loop = fb.closed_loop("flc-sldo", **p)
+    loop = sldo_loop("flc-sldo", p)
     params = {"sgn_delta": delta}
     op = fb.operating_point(loop, params=params)
     y = dict(zip(loop.output_labels, op.outputs))
@@ -391,7 +402,7 @@ def test_sldo_operating_point_is_analytic(d, case):
     Holding nothing fails for the type-2 learner: guard_time' = 1 where the
     q rule's guard acts."""
     p = SLDO_SETS[case]
-    loop = fb.closed_loop("flc-sldo", **p)
+    loop = sldo_loop("flc-sldo", p)
     l2 = p["l2"]
     names = loop.state_labels
     held = held_states(loop)
@@ -431,7 +442,7 @@ def test_sldo_disturbance_tf_is_derived(case):
     denominator (the learner's consequents other than the direction of
     the firing weights M are unreachable and unobservable)."""
     p, delta = SLDO_SETS[case], SLDO_DELTA[case]
-    loop = fb.closed_loop("flc-sldo", **p)
+    loop = sldo_loop("flc-sldo", p)
     G = fb.disturbance_tf(loop, params={"sgn_delta": delta})
     assert len(G.poles()) == 6
     for w in (0.1, 0.5, 1.5, 10.0, 100.0):
@@ -457,11 +468,13 @@ def hodo_loop(k1, k2, l1, eta, alpha, gains=None, tau_lag=0.01, delta=0.05,
     """FLC-SLDO-HODO: the SLDO with the higher-order observer `hodo` in
     front (the kind's own, or a retuned one as ``front``)."""
     front = None if gains is None and tau_lag == 0.01 else fb.hodo(
-        fb.paper_model(), 50.0, l1=l1, eta=eta, gains=gains,
-        tau_lag=tau_lag)
-    return fb.closed_loop("flc-sldo-hodo", k1=k1, k2=k2, l1=l1, eta=eta,
-                          alpha=alpha, sgn_delta=delta, front=front,
-                          **learner)
+        fb.paper_model(), 50.0, params={"tau_lag": tau_lag} | (
+            {} if gains is None else dict(zip(("a0", "a1", "a2"), gains))))
+    return fb.closed_loop(fb.controller(
+        "flc-sldo-hodo", front=front,
+        learner=fb.t2nfs(**learner) if learner else None,
+        params={"k1": k1, "k2": k2, "l1": l1, "eta": eta, "alpha": alpha,
+                "sgn_delta": delta}))
 
 
 def hodo_polynomials(k1, k2, l1, eta, alpha, gains=None, tau_lag=0.01,
