@@ -23,8 +23,8 @@ def test_plant(model, x1, x2):
     np.testing.assert_array_equal(p.output(0, [x1, x2], [u, d]), [x1, x2])
 
 
-def test_sensor_adds_noise():
-    s = fb.sensor()
+def test_measurement_noise_adds_noise():
+    s = fb.measurement_noise(2)
     np.testing.assert_allclose(s.output(0, [], [1.0, 2.0, 0.1, -0.2]),
                                [1.1, 1.8])
 
@@ -32,7 +32,7 @@ def test_sensor_adds_noise():
 @pytest.mark.parametrize("x1, x2", POINTS)
 def test_bndo(model, x1, x2):
     l1, l2 = 5.0, 0.7
-    obs = fb.bndo(model, l1=l1, l2=l2)
+    obs = fb.bndo(model, params={"l1": l1, "l2": l2})
     p, u = 0.3, -1.2
     dhat = p + l1 * x1 + l2 * x2
     # (7): p' = -l z p - l (z l x + g1 + g2 u), l z = l1
@@ -46,7 +46,8 @@ def test_bndo(model, x1, x2):
 def test_bndo_estimate_rate_is_l1_times_error(model):
     """(9): dhat' = l1 (d - dhat) when x' follows the plant (1)."""
     l1, l2 = 5.0, 0.7
-    obs, plant = fb.bndo(model, l1=l1, l2=l2), fb.plant(model)
+    obs = fb.bndo(model, params={"l1": l1, "l2": l2})
+    plant = fb.plant(model)
     x, p, u, d = np.array([0.4, -0.2]), 0.9, 0.3, 0.25
     dx = plant.dynamics(0, x, [u, d])
     dp = obs.dynamics(0, [p], [*x, u])[0]
@@ -59,7 +60,7 @@ def test_bndo_external_innovation(model):
     """innovation='input': dhat' = l1 (d - dhat_in) (docs/deviations.md,
     'The BNDO inside the SLDO')."""
     l1 = 5.0
-    obs = fb.bndo(model, l1=l1, l2=0.0, innovation="input")
+    obs = fb.bndo(model, innovation="input", params={"l1": l1, "l2": 0.0})
     plant = fb.plant(model)
     assert obs.input_labels == ["x1", "x2", "u", "dhat_in"]
     x, p, u, d, dhat_in = np.array([0.4, -0.2]), 0.9, 0.3, 0.25, 0.1
@@ -72,22 +73,25 @@ def test_bndo_external_innovation(model):
 def test_controllers(model, x1, x2):
     k1, k2, ki, z, dh, dr = 3.0, 5.0, 3.0, 0.4, 0.2, -0.1
     a = a55(x1, x2)
-    assert fb.flc(model, k1, k2).output(0, [], [x1, x2])[0] == \
+    gains = {"k1": k1, "k2": k2}
+    assert fb.flc(model, params=gains).output(0, [], [x1, x2])[0] == \
         pytest.approx(-(a + k1 * x1 + k2 * x2), rel=1e-13, abs=1e-14)
-    fi = fb.flc_i(model, k1, k2, ki)
+    fi = fb.flc_i(model, params=gains | {"ki": ki})
     assert fi.output(0, [z], [x1, x2])[0] == \
         pytest.approx(-(a + k1 * x1 + k2 * x2 + ki * z), rel=1e-13, abs=1e-14)
     assert fi.dynamics(0, [z], [x1, x2])[0] == x1
-    assert fb.flc_bndo(model, k1, k2).output(0, [], [x1, x2, dh])[0] == \
+    assert fb.flc_bndo(model, params=gains).output(0, [], [x1, x2, dh])[0] == \
         pytest.approx(-(a + k1 * x1 + k2 * (x2 + dh)), rel=1e-13, abs=1e-14)
-    assert fb.flc_sldo(model, k1, k2).output(0, [], [x1, x2, dh, dr])[0] == \
+    assert fb.flc_sldo(model, params=gains).output(
+        0, [], [x1, x2, dh, dr])[0] == \
         pytest.approx(-(a + k1 * x1 + k2 * (x2 + dh) + dr), rel=1e-13,
                       abs=1e-14)
 
 
 def test_controller_divides_by_b():
     m = fb.Model(a=lambda x1, x2: x1, b=lambda x1, x2: 2.0 + x1)
-    assert fb.flc(m, 1.0, 1.0).output(0, [], [1.0, 0.0])[0] == \
+    assert fb.flc(m, params={"k1": 1.0, "k2": 1.0}).output(
+        0, [], [1.0, 0.0])[0] == \
         pytest.approx(-(1.0 + 1.0) / 3.0)
 
 

@@ -20,8 +20,9 @@ def test_the_papers_four_kinds_stay_the_papers():
 def test_default_flc_sldo_is_the_papers_bndo_and_filter():
     """closed_loop("flc-sldo") holds the BNDO (7) (its state p) and the
     filter of its estimate, and outputs the BNDO's estimate as dhat_bn; its
-    x1 equals closed_loop("flc-sldo", derivative="filter")'s bit for bit on
-    the paper's scenario (both simulated by fb.simulate, RK4 at 1 ms)."""
+    x1 equals that of the design given the filter as its front,
+    controller("flc-sldo", front=differentiator()), bit for bit on the
+    paper's scenario (both simulated by fb.simulate, RK4 at 1 ms)."""
     loop = fb.closed_loop("flc-sldo")
     assert {"obs_bndo_p", "obs_diff_z", "obs_diff_zdot"} <= \
         set(loop.state_labels)
@@ -29,16 +30,19 @@ def test_default_flc_sldo_is_the_papers_bndo_and_filter():
     assert not any(s.startswith("obs_front") for s in loop.state_labels)
     T = fb.paper_time(60.0, 1e-3)
     d = fb.paper_disturbance(T)
-    runs = [fb.simulate(lp, T, d, fb.initial_state(lp))
-            for lp in (loop, fb.closed_loop("flc-sldo", derivative="filter"))]
+    given = fb.closed_loop(fb.controller("flc-sldo",
+                                         front=fb.differentiator()))
+    runs = [fb.simulate(lp, T, d, fb.initial_state(lp, 1.0, 1.0))
+            for lp in (loop, given)]
     assert np.array_equal(runs[0].outputs["x1"], runs[1].outputs["x1"])
 
 
 def test_flc_sldo_hodo_has_no_bndo():
     """The SLDO on the higher-order observer: the observer's states in
     place of the BNDO's and the filter's, and its estimate of d named
-    dhat0, not dhat_bn; the same as closed_loop("flc-sldo",
-    derivative="hodo") but for its name."""
+    dhat0, not dhat_bn; the same as the design "flc-sldo" given the
+    observer as its front, controller("flc-sldo", front=hodo(model)), but
+    for its name."""
     loop = fb.closed_loop("flc-sldo-hodo")
     assert loop.name == "flc-sldo-hodo"
     assert not any("bndo" in s or "diff" in s for s in loop.state_labels)
@@ -46,7 +50,8 @@ def test_flc_sldo_hodo_has_no_bndo():
         set(loop.state_labels)
     assert "dhat0" in loop.output_labels
     assert "dhat_bn" not in loop.output_labels
-    same = fb.closed_loop("flc-sldo", derivative="hodo")
+    same = fb.closed_loop(fb.controller("flc-sldo",
+                                        front=fb.hodo(fb.paper_model())))
     assert same.state_labels == loop.state_labels
     x = np.linspace(-0.2, 0.3, loop.nstates)
     np.testing.assert_array_equal(loop.dynamics(0, x, [0.1]),
@@ -86,12 +91,17 @@ def test_flc_hodo_is_the_observer_in_the_law():
 
 
 def test_flc_hodo_takes_its_parameters():
-    loop = fb.closed_loop("flc-hodo", wo=20.0, k1=4.0)
+    """The observers' bandwidth wo sets their rows when the design is
+    built (a2 = wo^3); eta (the SLDO's) and a learner are not this
+    design's."""
+    loop = fb.closed_loop(fb.controller("flc-hodo", params={"wo": 20.0,
+                                                            "k1": 4.0}))
     assert loop.params["a2"] == 8000.0 and loop.params["k1"] == 4.0
-    with pytest.raises(TypeError, match="eta"):
-        fb.closed_loop("flc-hodo", eta=5.0)
+    assert "wo" not in loop.params
+    with pytest.raises(ValueError, match="eta"):
+        fb.closed_loop("flc-hodo", params={"eta": 5.0})
     with pytest.raises(TypeError, match="learner"):
-        fb.closed_loop("flc-hodo", learner=fb.sign_integrator())
+        fb.controller("flc-hodo", learner=fb.sign_integrator())
 
 
 #: The layers below `loops`: the blocks and what they are built on.
@@ -102,7 +112,8 @@ BLOCK_MODULES = ("model", "plant", "realization", "bndo", "controllers",
 @pytest.mark.parametrize("name", BLOCK_MODULES)
 def test_no_block_module_imports_loops(name):
     """Layers: loops -> observers/controllers/learners -> realization ->
-    model; `learner_loop` is a loop (`flc_blocks.loops`)."""
+    model; the verbs that build designs and loops are `flc_blocks.loops`'s
+    (and `learner_loop`, kept for 0.1's code)."""
     import ast
     import importlib
     module = importlib.import_module(f"flc_blocks.{name}")
@@ -113,4 +124,5 @@ def test_no_block_module_imports_loops(name):
         {a.name for n in ast.walk(tree) if isinstance(n, ast.Import)
          for a in n.names}
     assert not {m for m in imported if m.split(".")[-1] == "loops"}
-    assert fb.learner_loop.__module__ == "flc_blocks.loops"
+    for verb in (fb.controller, fb.closed_loop, fb.sample, fb.learner_loop):
+        assert verb.__module__ == "flc_blocks.loops"
