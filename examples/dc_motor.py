@@ -58,7 +58,7 @@ scales = {i: abs(c) * 0.02 for i, c in motor.channels.items()}  # d2, d3
 print(f"{'design':24s} {'theta at 0.2 s [rad]':>21s} {'peak |V|':>9s}")
 for kind in kinds(motor):           # flc, flc-i, flc-bndo, flc-sldo, ...
     params = design(kind, model, 250.0, scales)
-    loop = fb.closed_loop(kind, model=model)
+    loop = fb.closed_loop(kind, model)      # designed on and planting it
     U = [signals[name] for name in loop.input_labels]
     x0 = fb.initial_state(loop, 0.0, 0.0, 0.0)
     label = kind.upper()
@@ -67,7 +67,8 @@ for kind in kinds(motor):           # flc, flc-i, flc-bndo, flc-sldo, ...
     except FloatingPointError as err:          # the T2NFS, see above
         print(f"{label:24s} diverged: {str(err)[:60]}...")
         params = design(kind, model, 250.0, scales, scaled_learner=True)
-        loop = fb.closed_loop(kind, model=model, scaled_learner=True)
+        loop = fb.closed_loop(fb.controller(
+            kind, model, learner=fb.scaled_learner()))
         label += ", scaled learner"
         r = fb.simulate(loop, T, U, x0, params=params)
     print(f"{label:24s} {r.outputs['x1'][step_end]:21.4g} "

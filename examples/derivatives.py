@@ -5,20 +5,22 @@ Three ways to give the SLDO its derivatives, and what noise does to each.
 
 The SLDO's conventional law (17) needs the first and second derivative of
 the inner BNDO's estimate, which the paper does not say how to obtain.  The
-SLDO block takes the realization as a part:
+SLDO block takes the realization as a block, its ``front``:
 
 * ``fb.sldo(model)``: the default, the paper's design, a linear
-  second-order filter ``fb.differentiator(wf=50, zeta=0.7)`` of dhat_BN.  dhat_BN carries the
-  measured x1's noise times l1, and the filter differentiates it: the
-  noise in the estimate grows with wf.
-* ``fb.sldo(model, derivative=levant_differentiator(L))``: Levant's
-  robust exact differentiator of the same signal (nonlinear gains, ``|e|^2/3``,
-  ``|e|^1/2``, sign, in boundary layers for the 1 ms step).
-* ``fb.sldo(model, derivative="hodo")``: beyond the paper, a higher-order
-  disturbance observer (``fb.hodo``, wo = 50) estimates d, d' and d'' from
-  (x1, x2, u) through the plant model; xi1, xi2 follow algebraically from
-  its states, nothing is differentiated.  It replaces the BNDO and the
-  differentiator both (`fb.closed_loop`'s kind "flc-sldo-hodo").
+  second-order filter ``fb.differentiator()`` (wf = 50, zeta = 0.7) of
+  dhat_BN.  dhat_BN carries the measured x1's noise times l1, and the
+  filter differentiates it: the noise in the estimate grows with wf.
+* ``fb.sldo(model, front=levant_differentiator(params={"L": L}))``:
+  Levant's robust exact differentiator of the same signal (nonlinear
+  gains, ``|e|^2/3``, ``|e|^1/2``, sign, in boundary layers for the 1 ms
+  step).
+* ``fb.sldo(model, front=fb.hodo(model, wo))``: beyond the paper, a
+  higher-order disturbance observer (wo = 50 by default) estimates d, d'
+  and d'' from (x1, x2, u) through the plant model; xi1, xi2 follow
+  algebraically from its states, nothing is differentiated.  It replaces
+  the BNDO and the differentiator both (the design "flc-sldo-hodo" of
+  `fb.controller`).
 
 Each loop runs the paper's scenario once without noise and then with white
 noise on the measured x1, x2 at 20, 40 and 60 dB SNR (the noise of Table 1:
@@ -46,22 +48,26 @@ import numpy as np
 
 import flc_blocks as fb
 from flc_blocks.derivatives import levant_differentiator
-from flc_blocks.reproduce.derivatives import sldo_loop
 
 model = fb.paper_model()
 # the observer alone, each realization wired by name inside fb.sldo
 observers = {
     "filter wf = 50": fb.sldo(model),
-    "Levant L = 30": fb.sldo(model, derivative=levant_differentiator(30.0)),
-    "HODO wo = 20": fb.sldo(model, derivative="hodo", wo=20.0),
+    "Levant L = 30": fb.sldo(model, front=levant_differentiator(
+        params={"L": 30.0})),
+    "HODO wo = 20": fb.sldo(model, front=fb.hodo(model, 20.0)),
 }
 for label, obs in observers.items():
     print(f"{label:15s} blocks: {[s.name for s in obs.syslist]}")
 
-# the same observers in FLC-SLDO with a sensor adding noise (inputs d, n1, n2)
-loops = {"filter wf = 50": sldo_loop("filter", 50.0, noise=True),
-         "Levant L = 30": sldo_loop("levant", 30.0, noise=True),
-         "HODO wo = 20": sldo_loop("hodo", 20.0, noise=True)}
+# the same fronts in FLC-SLDO's design, with a sensor adding noise (inputs
+# d, n1, n2)
+fronts = {"filter wf = 50": fb.differentiator(),
+          "Levant L = 30": levant_differentiator(params={"L": 30.0}),
+          "HODO wo = 20": fb.hodo(model, 20.0)}
+loops = {label: fb.closed_loop(fb.controller("flc-sldo", front=front),
+                               sensor=fb.measurement_noise(2))
+         for label, front in fronts.items()}
 
 T = fb.paper_time()
 d = fb.paper_disturbance(T)

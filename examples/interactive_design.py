@@ -31,9 +31,9 @@ import flc_blocks as fb
 DT = 1e-3
 T = fb.paper_time(60.0, DT)
 d = fb.paper_disturbance(T)
-loops = {kind: fb.closed_loop(kind, dt=DT) for kind in ("flc-bndo",
-                                                        "flc-sldo")}
-X0 = {kind: fb.initial_state(loop) for kind, loop in loops.items()}
+loops = {kind: fb.sample(fb.closed_loop(kind), DT)
+         for kind in ("flc-bndo", "flc-sldo")}
+X0 = {kind: fb.initial_state(loop, 1.0, 1.0) for kind, loop in loops.items()}
 
 # (name, label, min, max, paper value): names as in loop.params; l1 is the
 # observers' gain (the BNDO's, and the BNDO inside the SLDO)

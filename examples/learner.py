@@ -25,8 +25,9 @@ The idea, in three steps (the derivation is in `flc_blocks.learners`):
    and the conventional law tau_c carries the estimate; at alpha = 1 the
    learner takes over.
 
-Blocks are wired by name: `fb.learner_loop(learner)` is FLC-SLDO
-(plant, SLDO (16), FLC-SLDO (53)) with the given learner in the SLDO.
+Blocks are wired by name: ``fb.controller("flc-sldo", learner=learner)``
+is the SLDO (16) with the given learner and FLC-SLDO (53), which
+`fb.closed_loop` closes around the plant.
 
 Run:  python examples/learner.py [--show]
 Saves learner.png beside this file.
@@ -42,7 +43,6 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import flc_blocks as fb
-from flc_blocks import learner_loop
 from flc_blocks.learners import sign_integrator
 
 T = fb.paper_time()                       # the paper's scenario, 1 ms grid
@@ -52,16 +52,16 @@ late = T >= 45.0
 
 
 def run(learner, alpha):
-    loop = learner_loop(learner)
+    loop = fb.closed_loop(fb.controller("flc-sldo", learner=learner))
     r = fb.simulate(loop, T, d, fb.initial_state(loop, 1.0, 1.0),
                     params={"alpha": alpha}, return_states=True)
     return loop, r
 
 
 # 1. the paper's T2NFS (q held, so the rate is alpha) and its reduction
-nf = fb.t2nfs(0.03, learn_q=False)
+nf = fb.t2nfs(learn_q=False)                 # alpha 0.03, the paper's
 loop, full = run(nf, 0.03)
-_, reduced = run(sign_integrator(0.03, learn_q=False), 0.03)
+_, reduced = run(sign_integrator(learn_q=False), 0.03)
 states = full.states[[loop.state_labels.index(f"obs_t2nfs_{s}")
                       for s in nf.state_labels]]
 r1, s1 = states[3:6], states[15:18]           # upper sets of input 1
@@ -75,7 +75,8 @@ y = full.outputs
 resid = y["s"] - (d_rate + y["tau_n"])
 
 # 3. the rate bound: alpha below and above d''* = 0.375
-runs = {a: run(sign_integrator(a, learn_q=False), a)[1] for a in (0.03, 1.0)}
+runs = {a: run(sign_integrator(learn_q=False, params={"alpha": a}), a)[1]
+        for a in (0.03, 1.0)}
 
 fig, ax = plt.subplots(4, 1, figsize=(8, 11))
 for i, j in ((0, 1), (1, 1), (2, 0)):

@@ -83,11 +83,11 @@ def lagged_loop(tau):
 T = fb.paper_time()
 d = fb.paper_disturbance(T)
 loop = lagged_loop(0.02)
-X0 = fb.initial_state(loop)                    # the lag starts at rest
+X0 = fb.initial_state(loop, 1.0, 1.0)   # the plant at (1, 1), the lag at 0
 
 fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 3.8))
 ideal = fb.closed_loop("flc-bndo")
-x1 = fb.simulate(ideal, T, d, fb.initial_state(ideal)).outputs["x1"]
+x1 = fb.simulate(ideal, T, d, fb.initial_state(ideal, 1.0, 1.0)).outputs["x1"]
 ax1.plot(T, x1, "k", lw=1, label="no lag")
 print(f"no lag: peak |x1| after 5 s = {np.max(np.abs(x1[T >= 5])):.4f}")
 for tau in (0.05, 0.1):

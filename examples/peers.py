@@ -43,7 +43,8 @@ SEGMENTS, LATE = [(0, 20), (20, 40), (40, 60)], (45, 60)
 # controller, the observer's dhat into the sliding surface, u to both
 smc_loop = ct.interconnect(
     [fb.plant(model), fb.bndo(model, name="obs"),
-     fb.smc_do(model, c=1.0, k=4.0, boundary=0.1, name="ctrl")],
+     fb.smc_do(model, name="ctrl",
+               params={"c_s": 1.0, "k_s": 4.0, "phi_s": 0.1})],
     connections=[["plant.u", "ctrl.u"], ["obs.u", "ctrl.u"],
                  ["obs.x1", "plant.x1"], ["obs.x2", "plant.x2"],
                  ["ctrl.x1", "plant.x1"], ["ctrl.x2", "plant.x2"],
@@ -63,7 +64,7 @@ resp = {label: fb.simulate(loop, T, d, fb.initial_state(loop, 1.0, 1.0))
 def noisy(kind, snr, seed=0):
     """The loop of ``kind`` under noise of ``snr`` dB on the measured x1, x2
     (sigma from the noise-free mean power of each, as the reproduction)."""
-    loop = fb.closed_loop(kind, noise=True)
+    loop = fb.closed_loop(kind, sensor=fb.measurement_noise(2))
     x0 = fb.initial_state(loop, 1.0, 1.0)
     clean = fb.simulate(loop, T, [d, 0.0, 0.0], x0).outputs
     z = np.random.default_rng(seed).standard_normal((2, T.size))

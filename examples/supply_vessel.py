@@ -52,10 +52,10 @@ print(f"{'design':10s} {'x1 at 600 s':>12s} {'peak |tau| [kN]':>16s} "
       f"{'over limit, noisy':>18s}")
 for kind in ("flc", "flc-i", "flc-bndo", "flc-sldo"):
     params = design(kind, model, 0.1, 0.5)       # run-time parameters
-    loop = fb.closed_loop(kind, model=model)
+    loop = fb.closed_loop(kind, model)      # designed on and planting it
     r = fb.simulate(loop, T, current, fb.initial_state(loop, 0.0, 0.0),
                     params=params)
-    noisy = fb.closed_loop(kind, model=model, noise=True)
+    noisy = fb.closed_loop(kind, model, sensor=fb.measurement_noise(2))
     rn = fb.simulate(noisy, T, [current, noise[0], noise[1]],
                      fb.initial_state(noisy, 0.0, 0.0), params=params)
     over = np.mean(np.abs(rn.outputs["u"]) > vessel.u_max)
