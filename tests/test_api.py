@@ -233,7 +233,8 @@ def test_every_parameter_is_in_the_schema(fn):
 
 @pytest.mark.parametrize("fn", [
     pytest.param(f, marks=pytest.mark.xfail(
-        strict=True, raises=AttributeError, reason="sldo(model, params=[1.0]) raises AttributeError "
+        strict=True, raises=AttributeError,
+        reason="sldo(model, params=[1.0]) raises AttributeError "
         "'list' object has no attribute 'items' (sldo.py, tune)"))
     if f is fb.sldo else f for f in TUNED], ids=lambda f: f.__name__)
 def test_params_keyword_checked(fn):
@@ -347,16 +348,19 @@ def _scaling_blocks(old):
 
 
 _SAMPLED = pytest.mark.xfail(
-    strict=True, raises=AssertionError, reason="docs/migration.md gives sample(loop, h, rate=1 / h) "
+    strict=True, raises=AssertionError,
+    reason="docs/migration.md gives sample(loop, h, rate=1 / h) "
     "(holds zoh_x, zoh_u: 8 states, output ua, parameter n_hold); the 0.1 "
     "call builds sample(loop, h, per_block=True) (3 states), as its warning "
     "says")
 _SLDO_POSITIONAL = pytest.mark.xfail(
-    strict=True, raises=TypeError, reason="sldo(model, l1, eta) raises TypeError 'front: "
+    strict=True, raises=TypeError,
+    reason="sldo(model, l1, eta) raises TypeError 'front: "
     "expected a block, got float': the positional 0.1 spelling has no shim "
     "(sldo(model, front=None, learner=None, *args))")
 _QUANTIZER = pytest.mark.xfail(
-    strict=True, raises=AssertionError, reason="closed_loop(kind, sensor=0.01) warns "
+    strict=True, raises=AssertionError,
+    reason="closed_loop(kind, sensor=0.01) warns "
     "\"closed_loop('flc-bndo', ) ... write closed_loop('flc-bndo', "
     "sensor=[measurement_noise(n), ...])\": no old keyword and no quantizer "
     "named (loops._new_call)")

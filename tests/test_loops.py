@@ -29,7 +29,7 @@ def test_loop_signals():
         loop = fb.closed_loop(kind)
         assert loop.input_labels == ["d"]
         assert loop.output_labels == ["x1", "x2", "u"]
-    noisy = fb.closed_loop("flc-bndo", noise=True)
+    noisy = fb.closed_loop("flc-bndo", sensor=fb.measurement_noise(2))
     assert noisy.input_labels == ["d", "n1", "n2"]
     assert noisy.output_labels == ["x1", "x2", "u", "dhat"]
 
@@ -40,7 +40,7 @@ def test_flc_steady_state_error_under_constant_d():
     resp = fast(fb.closed_loop("flc"), T, 0.5 * np.ones_like(T))
     assert resp.outputs["x1"][-1] == pytest.approx(K2 * 0.5 / K1, rel=1e-6)
     # the same with other gains, to show the formula and not a number
-    resp = fast(fb.closed_loop("flc", k1=8.0, k2=3.0), T,
+    resp = fast(fb.closed_loop("flc", params={"k1": 8.0, "k2": 3.0}), T,
                 0.5 * np.ones_like(T))
     assert resp.outputs["x1"][-1] == pytest.approx(3.0 * 0.5 / 8.0, rel=1e-6)
 
@@ -107,7 +107,7 @@ def test_linearized_poles(k1, k2, ki, l1):
                      np.polymul([1, k2, k1], [1, l1])),
     }
     for kind, (params, poly) in cases.items():
-        loop = fb.closed_loop(kind, **params)
+        loop = fb.closed_loop(kind, params=params)
         x0 = fb.initial_state(loop, 0.0, 0.0)
         lin = ct.linearize(loop, x0, [0.0], copy_names=True)
         assert lin.output_labels == loop.output_labels
@@ -137,9 +137,10 @@ def test_discrete_agrees_with_continuous(kind):
     def run(loop):
         return fb.simulate(loop, T, d, fb.initial_state(loop, 1.0, 1.0),
                            return_states=True)
-    rc = run(fb.closed_loop(kind))
+    loop = fb.closed_loop(kind)
+    rc = run(loop)
     for sampled, tol in ((False, 1.5 * 0.5 * 0.001 / 2), (True, 2e-3)):
-        rd = run(fb.closed_loop(kind, dt=0.001, sampled=sampled))
+        rd = run(fb.sample(loop, 0.001, per_block=sampled))
         assert rd.states.shape == rc.states.shape
         err = np.max(np.abs(rd.outputs["x1"] - rc.outputs["x1"]))
         assert err < tol, (sampled, err)
@@ -151,6 +152,6 @@ def test_model_mismatch_plant():
     extra disturbance in the x2 channel only at x != 0)."""
     true = fb.Model(a=lambda x1, x2: -x1 - x2 + 0.3 * np.cos(x1)
                     + np.exp(x1) + 0.2 * x1, b=lambda x1, x2: 1.0)
-    loop = fb.closed_loop("flc-bndo", plant_model=true)
+    loop = fb.closed_loop(fb.controller("flc-bndo"), true)
     assert loop.syslist[0].dynamics(0, [1.0, 0.0], [0.0, 0.0])[1] == \
         pytest.approx(-1 + 0.3 * np.cos(1) + np.e + 0.2)

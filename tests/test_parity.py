@@ -189,10 +189,11 @@ def test_gains_spelled_as_loop_params():
 
 
 def test_sgn_delta_reaches_the_learner():
-    """closed_loop('flc-sldo', params={'sgn_delta': 0.1}): the learner's g = alpha /
-    delta = 0.3 moves the observer's poles to the roots of Delta_o(s) =
-    s^2 Pf(s) + wf^2 (eta l1 s^2 + (l1 + g(1 + eta l1)) s + g l1), Pf = s^2
-    + 2 zeta wf s + wf^2 (tests/test_analysis.py); with the higher-order
+    """closed_loop('flc-sldo', params={'sgn_delta': 0.1}): the learner's
+    g = alpha / delta = 0.3 moves the observer's poles to the roots of
+    Delta_o(s) = s^2 Pf(s) + wf^2 (eta l1 s^2 + (l1 + g(1 + eta l1)) s
+    + g l1), Pf = s^2 + 2 zeta wf s + wf^2 (tests/test_analysis.py); with
+    the higher-order
     observer ('flc-sldo-hodo'), to the roots of T_n s^2 + s + g."""
     lam = fb.poles(fb.closed_loop("flc-sldo-hodo",
                                   params={"sgn_delta": 0.1}))

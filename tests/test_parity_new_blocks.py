@@ -314,7 +314,7 @@ def test_discrete_learner_is_the_rk4_step(dt):
                                x + h * cont.dynamics(0, x, u), rtol=1e-14)
 
 
-# -- controller(learner=, front=) ----------------------------------------------
+# -- controller(learner=, front=) ---------------------------------------------
 
 def loop_by_hand(**given):
     """FLC-SLDO wired here with ct.interconnect: plant (1), the SLDO with
