@@ -47,8 +47,8 @@ def test_plant_chain():
         dx, [X[1] + d1, X[2], a3(*X) + b3(*X) * u + d3], rtol=1e-15)
 
 
-def test_sensor_of_order_n():
-    s = fb.sensor(n=3)
+def test_measurement_noise_of_order_n():
+    s = fb.measurement_noise(3)
     assert s.input_labels == ["x1", "x2", "x3", "n1", "n2", "n3"]
     np.testing.assert_allclose(s.output(0, [], [1, 2, 3, .1, .2, .3]),
                                [1.1, 2.2, 3.3])
@@ -59,7 +59,9 @@ def test_bndo_per_channel_rate(name, j):
     """dhat_j' = l (d_j - dhat_j) along the plant, with the row l e_j (only
     channel j's disturbance enters its own rate)."""
     l = 4.0
-    obs, plant = fb.bndo(M3, l1=l, disturbance=name), fb.plant(M3)
+    own = bndo_gain_names(3, j)[j - 1]            # l1, or l3_3 for d3
+    obs = fb.bndo(M3, disturbance=name, params={own: l})
+    plant = fb.plant(M3)
     assert obs.output_labels == [f"{name}_hat"]
     assert obs.params == {k: (l if k == bndo_gain_names(3, j)[j - 1]
                               else 0.0) for k in bndo_gain_names(3, j)}
@@ -76,7 +78,8 @@ def test_bndo_per_channel_rate(name, j):
 def test_bndo_row_couples_other_channels():
     """An off-diagonal entry l_ji adds l_ji d_i to dhat_j' (docs)."""
     row = [4.0, 0.0, 0.5]
-    obs, plant = fb.bndo(M3, gains=row), fb.plant(M3)
+    obs = fb.bndo(M3, params=dict(zip(bndo_gain_names(3, 1), row)))
+    plant = fb.plant(M3)
     p, u, d = 0.2, -0.6, np.array([0.25, -0.4])
     dx = plant.dynamics(0, X, [u, *d])
     rate = obs.dynamics(0, [p], [*X, u])[0] + np.dot(row, dx)
@@ -91,26 +94,26 @@ def test_laws_at_a_point():
     e = {"d1_hat": 0.3, "d1_hat_rate": -0.2, "d1_hat_d2": 0.7, "d3_hat": 0.1}
     x1, x2, x3 = X
     a, b = a3(*X), b3(*X)
-    full = fb.flc_sldo(M3, gains=k, orders="full")
+    full = fb.flc_sldo(M3, orders="full", params=k)
     assert full.input_labels == ["x1", "x2", "x3", *e]
     nu = (k["k1"] * x1 + k["k2"] * (x2 + e["d1_hat"])
           + k["k3"] * (x3 + e["d1_hat_rate"]) + e["d1_hat_d2"]
           + e["d3_hat"])
     assert full.output(0, [], [*X, *e.values()])[0] == \
         pytest.approx(-(a + nu) / b, rel=1e-14)
-    ctrl = fb.flc_bndo(M3, gains=k)
+    ctrl = fb.flc_bndo(M3, params=k)
     assert ctrl.input_labels == ["x1", "x2", "x3", "d1_hat", "d3_hat"]
     nu = k["k1"] * x1 + k["k2"] * (x2 + 0.3) + k["k3"] * x3 + 0.1
     assert ctrl.output(0, [], [*X, 0.3, 0.1])[0] == \
         pytest.approx(-(a + nu) / b, rel=1e-14)
-    sl = fb.flc_sldo(M3, gains=k)          # the SLDO's orders: dhat, rate
+    sl = fb.flc_sldo(M3, params=k)         # the SLDO's orders: dhat, rate
     assert sl.input_labels == ["x1", "x2", "x3", "d1_hat", "d1_hat_rate",
                                "d3_hat"]
-    plain = fb.flc(M3, gains=k)
+    plain = fb.flc(M3, params=k)
     nu = k["k1"] * x1 + k["k2"] * x2 + k["k3"] * x3
     assert plain.output(0, [], X)[0] == pytest.approx(-(a + nu) / b,
                                                       rel=1e-14)
-    integ = fb.flc_i(M3, gains=k | {"ki": 2.0})
+    integ = fb.flc_i(M3, params=k | {"ki": 2.0})
     assert integ.output(0, [0.5], X)[0] == \
         pytest.approx(-(a + nu + 2.0 * 0.5) / b, rel=1e-14)
 
@@ -123,10 +126,13 @@ def test_default_gains():
     assert fb.flc(M3).params == {"k1": 8.0, "k2": 12.0, "k3": 6.0}
     assert fb.flc_i(M3).params == {"k1": 32.0, "k2": 24.0, "k3": 8.0,
                                    "ki": 16.0}
-    with pytest.raises(TypeError, match="k1: an order-3 law"):
-        fb.flc(M3, k1=2.0)
-    with pytest.raises(ValueError, match="gains: expected 3 values"):
-        fb.flc(M3, gains=[1.0, 2.0])
+    with pytest.raises(ValueError, match=r"an order-3 law takes its gains "
+                       r"\['k1', 'k2', 'k3'\] as a set; got \['k1'\]"):
+        fb.flc(M3, params={"k1": 2.0})
+    with pytest.raises(ValueError, match=r"missing \['k3'\]"):
+        fb.flc(M3, params={"k1": 1.0, "k2": 2.0})
+    with pytest.raises(ValueError, match="k4"):
+        fb.flc(M3, params={"k1": 1.0, "k2": 2.0, "k3": 3.0, "k4": 4.0})
 
 
 def test_pole_placement():
@@ -182,8 +188,8 @@ def test_paper_loops_equal_their_equations(kind, compile):
     h = 0.001
     T = np.arange(0, 3001) * h
     d = np.where(T >= 1.0, 0.5, 0.0)
-    loop = fb.closed_loop(kind, dt=h)
-    x = fb.initial_state(loop)
+    loop = fb.sample(fb.closed_loop(kind), h)
+    x = fb.initial_state(loop, 1.0, 1.0)
     resp = fb.simulate(loop, T, d, x, compile=compile, return_states=True)
     f, X = _paper_rates(kind), [x]
     for k in range(T.size - 1):
@@ -251,8 +257,8 @@ def test_flc_offset_and_flc_bndo_without_error(n):
     1), x_k* = -d_{k-1} (docs/nth_order.md, the generalized (3)); FLC-BNDO's
     x1* = 0.  Equilibria by the root finder, to 1e-9."""
     model = MODELS[n]
-    flc = fb.closed_loop("flc", model=model)
-    bn = fb.closed_loop("flc-bndo", model=model)
+    flc = fb.closed_loop("flc", model)
+    bn = fb.closed_loop("flc-bndo", model)
     assert flc.input_labels == list(model.names)
     assert bn.output_labels == [*model.states, "u", *model.estimates]
     k = _k(flc, n)
@@ -276,11 +282,11 @@ def test_flc_offset_in_simulation():
     decayed by e^-80), and FLC-BNDO's x1 is 0 to 1e-9."""
     T = np.arange(0, 40001) * 1e-3
     U = np.vstack([0.5 * np.ones_like(T), -0.2 * np.ones_like(T)])
-    flc = fb.closed_loop("flc", model=M3)
+    flc = fb.closed_loop("flc", M3)
     x1 = fb.simulate(flc, T, U, fb.initial_state(flc, 1.0, 0.0)).outputs[0]
     k = _k(flc, 3)
     assert x1[-1] == pytest.approx((k[1] * 0.5 - 0.2) / k[0], abs=1e-9)
-    bn = fb.closed_loop("flc-bndo", model=M3)
+    bn = fb.closed_loop("flc-bndo", M3)
     x1 = fb.simulate(bn, T, U, fb.initial_state(bn, 1.0, 0.0)).outputs[0]
     assert abs(x1[-1]) < 1e-9
 
@@ -301,7 +307,7 @@ def test_flc_hodo_rejects_polynomials_below_its_order():
     them (bound 1e-7).  A d3 = 0.5 t^2, of the degree of its observer's
     order, leaves the derived x1* = 2 * 0.5 / (E(0) P(0)) = 1 / (2500 * 8)
     = 5e-5, to 1e-3 relative."""
-    loop = fb.closed_loop("flc-hodo", model=M3)
+    loop = fb.closed_loop("flc-hodo", M3)
     assert [s.split("_")[1] for s in loop.state_labels
             if s.startswith("obs")] == ["d1"] * 4 + ["d3"] * 2
     T = np.arange(0, 30001) * 1e-3
@@ -309,11 +315,11 @@ def test_flc_hodo_rejects_polynomials_below_its_order():
                      fb.initial_state(loop, 1.0, 0.0)).outputs[0]
     assert np.max(np.abs(x1[T >= 25])) < 1e-7
     U = np.vstack([np.zeros_like(T), 0.5 * T ** 2])
-    x1 = fb.simulate(loop, T, U, fb.initial_state(loop, 1.0)).outputs[0]
+    x1 = fb.simulate(loop, T, U, fb.initial_state(loop, 1.0, 1.0)).outputs[0]
     assert x1[-1] == pytest.approx(1.0 / (2500 * 8), rel=1e-3)
-    flc = fb.closed_loop("flc", model=M3)
+    flc = fb.closed_loop("flc", M3)
     x1 = fb.simulate(flc, T, _poly_inputs(T),
-                     fb.initial_state(flc, 1.0)).outputs[0]
+                     fb.initial_state(flc, 1.0, 1.0)).outputs[0]
     assert np.max(np.abs(x1[T >= 25])) > 0.1      # FLC does not
 
 
@@ -344,15 +350,14 @@ def test_equations_and_poles_against_the_derived_ones(n):
     for j, l in ls.items():
         names = bndo_gain_names(n, j)
         rows[names[j - 1]] = l
-    bn = fb.closed_loop("flc-bndo", model=model, **gains, **rows)
+    bn = fb.closed_loop("flc-bndo", model, params=gains | rows)
     want = np.r_[P, [-ls[j] for j in model.channels]]
     _check_roots(fb.poles(bn), want)
-    integ = fb.closed_loop("flc-i", model=model,
-                           **fb.pole_placement(np.linspace(-1, -3, n + 1),
-                                               integral=True))
+    integ = fb.closed_loop("flc-i", model, params=fb.pole_placement(
+        np.linspace(-1, -3, n + 1), integral=True))
     _check_roots(fb.poles(integ), np.linspace(-1, -3, n + 1))
-    flc = fb.closed_loop("flc", model=model, **gains)
-    hodo = fb.closed_loop("flc-hodo", model=model, **gains)
+    flc = fb.closed_loop("flc", model, params=gains)
+    hodo = fb.closed_loop("flc-hodo", model, params=gains)
     from flc_blocks.derivatives import observer_gain_names
     obs_roots, params = [], {}
     for j, base in zip(model.channels, (-10.0, -30.0)):
@@ -396,7 +401,7 @@ def _check_roots(got, want, rtol=1e-8):
 def test_disturbance_tf_per_channel():
     """One transfer function per disturbance input, minimal: d1 -> x1 of
     FLC at n = 3 is Q_1 / P, third order."""
-    loop = fb.closed_loop("flc", model=M3)
+    loop = fb.closed_loop("flc", M3)
     k = _k(loop, 3)
     for name, j in M3.disturbances.items():
         G = fb.disturbance_tf(loop, input=name)
@@ -411,7 +416,7 @@ def test_disturbance_tf_per_channel():
 def test_stability_region_of_order_3():
     """FLC at n = 3 in the plane (k1, k2), k3 = 6: stable iff k1, k2 > 0
     and k3 k2 > k1 (Routh-Hurwitz of s^3 + k3 s^2 + k2 s + k1)."""
-    loop = fb.closed_loop("flc", model=M3)
+    loop = fb.closed_loop("flc", M3)
     xs, ys = np.array([-1.0, 1.0, 10.0, 30.0, 50.0]), \
         np.array([-1.0, 1.0, 4.0, 8.0])
     got = fb.stability_region(loop, ("k1", xs), ("k2", ys))
@@ -430,7 +435,7 @@ def test_flc_sldo_of_order_3():
     one = fb.Model(a=a3, b=b3, n=3)
     m23 = fb.Model(a=a3, b=b3, n=3, disturbances={"d2": 2, "d3": 3})
     for kind in ("flc-sldo", "flc-sldo-hodo", "smc-sldo"):
-        loop = fb.closed_loop(kind, model=one)
+        loop = fb.closed_loop(kind, one)
         assert loop.output_labels[:6] == ["x1", "x2", "x3", "u", "dhat",
                                           "dhat_rate"]
         op = fb.operating_point(loop, d=0.3)
@@ -438,7 +443,7 @@ def test_flc_sldo_of_order_3():
                                    atol=1e-9)
         for model, d, want in ((M3, {"d1": 0.3, "d3": -0.2}, [0, -0.3, 0]),
                                (m23, {"d2": 0.3, "d3": -0.2}, [0, 0, -0.3])):
-            loop = fb.closed_loop(kind, model=model)
+            loop = fb.closed_loop(kind, model)
             assert loop.input_labels == list(d)
             op = fb.operating_point(loop, d=d,
                                     x0=fb.initial_state(loop, *want))
@@ -454,14 +459,14 @@ def test_sldo_per_channel_names():
     ``params={"eta_3": 4}`` gives exactly (array_equal) the loop built with
     eta_3 = 4, and leaves channel 1's SLDO as it was; a rule's error and a
     base name where the channel has its own name the channel's."""
-    loop = fb.closed_loop("flc-sldo", model=M3)
+    loop = fb.closed_loop("flc-sldo", M3)
     assert {"l1", "l2", "eta", "alpha", "l3_3", "eta_3", "alpha_3",
             "wf_3"} <= set(loop.params) and "l2_3" not in loop.params
     assert loop.output_labels[4:7] == ["d1_hat", "d1_hat_rate", "tau_c_d1"]
-    ref = fb.closed_loop("flc-sldo", model=M3, eta_3=4.0)
+    ref = fb.closed_loop("flc-sldo", M3, params={"eta_3": 4.0})
     T = np.arange(0, 1001) * 1e-3
     d = np.vstack([np.where(T >= 0.2, 0.3, 0.0), -0.2 * np.sin(3 * T)])
-    x0 = fb.initial_state(loop, 0.5)
+    x0 = fb.initial_state(loop, 0.5, 1.0)
     got = fb.simulate(loop, T, d, x0, params={"eta_3": 4.0})
     want = fb.simulate(ref, T, d, x0)
     base = fb.simulate(loop, T, d, x0)
@@ -475,7 +480,7 @@ def test_sldo_per_channel_names():
     assert moved.any() and all(s.startswith("obs_d3_") for s in
                                names[moved])
     with pytest.raises(ValueError, match="eta_3: must be positive"):
-        fb.closed_loop("flc-sldo", model=M3, eta_3=-1.0)
+        fb.closed_loop("flc-sldo", M3, params={"eta_3": -1.0})
     with pytest.raises(ValueError, match=r"names its parameters \['eta_3'\]"):
         fb.sldo(M3, disturbance="d3", params={"eta": 2.0})
 
@@ -494,15 +499,15 @@ def test_model_params_are_run_time_parameters():
     (array_equal) the loop built with that value, compiled and plain."""
     base = fb.Model(a=_ap, b=_bp, n=3, params={"c": 1.0, "g": 2.0})
     other = fb.Model(a=_ap, b=_bp, n=3, params={"c": 3.0, "g": 2.0})
-    loop = fb.closed_loop("flc-bndo", model=base)
+    loop = fb.closed_loop("flc-bndo", base)
     assert loop.params["c"] == 1.0 and loop.params["g"] == 2.0
-    ref = fb.closed_loop("flc-bndo", model=other)
+    ref = fb.closed_loop("flc-bndo", other)
     T = np.arange(0, 2001) * 1e-3
     d = np.where(T >= 0.5, 0.3, 0.0)
     for compile in (False, True):
-        got = fb.simulate(loop, T, d, fb.initial_state(loop, 0.5),
+        got = fb.simulate(loop, T, d, fb.initial_state(loop, 0.5, 1.0),
                           params={"c": 3.0}, compile=compile).outputs
-        want = fb.simulate(ref, T, d, fb.initial_state(ref, 0.5),
+        want = fb.simulate(ref, T, d, fb.initial_state(ref, 0.5, 1.0),
                            compile=compile).outputs
         np.testing.assert_array_equal(got, want)
     with pytest.raises(ValueError, match="clash"):
@@ -516,14 +521,14 @@ def test_smc_do_of_order_3():
     layer the loop's poles are the surface's -1, -2, the layer's -k/phi =
     -40 and the BNDOs' -5, -5 (1e-8); a constant d1 or d3 leaves x1* = 0
     (1e-9)."""
-    loop = fb.closed_loop("smc-do", model=M3, c_s1=2.0, c_s2=3.0)
+    loop = fb.closed_loop("smc-do", M3, params={"c_s1": 2.0, "c_s2": 3.0})
     assert [k for k in loop.params if k.startswith("c_s")] == ["c_s1",
                                                                "c_s2"]
     _check_roots(fb.poles(loop), [-1.0, -2.0, -40.0, -5.0, -5.0])
     for name in M3.names:
         op = fb.operating_point(loop, d=0.2, input=name)
         assert abs(op.states[0]) < 1e-9
-    ctrl = fb.smc_do(M3, [2.0, 3.0])
+    ctrl = fb.smc_do(M3, params={"c_s1": 2.0, "c_s2": 3.0})
     u, e = X, (0.3, 0.1)                  # dhat_d1, dhat_d3
     zh = [X[0], X[1] + e[0], X[2]]
     s = zh[2] + 2.0 * zh[0] + 3.0 * zh[1]
@@ -540,14 +545,14 @@ def test_flc_hodo_rejects_polynomials_at_order_4():
     its observer's order, leaves the derived x1* = A (p_3 E_0(0) + p_4
     E_1(0)) / (E(0) P(0)) = 0.6 (k4 + c0) / (wo^3 k1) with A = 0.6, E =
     (s + 50)^3 (c0 = 150), P = (s + 2)^4 (k1 = 16, k4 = 8), to 1e-3."""
-    loop = fb.closed_loop("flc-hodo", model=M4)
+    loop = fb.closed_loop("flc-hodo", M4)
     T = np.arange(0, 30001) * 1e-3
     U = np.vstack([0.2 + 0.1 * T - 0.02 * T ** 2 + 0.001 * T ** 3,
                    -0.1 + 0.05 * T - 0.002 * T ** 2])
-    x1 = fb.simulate(loop, T, U, fb.initial_state(loop, 1.0)).outputs[0]
+    x1 = fb.simulate(loop, T, U, fb.initial_state(loop, 1.0, 1.0)).outputs[0]
     assert np.max(np.abs(x1[T >= 25])) < 1e-7
     U = np.vstack([np.zeros_like(T), 0.1 * T ** 3])
-    x1 = fb.simulate(loop, T, U, fb.initial_state(loop, 1.0)).outputs[0]
+    x1 = fb.simulate(loop, T, U, fb.initial_state(loop, 1.0, 1.0)).outputs[0]
     assert x1[-1] == pytest.approx(0.6 * (8.0 + 150.0) / (50.0 ** 3 * 16.0),
                                    rel=1e-3)
 
@@ -564,7 +569,7 @@ def test_smc_do_reaching_identity_of_order_3(scale):
     difference along x' is exact to rounding) against Delta - k sat(s/phi),
     1e-8 of the terms' size."""
     s1, s2, k, phi = 2.0, 3.0, 4.0, 0.1
-    loop = fb.closed_loop("smc-do", model=M3, c_s1=s1, c_s2=s2)
+    loop = fb.closed_loop("smc-do", M3, params={"c_s1": s1, "c_s2": s2})
     x = scale * np.random.default_rng(7).uniform(-1, 1, loop.nstates)
     d = np.array([0.25, -0.4])
 
@@ -595,7 +600,7 @@ def test_flc_sldo_hodo_takes_the_fronts_second_derivative():
     filter front, no d'' estimate) leaves the last term out."""
     one = fb.Model(a=a3, b=b3, n=3)
     for kind, second in (("flc-sldo-hodo", True), ("flc-sldo", False)):
-        loop = fb.closed_loop(kind, model=one)
+        loop = fb.closed_loop(kind, one)
         assert ("dhat_d2" in loop.output_labels) == second
         x = np.random.default_rng(3).uniform(-0.5, 0.5, loop.nstates)
         y = dict(zip(loop.output_labels, loop.output(0, x, [0.2])))
