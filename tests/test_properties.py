@@ -15,9 +15,10 @@ centre = st.floats(-50.0, 50.0)
 
 
 def learner(c1, c2, su, sl, F, q0, **kw):
-    return fb.t2nfs(0.03, (I, J), centres=(c1, c2),
-                    sigma_upper=(su[:I], su[I:]), sigma_lower=(sl[:I], sl[I:]),
-                    consequents=F, q0=q0, **kw)
+    return fb.t2nfs(n_mf=(I, J), initial={
+        "centres": (c1, c2), "sigma_upper": (su[:I], su[I:]),
+        "sigma_lower": (sl[:I], sl[I:]), "consequents": F, "q0": q0},
+        params={"alpha": 0.03}, **kw)
 
 
 @settings(max_examples=60, deadline=None)
@@ -58,8 +59,9 @@ def test_type2_with_equal_sets_and_fixed_q_is_type1(c1, c2, su, F, q0, u):
     output, also after one RK4 step of 10 ms under the inputs u."""
     su, F = np.array(su), np.array(F).reshape(I, J)
     t2 = learner(c1, c2, su, su, F, q0, learn_q=False)
-    t1 = fb.t2nfs(0.03, (I, J), centres=(c1, c2),
-                  sigma_upper=(su[:I], su[I:]), consequents=F, type2=False)
+    t1 = fb.t2nfs(n_mf=(I, J), type2=False, initial={
+        "centres": (c1, c2), "sigma_upper": (su[:I], su[I:]),
+        "consequents": F}, params={"alpha": 0.03})
     x2, x1 = fb.initial_state(t2, 0, 0), fb.initial_state(t1, 0, 0)
     y2, y1 = t2.output(0, x2, u)[0], t1.output(0, x1, u)[0]
     assert np.isfinite(y2)

@@ -51,10 +51,12 @@ def drive(learner, T):
     return resp, s
 
 
-def make(type2, **kw):
+def make(type2, learn_q=True, **initial):
+    """The T2NFS with random consequents and the initial values given."""
     rng = np.random.default_rng(1)
-    return fb.t2nfs(ALPHA, (I, J), type2=type2,
-                    consequents=rng.uniform(-10, 10, (I, J)), **kw)
+    return fb.t2nfs(n_mf=(I, J), type2=type2, learn_q=learn_q,
+                    initial={"consequents": rng.uniform(-10, 10, (I, J))}
+                    | initial, params={"alpha": ALPHA})
 
 
 @pytest.mark.parametrize("type2, rate", [(True, 2.0), (False, 1.0)])
@@ -121,7 +123,7 @@ def test_type2_with_equal_sets_and_fixed_q_is_type1():
 def test_guards_are_counted():
     """At F = 0 the q rule (34) divides by D = 0: its guard acts and is
     counted; the spreads stay in their bounds when r nears zero."""
-    nf = fb.t2nfs(ALPHA, (I, J))
+    nf = fb.t2nfs(n_mf=(I, J), params={"alpha": ALPHA})
     x0 = fb.initial_state(nf, 0.0, 0.0)
     assert nf.output(0, x0, [0.0, 0.0, 0.1])[2] >= 1
     T = np.linspace(0.0, 20.0, 2001)
@@ -147,15 +149,28 @@ def test_sgn_is_eq_56():
     assert fb.sgn(-1.0, 0.0) == -1.0
 
 
-@pytest.mark.parametrize("kwargs, name", [
-    ({"alpha": 0.0}, "alpha"), ({"n_mf": (0, 3)}, "n_mf"),
-    ({"n_mf": 3}, "n_mf"), ({"q0": 1.5}, "q0"),
-    ({"sigma_bounds": (1.0, 0.5)}, "sigma_bounds"),
-    ({"centres": ([0, 1], [0, 1, 2])}, "centres"),
-    ({"sigma_upper": ([20.0] * 3, [1.0] * 3)}, "sigma_upper"),
-    ({"consequents": np.zeros((2, 2))}, "consequents"),
-    ({"sgn_delta": -1.0}, "sgn_delta"),
+@pytest.mark.parametrize("kwargs, error, name", [
+    ({"params": {"alpha": 0.0}}, ValueError, "alpha"),
+    ({"n_mf": (0, 3)}, ValueError, "n_mf"),
+    ({"n_mf": 3}, (TypeError, ValueError), "n_mf"),
+    ({"initial": {"q0": 1.5}}, ValueError, "q0"),
+    ({"guards": {"sigma_bounds": (1.0, 0.5)}}, ValueError, "sigma_bounds"),
+    ({"initial": {"centres": ([0, 1], [0, 1, 2])}}, ValueError, "centres"),
+    ({"initial": {"sigma_upper": ([20.0] * 3, [1.0] * 3)}}, ValueError,
+     "sigma_upper"),
+    ({"initial": {"consequents": np.zeros((2, 2))}}, ValueError,
+     "consequents"),
+    ({"params": {"sgn_delta": -1.0}}, ValueError, "sgn_delta"),
+    ({"params": {"sgn_delta": "0.05"}}, TypeError, "sgn_delta"),
+    ({"initial": {"sigma_bounds": (0.1, 1.0)}}, ValueError, "initial"),
+    ({"guards": {"q0": 0.5}}, ValueError, "guards"),
+    pytest.param({"initial": [0.5]}, TypeError, "initial",
+                 marks=pytest.mark.xfail(
+                     strict=True, raises=AssertionError, reason="t2nfs("
+                     "initial=[0.5]) raises the bare 'cannot convert "
+                     "dictionary update sequence element #0 to a sequence' "
+                     "(realization.moved_to: dict(given))")),
 ])
-def test_bad_learner_parameters(kwargs, name):
-    with pytest.raises((ValueError, TypeError), match=name):
+def test_bad_learner_parameters(kwargs, error, name):
+    with pytest.raises(error, match=name):
         fb.t2nfs(**kwargs)
