@@ -14,8 +14,12 @@ K1, K2, L1, ETA = 3.0, 5.0, 5.0, 10.0
 SLOW = L1 / (1 + ETA * L1)     # the SLDO's error pole, (43): about 0.098
 
 
-def run(kind, T, d, **params):
-    loop = fb.closed_loop(kind, **params)
+def run(kind, T, d, dt=0, innovation="sldo", **params):
+    """The loop of ``kind`` with the parameters given (discretized at
+    ``dt`` > 0) from x(0) = (1, 1)."""
+    loop = fb.closed_loop(fb.controller(kind, innovation=innovation,
+                                        params=params))
+    loop = fb.sample(loop, dt) if dt else loop
     return simulate(loop, T, d, fb.initial_state(loop, 1.0, 1.0),
                     return_states=True)
 
@@ -29,7 +33,7 @@ def scenario():
 
 def test_conventional_law_and_surface():
     """(17) tau_c = xi1 + eta xi2 and (26) s = tau_c + xi2 / l1."""
-    law = fb.conventional_law(eta=10.0, l1=5.0)
+    law = fb.conventional_law(params={"eta": 10.0, "l1": 5.0})
     np.testing.assert_allclose(law.output(0, [], [0.3, -0.2]),
                                [0.3 - 2.0, 0.3 - 2.0 - 0.04])
 
@@ -38,7 +42,9 @@ def test_differentiator_transfer():
     """xi1 = s F v, xi2 = s^2 F v with F = wf^2/(s^2 + 2 zeta wf s + wf^2):
     the linearization's transfer functions, at 1 and 10 rad/s, to 1e-9."""
     wf, zeta = 50.0, 0.7
-    G = ct.ss2tf(ct.linearize(fb.differentiator(wf, zeta), [0, 0], [0]))
+    G = ct.ss2tf(ct.linearize(fb.differentiator(params={"wf": wf,
+                                                        "zeta": zeta}),
+                              [0, 0], [0]))
     for w in (1.0, 10.0):
         s = 1j * w
         F = wf ** 2 / (s ** 2 + 2 * zeta * wf * s + wf ** 2)
@@ -70,8 +76,8 @@ def test_literal_reading_jumps():
     'The BNDO inside the SLDO')."""
     T = fb.paper_time(2.0)
     d = fb.step(T, 0.5, 0.5)
-    lit = run("flc-sldo", T, d, innovation="bndo", derivative="filter")
-    ours = run("flc-sldo", T, d, derivative="filter")
+    lit = run("flc-sldo", T, d, innovation="bndo")
+    ours = run("flc-sldo", T, d)
     assert np.max(lit.outputs["dhat"]) > 10.0
     assert np.max(ours.outputs["dhat"]) < 1.0
     assert np.max(run("flc-sldo", T, d).outputs["dhat"]) < 1.0   # observer
@@ -141,8 +147,9 @@ def test_scaled_learner_of_unit_scales_is_the_paper():
     its scenario)."""
     T = fb.paper_time(10.0)
     d = fb.paper_disturbance(T)
-    a, b = (fb.closed_loop("flc-sldo", **k) for k in
-            ({}, {"scaled_learner": True}))
+    a = fb.closed_loop("flc-sldo")
+    b = fb.closed_loop(fb.controller("flc-sldo",
+                                     learner=fb.scaled_learner()))
     assert {"xi1_scale", "xi2_scale", "tau_scale"} <= set(b.params)
     ra = simulate(a, T, d, fb.initial_state(a, 1.0, 1.0))
     rb = simulate(b, T, d, fb.initial_state(b, 1.0, 1.0))
@@ -150,7 +157,7 @@ def test_scaled_learner_of_unit_scales_is_the_paper():
 
 
 def test_scaled_learner_maps_the_paper_design_to_another_scale():
-    """Time and amplitude scaling (`flc_blocks.sldo.learner_scaling`): on a
+    """Time and amplitude scaling (`flc_blocks.sldo.scaled_learner`): on a
     double integrator (a = 0, b = 1), d_S(t) = A d(sigma t) with the rates
     times sigma (k1 sigma^2, k2, l1, wf, alpha sigma), eta / sigma, and the
     learner's scales S1 = A sigma, S2 = A sigma^2, S_tau = A sigma, gives
@@ -165,17 +172,20 @@ def test_scaled_learner_maps_the_paper_design_to_another_scale():
     T = fb.paper_time(30.0)
     d = fb.step(T, 5.0, 0.5, until=15.0) + fb.multisine(T, start=15.0)
     base = dict(k1=3.0, k2=5.0, l1=5.0, eta=10.0, wf=50.0, alpha=0.03)
-    paper = fb.closed_loop("flc-sldo", model=model, **base)
+    paper = fb.closed_loop("flc-sldo", model, params=base)
     P = simulate(paper, T, d, fb.initial_state(paper, 1.0, 1.0))
     scaled = dict(k1=3.0 * sigma ** 2, k2=5.0 * sigma, l1=5.0 * sigma,
                   eta=10.0 / sigma, wf=50.0 * sigma)
     runs = {}
     for name, extra in (("scaled", dict(
-            alpha=0.03 * sigma, scaled_learner=True, xi1_scale=A * sigma,
+            alpha=0.03 * sigma, xi1_scale=A * sigma,
             xi2_scale=A * sigma ** 2, tau_scale=A * sigma)),
             ("unscaled", dict(alpha=0.03 * sigma ** 2 * A,
                               sgn_delta=0.05 * sigma * A))):
-        loop = fb.closed_loop("flc-sldo", model=model, **scaled, **extra)
+        learner = fb.scaled_learner() if name == "scaled" else None
+        loop = fb.closed_loop(fb.controller("flc-sldo", model,
+                                            learner=learner,
+                                            params=scaled | extra))
         runs[name] = simulate(loop, T / sigma, A * d, fb.initial_state(
             loop, A / sigma, A), substeps=1)
     factor = {"x1": A / sigma, "u": A * sigma, "dhat": A,
