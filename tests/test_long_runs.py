@@ -26,7 +26,8 @@ def test_ten_periods_stay_bounded(kind, dt):
     slowly; its learner stays inside the guards: spreads in [1e-3, 10], the
     q state within one step's overshoot of [0, 1], |q'| dt <= alpha dt /
     D_min = 0.03."""
-    loop = fb.closed_loop(kind, dt=dt)
+    loop = fb.closed_loop(kind)
+    loop = fb.sample(loop, dt) if dt else loop
     r = simulate(loop, T, D, fb.initial_state(loop, 1.0, 1.0),
                  return_states=True)
     assert np.all(np.isfinite(r.states))
