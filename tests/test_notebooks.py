@@ -28,12 +28,22 @@ NUMBER = r"[-+]?\d+(?:\.\d*)?(?:e[-+]?\d+)?"
 COMPLEX = NUMBER + r"[-+]\d+\.\d*j"
 
 
+#: Run first in each kernel: a 0.1 spelling of the toolbox (its
+#: DeprecationWarning, `flc_blocks.validation.deprecated`) fails the cell, so
+#: that the notebooks use the 0.2 API only.
+STRICT = ('import warnings\n'
+          'warnings.filterwarnings("error", ".*goes in flc_blocks 0.3", '
+          'DeprecationWarning)')
+
+
 def execute(name):
-    """Run a notebook in a kernel started in the repository root; return
-    its printed text (the stdout streams, in order)."""
+    """Run a notebook in a kernel started in the repository root, the
+    toolbox's deprecated spellings errors; return its printed text (the
+    stdout streams, in order)."""
     nb = nbformat.read(NOTEBOOKS / name, as_version=4)
     for cell in nb.cells:               # stored without outputs
         assert cell.get("outputs", []) == [], (name, "stored with outputs")
+    nb.cells.insert(0, nbformat.v4.new_code_cell(STRICT))
     nbclient.NotebookClient(nb, timeout=120, kernel_name="python3",
                             resources={"metadata": {"path": str(ROOT)}}
                             ).execute()
@@ -229,3 +239,15 @@ def test_learner_rate_and_takeover(learner):
     assert tau_c > tau_n and miss > 0.8 * rms_dd
     tau_c, tau_n, miss = rows[1.0]
     assert tau_n > tau_c and miss < 0.2 * rms_dd
+
+
+def test_a_deprecated_spelling_fails_a_notebook(tmp_path, monkeypatch):
+    """The STRICT cell turns the toolbox's DeprecationWarning into an error
+    in the kernel (a notebook in the old spelling does not pass)."""
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(
+        "import flc_blocks as fb\nfb.closed_loop('flc', k1=4.0)")])
+    nbformat.write(nb, tmp_path / "old.ipynb")
+    monkeypatch.setitem(globals(), "NOTEBOOKS", tmp_path)
+    with pytest.raises(nbclient.exceptions.CellExecutionError,
+                       match="DeprecationWarning"):
+        execute("old.ipynb")
