@@ -2,6 +2,7 @@
 document points outside the repository."""
 
 import re
+import warnings
 from pathlib import Path
 
 import matplotlib
@@ -22,15 +23,35 @@ def _blocks(path):
     return BLOCK.findall(path.read_text())
 
 
-@pytest.mark.parametrize("path", [
-    pytest.param(p, marks=pytest.mark.slow) if p.name in SLOW else p
-    for p in DOCS if _blocks(p)], ids=lambda p: p.name)
+#: pages whose examples still spell the 0.1 API, for the lead (each runs,
+#: then fails on the deprecated calls it made)
+OLD = {"blocks.md", "nth_order.md", "own_plant.md", "simulation.md"}
+_OLD = pytest.mark.xfail(strict=True, raises=AssertionError,
+                         reason="the page's examples use 0.1 spellings")
+
+
+def _marks(p):
+    return ([pytest.mark.slow] if p.name in SLOW else []) + (
+        [_OLD] if p.name in OLD else [])
+
+
+@pytest.mark.parametrize("path", [pytest.param(p, marks=_marks(p))
+                                  for p in DOCS if _blocks(p)],
+                         ids=lambda p: p.name)
 def test_examples_run(path, capsys):
     """Each file's ```python blocks, in order, in one namespace (a later
-    block may use an earlier one's names, as a reader would)."""
+    block may use an earlier one's names, as a reader would), in the 0.2
+    API: the toolbox's DeprecationWarnings they raise are collected and
+    none is allowed."""
     namespace = {"__name__": f"doc_{path.stem}"}
-    for i, code in enumerate(_blocks(path)):
-        exec(compile(code, f"{path.name}[block {i}]", "exec"), namespace)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.filterwarnings("always", ".*goes in flc_blocks 0.3",
+                                DeprecationWarning)
+        for i, code in enumerate(_blocks(path)):
+            exec(compile(code, f"{path.name}[block {i}]", "exec"), namespace)
+    old = sorted({f"{w.filename}:{w.lineno}: {w.message}" for w in caught
+                  if "goes in flc_blocks 0.3" in str(w.message)})
+    assert not old, old
 
 
 def test_readme_names_its_pages():
