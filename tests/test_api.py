@@ -9,7 +9,6 @@ import importlib
 import inspect
 import math
 import pkgutil
-import re
 import warnings
 from pathlib import Path
 
