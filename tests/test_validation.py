@@ -144,6 +144,8 @@ OLD_CASES = [
     (lambda: fb.closed_loop("flc-bndo", l1=0.0), ValueError, "l1"),
     (lambda: fb.closed_loop("flc", sampled=True), ValueError, "sampled"),
     (lambda: fb.closed_loop("flc", dt=np.nan), ValueError, "dt"),
+    (lambda: fb.closed_loop("flc-bndo", l=(5.0, 0.0), l1=5.0), TypeError,
+     "either l=.*or l1, l2"),
     pytest.param(lambda: fb.closed_loop("flc-sldo", l=(5.0,)), ValueError,
                  r"\bl\b|'l1', 'l2'", marks=pytest.mark.xfail(
                      strict=True, raises=AssertionError, reason="closed_loop("
