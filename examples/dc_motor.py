@@ -20,8 +20,8 @@ supply.  FLC-SLDO and FLC-SLDO-HODO run one SLDO per channel (parameters
 ``eta_2``, ``alpha_3``, ...): with the paper's T2NFS learners they diverge
 at the load step (the learners' inputs reach 1e5 and more, far outside
 their membership functions on [-1, 1], and no value of alpha fixes that:
-`flc_blocks.sldo.learner_scaling`), so they are shown with
-``scaled_learner=True``, beyond the paper: the same T2NFS on its signals
+`flc_blocks.scaled_learner`), so they are shown with
+``fb.scaled_learner()``, beyond the paper: the same T2NFS on its signals
 divided by the motor's scales, so that it runs in the paper's units.
 
 Run:  python examples/dc_motor.py [--show]
@@ -42,7 +42,7 @@ from flc_blocks.plants import dc_motor
 from flc_blocks.reproduce.plants import design, kinds, motor_load
 
 motor = dc_motor()
-model = motor.model()                # n = 3, disturbances d2, d3
+model = motor                        # a Model: n = 3, disturbances d2, d3
 K, R = (motor.params[k] for k in ("K_m", "R_m"))
 print(f"{motor.name}: channels of T_L {motor.disturbances}, "
       f"d_i = c_i T_L with c = {motor.channel_factors}")
@@ -66,7 +66,7 @@ for kind in kinds(motor):           # flc, flc-i, flc-bndo, flc-sldo, ...
         r = fb.simulate(loop, T, U, x0, params=params)
     except FloatingPointError as err:          # the T2NFS, see above
         print(f"{label:24s} diverged: {str(err)[:60]}...")
-        params = design(kind, model, 250.0, scales, scaled_learner=True)
+        params = design(kind, model, 250.0, scales, learner="scaled")
         loop = fb.closed_loop(fb.controller(
             kind, model, learner=fb.scaled_learner()))
         label += ", scaled learner"

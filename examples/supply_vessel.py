@@ -36,7 +36,7 @@ from flc_blocks.plants import supply_vessel
 from flc_blocks.reproduce.plants import design, vessel_current
 
 vessel = supply_vessel()
-model = vessel.model()               # a(x) = -(D11/M11) x2, b = 1/M11
+model = vessel                       # a Model: a(x) = -(D11/M11) x2, b = 1/M11
 print(f"{vessel.name}: M11 = {vessel.parameters['M11'][0]:.4g} kg, "
       f"D11 = {vessel.parameters['D11'][0]:.4g} kg/s, thrust limit "
       f"{vessel.u_max / 1e3:g} kN")

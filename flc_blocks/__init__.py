@@ -44,7 +44,7 @@ __all__ = [
     "RealPlant", "supply_vessel", "dc_motor",
     "KINDS", "DESIGN_KINDS", "PEER_KINDS", "Controller", "ClosedLoop",
     "controller", "closed_loop", "sample", "learner_loop", "initial_state",
-    "Block", "parameters",
+    "Block",
     "simulate", "simulate_batch", "program_info", "Study", "reproduce",
     "held_states", "operating_point", "linearize", "poles",
     "disturbance_tf",

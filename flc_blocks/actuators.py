@@ -485,6 +485,9 @@ def model_error(model, *args, name="error", params=None, **kwargs):
     ----------
     model : Model
         The plant's nominal a(x), b(x).
+    *args
+        The 0.1 positional spellings of the parameters (deprecated; give
+        them in ``params=``, docs/migration.md).
     name : str
         The block's name in a diagram.
     params : dict, optional

@@ -123,6 +123,9 @@ def bndo(model, *args, disturbance=None, innovation="own", name="bndo",
     ----------
     model : Model
         The design model a(x), b(x).
+    *args
+        The 0.1 positional spellings of the parameters (deprecated; give
+        them in ``params=``, docs/migration.md).
     disturbance : str, optional
         The model's disturbance the observer estimates, by name; its first
         by default.

@@ -360,6 +360,9 @@ def flc(model, *args, name="flc", params=None, **kwargs):
     ----------
     model : Model
         The design model a(x), b(x).
+    *args
+        The 0.1 positional spellings of the parameters (deprecated; give
+        them in ``params=``, docs/migration.md).
     name : str
         The block's name in a diagram.
     params : dict, optional
@@ -401,6 +404,9 @@ def flc_bndo(model, *args, name="flc_bndo", params=None, **kwargs):
     ----------
     model : Model
         The design model a(x), b(x).
+    *args
+        The 0.1 positional spellings of the parameters (deprecated; give
+        them in ``params=``, docs/migration.md).
     name : str
         The block's name in a diagram.
     params : dict, optional
@@ -443,6 +449,9 @@ def flc_sldo(model, *args, orders=None, name="flc_sldo", params=None,
     ----------
     model : Model
         The design model a(x), b(x).
+    *args
+        The 0.1 positional spellings of the parameters (deprecated; give
+        them in ``params=``, docs/migration.md).
     orders : None, "full" or int
         The highest derivative of d_j the law takes: by default the SLDO's,
         min(1, n - j) (the estimate and its rate); ``"full"`` n - j, every
@@ -535,6 +544,9 @@ def flc_i(model, *args, anti_windup=False, name="flc_i", params=None,
     ----------
     model : Model
         The design model a(x), b(x).
+    *args
+        The 0.1 positional spellings of the parameters (deprecated; give
+        them in ``params=``, docs/migration.md).
     anti_windup : bool
         Back-calculation, with the input ``du`` and the parameter ``t_aw``.
     name : str

@@ -211,6 +211,9 @@ def levant_differentiator(*args, name="diff", params=None, **kwargs):
 
     Parameters
     ----------
+    *args
+        The 0.1 positional spellings of the parameters (deprecated; give
+        them in ``params=``, docs/migration.md).
     name : str
         The block's name in a diagram (``"diff"``, as the filter's).
     params : dict, optional
@@ -435,6 +438,9 @@ def hodo(model, wo=50.0, *args, disturbance=None, name="front", params=None,
         Observer bandwidth, rad/s, > 0 (sets the default gains).  50 by
         default, the choice of `flc_blocks.reproduce.derivatives.choose_default`
         (docs/reproduction/derivatives.md).
+    *args
+        The 0.1 positional spellings of the parameters (deprecated; give
+        them in ``params=``, docs/migration.md).
     disturbance : str, optional
         The model's disturbance it estimates, by name (its first by
         default).  For a disturbance in channel j >= 2 the rows are

@@ -39,6 +39,9 @@ class Composite(ct.InterconnectedSystem):
     ports_in = {}
     ports_out = {}
 
+    def __init__(self):
+        raise TypeError("Composite: made by flc_blocks.diagram.composite(...)")
+
 
 def composite(blocks, connections, ports_in, ports_out, *, name,
               cls=Composite):

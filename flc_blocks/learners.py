@@ -137,6 +137,9 @@ def sign_integrator(*args, type2=True, learn_q=True, q0=0.5, name="learner",
     ----------
     type2, learn_q : bool
         Which T2NFS it reduces (`reduction_rate`).
+    *args
+        The 0.1 positional spellings of the parameters (deprecated; give
+        them in ``params=``, docs/migration.md).
     q0 : float in [0, 1]
         The constant output ``q`` (the T2NFS's q(0); 1 for type 1, where q
         has no role; the T2NFS outputs q0 there, so does this block).
@@ -242,6 +245,9 @@ def adaptive_integrator(alpha0=0.03, *args, alpha_bounds=(0.01, 3.0),
     ----------
     alpha0 : float
         alpha(0), inside ``alpha_bounds``.
+    *args
+        The 0.1 positional spellings of the parameters (deprecated; give
+        them in ``params=``, docs/migration.md).
     alpha_bounds : (float, float)
         (alpha_min, alpha_max), 0 < min < max.
     type2, learn_q : bool
@@ -449,6 +455,9 @@ def consequent_learner(*args, n_mf=(3, 3), type2=True, q_rule="normalized",
 
     Parameters
     ----------
+    *args
+        The 0.1 positional spellings of the parameters (deprecated; give
+        them in ``params=``, docs/migration.md).
     n_mf : (int, int)
         Membership functions per input, I and J.
     type2 : bool

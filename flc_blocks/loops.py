@@ -76,8 +76,8 @@ from .plant import _check_model, measurement_noise, plant as plant_block
 from .realization import discretize, initial_state as _initial_state, \
     naming_keywords, picklable, rename
 from .smc import smc_do, surface_gain_names
-from .validation import check_dt, check_params_dict, check_positive, \
-    deprecated
+from .validation import check_dt, check_pair, check_params_dict, \
+    check_positive, deprecated
 
 __all__ = ["KINDS", "DESIGN_KINDS", "PEER_KINDS", "Controller", "ClosedLoop",
            "controller", "closed_loop", "sample", "learner_loop",
@@ -100,12 +100,18 @@ _WO_KINDS = ("flc-hodo", "flc-sldo-hodo")
 
 class Controller(Composite):
     """A design: the observers and the law of one kind for a model, as one
-    system (`controller`).
+    system.  Made by `controller`, not by calling the class.
 
     Inputs the model's states (as measured), ``ua`` (the applied input)
     with ``applied_u``, ``du`` (what the actuator did not deliver) for
     FLC-I with ``applied_u``; outputs ``u`` and the estimates.  Attributes
     ``kind``, ``model`` and ``applied_u``.
+
+    Examples
+    --------
+    >>> ctrl = controller("flc-bndo")
+    >>> isinstance(ctrl, Controller), ctrl.kind, ctrl.state_labels
+    (True, 'flc-bndo', ['obs_p'])
     """
 
     kind = None
@@ -116,16 +122,31 @@ class Controller(Composite):
     #: loop).
     feedback = ()
 
+    def __init__(self):
+        raise TypeError("Controller: made by flc_blocks.controller(kind, "
+                        "model, ...)")
+
 
 class ClosedLoop(ct.InterconnectedSystem):
     """A closed loop of `closed_loop` (continuous) or of `sample`
     (sampled-data): a `control.InterconnectedSystem` that keeps what it is
     made of, ``controller``, ``plant`` and ``hardware``, so that `sample`
-    can build its sampled-data form."""
+    can build its sampled-data form.  Made by `closed_loop`, not by calling
+    the class.
+
+    Examples
+    --------
+    >>> loop = closed_loop("flc-bndo", actuator=4.0)
+    >>> loop.controller.kind, loop.plant.name, loop.hardware.actuator.name
+    ('flc-bndo', 'plant', 'act')
+    """
 
     controller = None
     plant = None
     hardware = None
+
+    def __init__(self):
+        raise TypeError("ClosedLoop: made by flc_blocks.closed_loop(...)")
 
 
 @dataclass(frozen=True)
@@ -468,16 +489,13 @@ def closed_loop(controller, plant=None, *, actuator=None, sensor=None,
         return _old_closed_loop(controller, plant, actuator, sensor, delay,
                                 name, params, kwargs)
     names = naming_keywords("closed_loop", kwargs)
-    if names["dt"]:
-        raise TypeError("closed_loop: dt is the verb sample's: "
-                        "sample(closed_loop(...), dt)")
+    params = check_params_dict(params)
     if isinstance(controller, str):
-        design_model = plant if isinstance(plant, Model) else None
-        controller = globals()["controller"](controller, design_model)
+        controller, params = _design_of(
+            controller, plant if isinstance(plant, Model) else None, params)
     if not isinstance(controller, Controller):
         raise TypeError(f"controller: expected a flc_blocks.Controller or a "
                         f"kind, got {type(controller).__name__}")
-    params = check_params_dict(params)
     model = controller.model
     hardware = _Hardware(
         actuator=None if actuator is None else act.actuator(
@@ -495,6 +513,18 @@ def closed_loop(controller, plant=None, *, actuator=None, sensor=None,
 
 
 _NAMING_KEYS = ("inputs", "outputs", "states", "input", "output", "state")
+
+
+def _design_of(kind, model, params):
+    """A kind's design for ``model`` with the parameters of ``params`` that
+    are its own (``wo`` too, for the kinds built with it), and the others,
+    for the loop."""
+    ctrl = controller(kind, model)
+    own = set(ctrl.params) | ({"wo"} if kind in _WO_KINDS else set())
+    design = {k: v for k, v in params.items() if k in own}
+    if design:
+        ctrl = controller(kind, model, params=design)
+    return ctrl, {k: v for k, v in params.items() if k not in own}
 
 
 def _discretized(b, dt):
@@ -634,11 +664,16 @@ def _set_params(loop, params):
                          f"parameter(s) {unknown}; it has "
                          f"{sorted(loop.params, key=str)}")
     values = {k: check(k, v) for k, v in params.items()}
-    for b in loop.syslist:
-        kernel = getattr(b, "kernel", None) or getattr(
-            getattr(b, "continuous", None), "kernel", None)
-        if kernel is not None:
-            kernel.check(b.params | values)
+
+    def leaves(sys):
+        inner = getattr(sys, "continuous", None) or sys
+        if isinstance(inner, ct.InterconnectedSystem):
+            for sub in inner.syslist:
+                yield from leaves(sub)
+        elif getattr(inner, "kernel", None) is not None:
+            yield inner
+    for b in leaves(loop):
+        b.kernel.check(b.params | values)
     loop.params = loop.params | values
 
 
@@ -713,9 +748,9 @@ _OLD = {"model", "plant_model", "noise", "dt", "sampled", "learner",
 
 
 def _old_closed_loop(kind, plant, actuator, sensor, delay, name, params,
-                     kwargs):
+                     kwargs, warn=True):
     """``closed_loop(kind, **0.1 keywords)``, with one DeprecationWarning
-    naming the new call."""
+    naming the new call (unless the caller gave its own, ``warn``)."""
     from .sldo import _old_front, scaled_learner
     kw = dict(kwargs)
     names = {k: kw.pop(k) for k in _NAMING_KEYS if k in kw}
@@ -726,11 +761,15 @@ def _old_closed_loop(kind, plant, actuator, sensor, delay, name, params,
     learner, front = kw.pop("learner", None), kw.pop("front", None)
     applied_u = kw.pop("applied_u", False)
     plant_error = kw.pop("plant_error", None)
+    params = check_params_dict(params)
+    if "l" in params:                       # 0.1 took l=(l1, l2) there too
+        kw["l"], params = params["l"], {k: v for k, v in params.items()
+                                        if k != "l"}
     if "l" in kw:                           # the 0.1 l=(l1, l2)
         if "l1" in kw or "l2" in kw:
             raise TypeError("closed_loop: give either l=(l1, l2) "
                             "(deprecated) or l1, l2")
-        kw["l1"], kw["l2"] = kw.pop("l")
+        kw["l1"], kw["l2"] = check_pair("l", kw.pop("l"), "(l1, l2)")
     structure = {k: kw.pop(k) for k in ("n_mf", "type2", "learn_q",
                                         "innovation") if k in kw}
     scaled = kw.pop("scaled_learner", False)
@@ -739,7 +778,8 @@ def _old_closed_loop(kind, plant, actuator, sensor, delay, name, params,
     if kind in ("flc-sldo", "smc-sldo") and (derivative is not None
                                              or "wo" in kw):
         front = _old_front(model, {"derivative": derivative,
-                                   "wo": kw.pop("wo", None)}, front)
+                                   "wo": kw.pop("wo", None)}, front,
+                           warn=False)
     elif derivative is not None:
         raise TypeError(f"closed_loop: derivative not taken by {kind!r}")
     unknown = sorted(k for k in kw if lookup(k) is None)
@@ -755,12 +795,15 @@ def _old_closed_loop(kind, plant, actuator, sensor, delay, name, params,
                          if k in ("n_mf", "type2", "learn_q")})
         learner = scaled_learner(inner) if scaled else inner
     innovation = structure.get("innovation", "sldo")
-    if isinstance(sensor, numbers.Real):
+    sensor_was_number = isinstance(sensor, numbers.Real)
+    if sensor_was_number:
         sensor = act.quantizer(sensor, signals=list(model.states))
     chain = ([measurement_noise(model.n)] if noise else []) + (
         [] if sensor is None else list(sensor) if isinstance(
             sensor, (list, tuple)) else [sensor])
-    gains = kw | dict(params or {})
+    gains = kw | params
+    if kind == "flc-i" and not applied_u:
+        gains.pop("t_aw", None)             # 0.1 ignored it without a limit
     ctrl = controller(kind, model, front=front, learner=learner,
                       innovation=innovation, applied_u=applied_u,
                       params=gains or None)
@@ -771,10 +814,13 @@ def _old_closed_loop(kind, plant, actuator, sensor, delay, name, params,
             params={"eps_a": eps_a, "eps_b": eps_b})
     else:
         plant_sys = plant_model
-    deprecated(f"closed_loop({kind!r}, {', '.join(f'{k}=' for k in kwargs)})",
-               _new_call(kind, model, front, learner, applied_u, gains,
-                         plant_model, plant_error, actuator, chain, delay,
-                         dt, sampled, rate), stacklevel=4)
+    shown = list(kwargs) + (["sensor"] if sensor_was_number else [])
+    if warn:
+        deprecated(
+            f"closed_loop({kind!r}, {', '.join(f'{k}=' for k in shown)})",
+            _new_call(kind, model, front, learner, applied_u, gains,
+                      plant_model, plant_error, actuator, chain, delay, dt,
+                      sampled, rate))
     loop = closed_loop(ctrl, plant_sys, actuator=actuator,
                        sensor=chain or None, delay=delay,
                        name=kind if name is None else name, **names)
@@ -784,6 +830,13 @@ def _old_closed_loop(kind, plant, actuator, sensor, delay, name, params,
         raise ValueError("sampled: needs a sample time dt > 0 (rate= makes "
                          "the loop sampled)")
     return sample(loop, dt) if dt else loop
+
+
+def _block_call(b):
+    """How a sensor block of the 0.1 keywords is made in 0.2."""
+    if b.name == "adc":
+        return f"quantizer({b.params['q_step']!r})"
+    return f"measurement_noise({b.ninputs // 2})"
 
 
 def _new_call(kind, model, front, learner, applied_u, params, plant,
@@ -801,7 +854,8 @@ def _new_call(kind, model, front, learner, applied_u, params, plant,
                       "'eps_b': ...})"] if plant_error is not None else
                      ["plant"] if plant is not None else [])
     loop += [f"actuator={actuator!r}"] * (actuator is not None)
-    loop += ["sensor=[measurement_noise(n), ...]"] * bool(sensor)
+    loop += [f"sensor=[{', '.join(_block_call(b) for b in sensor)}]"] * \
+        bool(sensor)
     loop += [f"delay={delay!r}"] * (delay is not None)
     text = f"closed_loop({', '.join(loop)})"
     if dt and rate is not None:
@@ -818,10 +872,10 @@ def learner_loop(learner, *, noise=False, model=None, plant_model=None,
     deprecated("learner_loop(learner, ...)",
                "closed_loop(controller('flc-sldo', model, learner=learner, "
                "params=...), plant)")
-    ctrl = controller("flc-sldo", model, learner=learner,
-                      params=gains or None)
-    return closed_loop(ctrl, plant_model, name=name, sensor=[
-        measurement_noise(ctrl.model.n)] if noise else None)
+    return _old_closed_loop("flc-sldo", plant_model, None, None, None, name,
+                            None, gains | {"learner": learner,
+                                           "noise": noise, "model": model},
+                            warn=False)
 
 
 #: The full initial state of a closed loop (or any diagram of blocks): the

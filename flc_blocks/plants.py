@@ -109,12 +109,12 @@ motor, a differential GNSS and a speed log, an encoder with 2000 lines
 
 from dataclasses import dataclass, field
 from typing import Callable, NamedTuple
-import warnings
 
 import numpy as np
 
 from .actuators import actuator as _actuator_block
 from .model import Model
+from .validation import deprecated
 
 __all__ = ["RealPlant", "PhysicalParameter", "supply_vessel", "dc_motor",
            "supply_vessel_neglected_force", "PLANTS"]
@@ -306,10 +306,9 @@ class RealPlant(Model):
         ValueError
             For a plant built with other values than the sources'.
         """
-        warnings.warn(f"{self.name}.model() is deprecated; the plant is a "
-                      "flc_blocks.Model itself (pass it where a model is "
-                      "taken), its physical parameters run-time "
-                      "parameters", DeprecationWarning, stacklevel=2)
+        deprecated(f"{self.name}().model()", f"{self.name}() itself: the "
+                   "plant is a flc_blocks.Model, its physical parameters "
+                   "run-time parameters")
         if any(self.params[k] != d.value for k, d in self.defaults.items()):
             raise ValueError(f"model(): {self.name} has parameters other "
                              "than its sources'; pass the plant itself")

@@ -61,7 +61,6 @@ from functools import partial, wraps
 import re
 import threading
 from typing import Callable
-import warnings
 
 import numpy as np
 import control as ct
@@ -584,7 +583,7 @@ def moved_to_params(factory, kwargs, params, names, args=(), convert=None):
             {key: value}
     shown = ", ".join(f"{k!r}: {v!r}" for k, v in new.items())
     deprecated(f"{factory}({', '.join(f'{k}=' for k in old)}...)",
-               f"{factory}(..., params={{{shown}}})", stacklevel=4)
+               f"{factory}(..., params={{{shown}}})")
     return new | dict(params or {})
 
 
@@ -602,8 +601,11 @@ def moved_to(factory, kwargs, keyword, names, given):
     old = {k: v for k, v in old.items() if v is not None}
     if old:
         deprecated(f"{factory}({', '.join(f'{k}=' for k in old)}...)",
-                   f"{factory}(..., {keyword}={{{', '.join(map(repr, old))}"
-                   f": ...}})", stacklevel=4)
+                   f"{factory}(..., {keyword}={{"
+                   f"{', '.join(f'{k!r}: ...' for k in old)}}})")
+    if given is not None and not isinstance(given, dict):
+        raise TypeError(f"{keyword}: expected a dict, got "
+                        f"{type(given).__name__}")
     given = dict(given or {})
     unknown = sorted(set(given) - set(names))
     if unknown:
@@ -697,10 +699,22 @@ def block(kernel, *, inputs, outputs, states=(), name, params=None, dt=0):
 
 class Block(ct.NonlinearIOSystem):
     """A `control.NonlinearIOSystem` whose equations are a `Kernel`
-    (``kernel``): what `block` returns, and what the fast simulator fuses
-    without calling back into Python."""
+    (``kernel``): what `block` and every factory of the toolbox return,
+    and what the fast simulator fuses without calling back into Python.
+    Made by `block` (or `as_block`), not by calling the class.
+
+    Examples
+    --------
+    >>> from flc_blocks import flc, paper_model
+    >>> law = flc(paper_model())
+    >>> isinstance(law, Block), list(law.kernel.params)
+    (True, ['k1', 'k2'])
+    """
 
     kernel = None
+
+    def __init__(self):
+        raise TypeError("Block: made by flc_blocks.block(kernel, ...)")
 
 
 def as_block(sys, kernel):
@@ -1002,11 +1016,9 @@ def _plant_start(values, states):
                              "once (those not given start at 0)")
         given[i] = value
     if not given:
-        warnings.warn("initial_state(loop) with no value is deprecated; "
-                      "give the plant's initial state, initial_state(loop, "
-                      "1.0, 1.0) for the paper's x(0) = (1, 1) (the states "
-                      "not given start at 0)", DeprecationWarning,
-                      stacklevel=3)
+        deprecated("initial_state(loop) with no value",
+                   "initial_state(loop, 1.0, 1.0) for the paper's x(0) = "
+                   "(1, 1) (the states not given start at 0)")
         given = {1: 1.0, 2: 1.0}
     return tuple(check_finite(f"x{i}", given.get(i, 0.0))
                  for i in range(1, max(given) + 1))

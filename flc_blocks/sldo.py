@@ -63,6 +63,8 @@ differentiated (`flc_blocks.derivatives`).  There is then no BNDO (7): the
 observer's estimate of d is output as ``dhat0``, not ``dhat_bn``.
 """
 
+import numbers
+
 import control as ct
 
 from .bndo import bndo, bndo_gain_names
@@ -74,7 +76,7 @@ from .realization import Block, Kernel, block, discretize, moved_to_params, \
     naming, naming_keywords, picklable, rename, rename_params
 from .sldo_options import INNOVATIONS
 from .t2nfs import LEARNER_OUTPUTS, t2nfs
-from .validation import check_dt, deprecated
+from .validation import check_dt, check_params_dict, deprecated
 
 __all__ = ["sldo", "differentiator", "conventional_law", "SLDO_OUTPUTS",
            "channel_param", "scaled_learner", "ScaledLearner",
@@ -121,6 +123,9 @@ def differentiator(*args, name="diff", params=None, **kwargs):
 
     Parameters
     ----------
+    *args
+        The 0.1 positional spellings of the parameters (deprecated; give
+        them in ``params=``, docs/migration.md).
     name : str
         The block's name in a diagram.
     params : dict, optional
@@ -170,6 +175,9 @@ def conventional_law(*args, name="law", params=None, **kwargs):
 
     Parameters
     ----------
+    *args
+        The 0.1 positional spellings of the parameters (deprecated; give
+        them in ``params=``, docs/migration.md).
     name : str
         The block's name in a diagram.
     params : dict, optional
@@ -275,6 +283,7 @@ def scaled_learner(learner=None, *, params=None):
     (8.0, 0.03)
     """
     learner = _learner(t2nfs() if learner is None else learner)
+    params = check_params_dict(params)
     into, scale = _scale_blocks()
     blocks = [tune(b, params) for b in (into, learner, scale)]
     _unknown(params, blocks, "scaled_learner")
@@ -474,8 +483,9 @@ def _wiring(head, diff, law, learner, feed, states, names, name,
         name=name, check_unused=False)
 
 
-def _old_front(model, kwargs, front):
-    """The front from the 0.1 keywords ``derivative=`` and ``wo=``."""
+def _old_front(model, kwargs, front, warn=True):
+    """The front from the 0.1 keywords ``derivative=`` and ``wo=`` (warned
+    of here with ``warn``)."""
     derivative, wo = kwargs.pop("derivative", None), kwargs.pop("wo", None)
     if derivative is None and wo is None:
         return front
@@ -489,10 +499,11 @@ def _old_front(model, kwargs, front):
     if isinstance(derivative, str) and derivative not in new:
         raise ValueError(f"derivative: must be one of {list(new)} or a "
                          f"block, got {derivative!r}")
-    deprecated(f"sldo(..., derivative={derivative!r})",
-               f"sldo(..., front={new.get(derivative, 'block')})"
-               if isinstance(derivative, str) else "sldo(..., front=block)",
-               stacklevel=4)
+    if warn:
+        deprecated(f"sldo(..., derivative={derivative!r})",
+                   f"sldo(..., front={new.get(derivative, 'block')})"
+                   if isinstance(derivative, str) else
+                   "sldo(..., front=block)")
     if derivative == "hodo":
         return hodo(model, 50.0 if wo is None else wo, name="front")
     if derivative == "levant":
@@ -524,6 +535,9 @@ def sldo(model, front=None, learner=None, *args, innovation="sldo",
         Any block with inputs ``xi1``, ``xi2``, ``s`` and outputs
         ``tau_n``, ``q``, ``guard``, ``guard_time``; `flc_blocks.t2nfs`
         (the paper's) by default; `scaled_learner` of one.
+    *args
+        The 0.1 positional spellings of the parameters (deprecated; give
+        them in ``params=``, docs/migration.md).
     innovation : {"sldo", "bndo"}
         What the inner BNDO subtracts in its innovation (module notes).
     disturbance : str, optional
@@ -577,6 +591,10 @@ def sldo(model, front=None, learner=None, *args, innovation="sldo",
         raise ValueError(f"innovation: must be one of {INNOVATIONS}, got "
                          f"{innovation!r}")
     disturbance, channel, _ = _check_model(model).pick(disturbance)
+    if isinstance(front, numbers.Real):           # the 0.1 sldo(model, l1, eta)
+        args = (front,) + ((learner,) if learner is not None else ()) + args
+        front = learner = None
+    params = check_params_dict(params) or None
     front = _old_front(model, kwargs, front)
     scaled = kwargs.pop("scaled_learner", None)
     params = moved_to_params("sldo", kwargs, params,

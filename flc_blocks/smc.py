@@ -112,6 +112,9 @@ def smc_do(model, *args, rate=False, name="smc_do", params=None, **kwargs):
     ----------
     model : Model
         The design model a(x), b(x).
+    *args
+        The 0.1 positional spellings of the parameters (deprecated; give
+        them in ``params=``, docs/migration.md).
     rate : bool
         Add the input ``dhat_rate`` and the term :math:`\\dot{\\hat d}`
         (for any n: each disturbance's rate where n - j >= 1, as

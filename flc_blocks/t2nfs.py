@@ -148,6 +148,9 @@ def t2nfs(*args, n_mf=(3, 3), type2=True, learn_q=True, initial=None,
 
     Parameters
     ----------
+    *args
+        The 0.1 positional spellings of the parameters (deprecated; give
+        them in ``params=``, docs/migration.md).
     n_mf : (int, int)
         Membership functions per input, I and J (the paper: 3, 3).
     type2 : bool

@@ -1,6 +1,8 @@
 """Argument checks: each error names the parameter and the rule it breaks."""
 
 import numbers
+import os
+import sys
 import warnings
 
 import numpy as np
@@ -24,8 +26,9 @@ class FlcBlocksWarning(UserWarning):
     """
 
 
-def deprecated(old, new, stacklevel=3):
-    """Warn that the spelling ``old`` is deprecated, naming the new call.
+def deprecated(old, new):
+    """Warn that the spelling ``old`` is deprecated, naming the new call;
+    the warning points at the first caller outside the toolbox.
 
     The old spellings of 0.1 keep working through 0.2 and go in 0.3
     (docs/migration.md).
@@ -34,11 +37,16 @@ def deprecated(old, new, stacklevel=3):
     ----------
     old, new : str
         The old call and the one to write instead.
-    stacklevel : int
-        The frame the warning points at (the caller's caller by default).
     """
+    level, frame = 2, sys._getframe(1)
+    while frame is not None and frame.f_code.co_filename.startswith(_HERE):
+        level, frame = level + 1, frame.f_back
     warnings.warn(f"{old} is deprecated and goes in flc_blocks 0.3; write "
-                  f"{new}", DeprecationWarning, stacklevel=stacklevel)
+                  f"{new}", DeprecationWarning, stacklevel=level)
+
+
+#: The package's folder: frames from its files are the toolbox's own.
+_HERE = os.path.dirname(os.path.abspath(__file__)) + os.sep
 
 
 check_finite = finite
@@ -85,6 +93,9 @@ def check_count(name, value):
 
 def check_pair(name, value, what):
     """Two values, e.g. the gains [l1, l2]; ``what`` names them."""
+    if np.ndim(value) == 0:
+        raise TypeError(f"{name}: expected two values {what}, got "
+                        f"{value!r}")
     if np.shape(value) != (2,):
         raise ValueError(f"{name}: expected two values {what}, got "
                          f"{value!r}")

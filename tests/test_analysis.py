@@ -72,7 +72,7 @@ def test_poles_are_roots_of_paper_polynomial(kind, gains):
     sides) computed from the blocks equals the paper's, 1e-6 relative to
     its largest coefficient."""
     loop = loop_for(kind, gains)
-    paper = fb.paper_equation(kind, **gains)
+    paper = fb.paper_equation(kind, gains)
     assert_same_roots(fb.poles(loop), np.roots(paper.den), 1e-6)
     ours = fb.closed_loop_equation(loop)
     scale = np.max(np.abs(paper.den))
@@ -87,6 +87,21 @@ def test_gain_change_moves_poles_without_rebuilding():
     assert_same_roots(fb.poles(loop, params={"k1": 8.0}),
                       np.roots([1.0, 5.0, 8.0]), 1e-6)
     assert_same_roots(fb.poles(loop), np.roots([1.0, 5.0, 3.0]), 1e-6)
+
+
+def test_paper_equation_takes_params_only():
+    """The gains by name through params= (the paper's by default); an
+    unknown name a ValueError, an unknown keyword a TypeError, the 0.1
+    keywords a DeprecationWarning with the same equation."""
+    assert str(fb.paper_equation("flc", {"k1": 4.0})) == \
+        "x1'' + 5 x1' + 4 x1 = d' + 5 d"
+    with pytest.raises(ValueError, match="params: .*'wf'"):
+        fb.paper_equation("flc", {"wf": 1.0})
+    with pytest.raises(TypeError, match="unexpected keyword"):
+        fb.paper_equation("flc", kk=1.0)
+    with pytest.warns(DeprecationWarning, match="params=\\{'k1': 4.0\\}"):
+        old = fb.paper_equation("flc", k1=4.0)
+    assert str(old) == str(fb.paper_equation("flc", {"k1": 4.0}))
 
 
 def test_paper_equation_text():
@@ -658,7 +673,8 @@ def test_linearize_warns_at_a_corner():
                       lambda t, x, u, params: x, inputs=["d"],
                       outputs=["y"], states=["x"], name="corner")
     op = ct.find_operating_point(corner, [0.0], [0.0])
-    with pytest.warns(RuntimeWarning, match="'corner' is not differentiable"
+    with pytest.warns(fb.FlcBlocksWarning,
+                      match="'corner' is not differentiable"
                       " in 'd' at 0: d x / d d is 1 to the right and -1"):
         lin = fb.linearize(corner, op)
     assert lin.B[0, 0] == 0.0

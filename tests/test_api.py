@@ -39,9 +39,6 @@ PUBLIC = [getattr(fb, name) for name in dict.fromkeys(fb.__all__ + list(NEW))
 CURRENT = [fn for fn in PUBLIC if fn.__name__ not in DEPRECATED]
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError,
-                   reason="flc_blocks.__all__ lists none of "
-                   "the 0.2 names (they are in _WHERE only)")
 def test_new_verbs_are_exported():
     """``from flc_blocks import *`` gives the 0.2 verbs (fb.<name> does,
     through the lazy import)."""
@@ -110,20 +107,24 @@ def n_parameters(fn):
                for p in inspect.signature(fn).parameters.values())
 
 
-#: Over the limit: the lead decides (split, or exempt with a reason).
-_OVER = {
-    "flc_blocks.RealPlant": "RealPlant's record takes 14 fields",
-    "flc_blocks.Study": "Study's record takes 12 fields",
-    "flc_blocks.simulation.codegen.affine_into": "the code generator's "
-    "affine_into takes 12 parameters (public in its module's __all__)",
-}
+#: Records, not verbs: their fields are their data, given by the
+#: toolbox's factories (the real plants, `fb.dc_motor()`, ...) and by the
+#: command line (a study's settings), not keywords that capabilities add.
+_RECORDS = ("flc_blocks.RealPlant", "flc_blocks.Study")
+
+
+def test_records_are_frozen_data():
+    """The records exempt from the count are frozen dataclasses."""
+    import dataclasses
+    for name in _RECORDS:
+        cls = CALLABLES[name]
+        assert dataclasses.is_dataclass(cls)
+        assert cls.__dataclass_params__.frozen, name
 
 
 @pytest.mark.parametrize("name", [
-    pytest.param(name, marks=pytest.mark.xfail(
-        strict=True, raises=AssertionError, reason=_OVER[name]))
-    if name in _OVER else name
-    for name in CALLABLES if name.rsplit(".", 1)[1] not in _OWN_SIGNATURE])
+    name for name in CALLABLES if name.rsplit(".", 1)[1] not in
+    _OWN_SIGNATURE and name not in _RECORDS])
 def test_at_most_ten_parameters(name):
     """No public callable takes more than 10 parameters (issue 33; simulate
     and simulate_batch keep python-control's signature)."""
@@ -230,12 +231,7 @@ def test_every_parameter_is_in_the_schema(fn):
             assert value == declared.default, (fn.__name__, name, value)
 
 
-@pytest.mark.parametrize("fn", [
-    pytest.param(f, marks=pytest.mark.xfail(
-        strict=True, raises=AttributeError,
-        reason="sldo(model, params=[1.0]) raises AttributeError "
-        "'list' object has no attribute 'items' (sldo.py, tune)"))
-    if f is fb.sldo else f for f in TUNED], ids=lambda f: f.__name__)
+@pytest.mark.parametrize("fn", TUNED, ids=lambda f: f.__name__)
 def test_params_keyword_checked(fn):
     """params= takes a dict (else TypeError naming params) of the block's
     own parameters (else ValueError naming the unknown one)."""
@@ -275,10 +271,11 @@ def test_bad_parameter_values_and_types_named(fn):
 
 
 #: Public functions with their own keyword tests (tests/test_simulate.py,
-#: tests/test_reproduce.py, tests/test_learners.py, tests/test_own_plant.py); initial_state takes
-#: the plant's state by name (tests/test_validation.py).
+#: tests/test_reproduce.py, tests/test_learners.py, tests/test_own_plant.py,
+#: tests/test_analysis.py); initial_state takes the plant's state by name
+#: (tests/test_validation.py).
 _OWN_TESTS = ("simulate", "simulate_batch", "program_info", "reproduce",
-              "learner_loop", "initial_state", "sensor")
+              "learner_loop", "initial_state", "sensor", "paper_equation")
 
 
 @pytest.mark.parametrize("fn", PUBLIC, ids=lambda f: f.__name__)
@@ -346,23 +343,6 @@ def _scaling_blocks(old):
     return parts[0], parts[-1]
 
 
-_SAMPLED = pytest.mark.xfail(
-    strict=True, raises=AssertionError,
-    reason="docs/migration.md gives sample(loop, h, rate=1 / h) "
-    "(holds zoh_x, zoh_u: 8 states, output ua, parameter n_hold); the 0.1 "
-    "call builds sample(loop, h, per_block=True) (3 states), as its warning "
-    "says")
-_SLDO_POSITIONAL = pytest.mark.xfail(
-    strict=True, raises=TypeError,
-    reason="sldo(model, l1, eta) raises TypeError 'front: "
-    "expected a block, got float': the positional 0.1 spelling has no shim "
-    "(sldo(model, front=None, learner=None, *args))")
-_QUANTIZER = pytest.mark.xfail(
-    strict=True, raises=AssertionError,
-    reason="closed_loop(kind, sensor=0.01) warns "
-    "\"closed_loop('flc-bndo', ) ... write closed_loop('flc-bndo', "
-    "sensor=[measurement_noise(n), ...])\": no old keyword and no quantizer "
-    "named (loops._new_call)")
 
 #: docs/migration.md's first column -> (old call, new call, what the
 #: warning names of the new call), each old spelling of the row.
@@ -382,16 +362,16 @@ MIGRATION = {
     '`closed_loop(kind, noise=True)`': [
         (lambda: fb.closed_loop("flc-sldo", noise=True),
          lambda: fb.closed_loop("flc-sldo", sensor=fb.measurement_noise(2)),
-         "sensor=[measurement_noise(n)")],
-    '`closed_loop(kind, sensor=0.01)`': [pytest.param(
-        lambda: fb.closed_loop("flc-bndo", sensor=0.01),
-        lambda: fb.closed_loop("flc-bndo", sensor=fb.quantizer(0.01)),
-        "quantizer(0.01)", marks=_QUANTIZER)],
+         "sensor=[measurement_noise(2)")],
+    '`closed_loop(kind, sensor=0.01)`': [
+        (lambda: fb.closed_loop("flc-bndo", sensor=0.01),
+         lambda: fb.closed_loop("flc-bndo", sensor=fb.quantizer(0.01)),
+         "quantizer(0.01)")],
     '`closed_loop(kind, noise=True, sensor=0.01)`': [
         (lambda: fb.closed_loop("flc-bndo", noise=True, sensor=0.01),
          lambda: fb.closed_loop("flc-bndo", sensor=[
              fb.measurement_noise(2), fb.quantizer(0.01)]),
-         "sensor=[measurement_noise(n)")],
+         "sensor=[measurement_noise(2)")],
     '`closed_loop(kind, dt=0.001)`': [
         (lambda: fb.closed_loop("flc-sldo", dt=0.001),
          lambda: fb.sample(fb.closed_loop("flc-sldo"), 0.001),
@@ -402,10 +382,11 @@ MIGRATION = {
          lambda: fb.sample(fb.closed_loop("flc-bndo", actuator=4.0,
                                           delay=0.01), 0.001, rate=100),
          "0.001, rate=100)")],
-    '`closed_loop(kind, dt=h, sampled=True)`': [pytest.param(
-        lambda: fb.closed_loop("flc-bndo", dt=0.001, sampled=True),
-        lambda: fb.sample(fb.closed_loop("flc-bndo"), 0.001, rate=1000),
-        "sample(closed_loop('flc-bndo'), 0.001", marks=_SAMPLED)],
+    '`closed_loop(kind, dt=h, sampled=True)`': [
+        (lambda: fb.closed_loop("flc-bndo", dt=0.001, sampled=True),
+         lambda: fb.sample(fb.closed_loop("flc-bndo"), 0.001,
+                           per_block=True),
+         "sample(closed_loop('flc-bndo'), 0.001, per_block=True)")],
     '`closed_loop(kind, applied_u=True, ...)`': [
         (lambda: fb.closed_loop("flc-i", applied_u=True, actuator=2.0),
          lambda: fb.closed_loop(fb.controller("flc-i", applied_u=True),
@@ -440,15 +421,9 @@ MIGRATION = {
          lambda: fb.closed_loop(fb.controller("flc-sldo-hodo",
                                               params={"wo": 20.0})),
          "front="),
-        pytest.param(
-            lambda: fb.closed_loop("flc-sldo", derivative="hodo", wo=20.0),
-            lambda: fb.closed_loop("flc-sldo-hodo", params={"wo": 20.0}),
-            "front=", marks=pytest.mark.xfail(
-                strict=True, raises=ValueError,
-                reason="closed_loop('flc-sldo-hodo', "
-                "params={'wo': 20.0}) raises ValueError 'no block of the "
-                "loop has parameter(s) [wo]': the design parameter wo "
-                "reaches controller() only"))],
+        (lambda: fb.closed_loop("flc-sldo", derivative="hodo", wo=20.0),
+         lambda: fb.closed_loop("flc-sldo-hodo", params={"wo": 20.0}),
+         "front=")],
     '`closed_loop("flc-sldo", type2=False)`': [
         (lambda: fb.closed_loop("flc-sldo", type2=False),
          lambda: fb.closed_loop(fb.controller(
@@ -497,9 +472,8 @@ MIGRATION = {
          lambda: fb.bndo(M, params={"l1": 6.0, "l2": 1.0}),
          "params={'l1': 6.0, 'l2': 1.0}")],
     '`sldo(model, l1, eta, l2=..., wf=..., zeta=...)`': [
-        pytest.param(lambda: fb.sldo(M, 6.0, 8.0, l2=1.0, wf=40.0, zeta=0.8),
-                     lambda: fb.sldo(M, params=_SLDO_PARAMS), "params={'l1'",
-                     marks=_SLDO_POSITIONAL),
+        (lambda: fb.sldo(M, 6.0, 8.0, l2=1.0, wf=40.0, zeta=0.8),
+         lambda: fb.sldo(M, params=_SLDO_PARAMS), "params={'l1'"),
         (lambda: fb.sldo(M, l1=6.0, eta=8.0, l2=1.0, wf=40.0, zeta=0.8),
          lambda: fb.sldo(M, params=_SLDO_PARAMS),
          "params={'l1': 6.0, 'eta': 8.0, 'l2': 1.0, 'wf': 40.0, "

@@ -160,19 +160,19 @@ def test_clean_paths_and_permissions(tmp_path):
 
 def test_levant_from_the_command_line_is_the_python_option():
     """--set derivative=levant --set L=30 builds the loop the Python option
-    builds, closed_loop('flc-sldo', derivative=levant_differentiator(30)):
-    the same x1 bit for bit; the choices are the blocks' own list."""
+    builds, controller('flc-sldo', front=levant_differentiator()) with L =
+    30: the same x1 bit for bit; the choices are the blocks' own list."""
     import numpy as np
     import flc_blocks as fb
     from flc_blocks.cli import _parser, _study
-    from flc_blocks.reproduce.study import OTHER_TUNING, PARAMETER_RULES
+    from flc_blocks.reproduce.study import OTHER_TUNING, check_setting
     from flc_blocks.sldo_options import DERIVATIVES
     args = _parser().parse_args(["reproduce", "--out", "x", "--set",
                                  "derivative=levant", "--set", "L=30"])
     study = _study(args)
     ours = study.loop("flc-sldo")
-    python = fb.closed_loop("flc-sldo", derivative=fb.derivatives.
-                            levant_differentiator(30.0))
+    python = fb.closed_loop(fb.controller(
+        "flc-sldo", front=fb.levant_differentiator(params={"L": 30.0})))
     T = fb.paper_time(2.0, 0.001)
     d = fb.step(T, 1.0, 0.5)
     x1 = [fb.simulate(lp, T, d, study.x0(lp)).outputs["x1"]
@@ -180,7 +180,7 @@ def test_levant_from_the_command_line_is_the_python_option():
     assert np.array_equal(*x1) and np.all(np.isfinite(x1[0]))
     assert set(OTHER_TUNING) == set(DERIVATIVES)
     for name in DERIVATIVES:
-        PARAMETER_RULES["derivative"]("derivative", name)
+        check_setting("derivative", name)
 
 
 @pytest.mark.parametrize("error, code", [(KeyboardInterrupt, 130),

@@ -34,26 +34,7 @@ DEPRECATED = ("sensor", "learner_loop")
 PUBLIC = [name for name in dict.fromkeys(fb.__all__ + list(NEW))
           if callable(getattr(fb, name)) and name not in DEPRECATED]
 
-#: Falling short, for the lead: the factories' ``*args`` (0.1's positional
-#: gains, deprecated) has no entry in Parameters (numpydoc PR01).
-_ARGS = pytest.mark.xfail(strict=True, raises=AssertionError, reason="*args "
-                          "(the deprecated positional gains) undocumented")
-#: The subclasses' docstrings document neither InterconnectedSystem's
-#: constructor parameters nor an example (PR01, EX01).
-_SUBCLASS = pytest.mark.xfail(strict=True, raises=AssertionError,
-                              reason="Controller, ClosedLoop: no Parameters "
-                              "(InterconnectedSystem's), no Examples")
-_SHORT = {name: _ARGS for name in (
-    "bndo", "flc", "flc_i", "flc_bndo", "flc_sldo", "smc_do", "t2nfs",
-    "sldo", "differentiator", "conventional_law", "sign_integrator",
-    "adaptive_integrator", "consequent_learner", "levant_differentiator",
-    "hodo", "model_error")} | {"Controller": _SUBCLASS,
-                               "ClosedLoop": _SUBCLASS}
-
-
-@pytest.mark.parametrize("name", [
-    pytest.param(name, marks=_SHORT[name]) if name in _SHORT else name
-    for name in PUBLIC])
+@pytest.mark.parametrize("name", PUBLIC)
 def test_numpydoc_sections(name):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)   # unknown sections

@@ -23,19 +23,13 @@ EXAMPLES = sorted((Path(__file__).parent.parent / "examples").glob("*.py"))
 
 #: examples that take over 20 s (they run with the slow tests)
 SLOW = {"linear_stability_region.py"}
-#: examples whose library calls still spell the 0.1 API, for the lead: they
-#: run here with the toolbox's DeprecationWarning ignored, and with it an
-#: error in test_example_in_the_new_api_throughout (xfail)
-OLD_INSIDE = ("dc_motor.py", "supply_vessel.py")
-
-
-def _run(path, monkeypatch, tmp_path, strict=True):
+def _run(path, monkeypatch, tmp_path):
     copy = Path(shutil.copy(path, tmp_path))
     monkeypatch.setattr(sys, "argv", [str(copy)])
     monkeypatch.chdir(tmp_path)
     with warnings.catch_warnings():
-        warnings.filterwarnings("error" if strict else "ignore",
-                                ".*goes in flc_blocks 0.3", DeprecationWarning)
+        warnings.filterwarnings("error", ".*goes in flc_blocks 0.3",
+                                DeprecationWarning)
         runpy.run_path(str(copy), run_name="__main__")
     return copy
 
@@ -44,18 +38,10 @@ def _run(path, monkeypatch, tmp_path, strict=True):
     pytest.param(p, marks=pytest.mark.slow) if p.name in SLOW else p
     for p in EXAMPLES], ids=lambda p: p.name)
 def test_example_runs(path, monkeypatch, tmp_path):
-    copy = _run(path, monkeypatch, tmp_path,
-                strict=path.name not in OLD_INSIDE)
+    copy = _run(path, monkeypatch, tmp_path)
     png = copy.with_suffix(".png")
     assert png.exists() and png.stat().st_size > 1000
 
-
-@pytest.mark.xfail(strict=True, raises=DeprecationWarning,
-                   reason="flc_blocks.reproduce.plants.kinds and design call "
-                   "closed_loop(kind, model=...)")
-@pytest.mark.parametrize("name", OLD_INSIDE)
-def test_example_in_the_new_api_throughout(name, monkeypatch, tmp_path):
-    _run(EXAMPLES[0].parent / name, monkeypatch, tmp_path)
 
 
 @pytest.fixture(scope="module")

@@ -231,10 +231,6 @@ def test_old_spellings_warn_and_agree():
     assert loop.params["l1"] == 6.0
 
 
-@pytest.mark.xfail(strict=True, raises=ValueError, reason="0.1's "
-                   "params={'l': (l1, l2)} (deprecated in 0.1, with a "
-                   "warning) is a ValueError 'no block of the loop has "
-                   "parameter(s) [l]' in 0.2, without a deprecation")
 def test_old_l_in_params_warns_and_agrees():
     with pytest.warns(DeprecationWarning):
         loop = fb.closed_loop("flc-sldo", derivative="filter",
@@ -538,13 +534,7 @@ def test_run_time_params_checked_as_the_factories(kind, params, error, name,
         fb.controller(kind, params=params)
 
 
-@pytest.mark.parametrize("kind, params, error, name", [
-    pytest.param(*case, marks=pytest.mark.xfail(
-        strict=True, reason="closed_loop(kind, params=) checks the rules of "
-        "the loop's own blocks only, not of the blocks inside the SLDO (an "
-        "InterconnectedSystem in loop.syslist): a2 = 1e9 > a0 a1 passes "
-        "(loops._set_params)")) if case[3] == "a2" else case
-    for case in BAD])
+@pytest.mark.parametrize("kind, params, error, name", BAD)
 def test_loop_params_checked_as_the_factories(kind, params, error, name):
     with pytest.raises(error, match=name):
         fb.closed_loop(kind, params=params)

@@ -476,10 +476,6 @@ def test_learner_loop_is_closed_loop_with_the_learner():
     np.testing.assert_array_equal(a.dynamics(0, x, w), b.dynamics(0, x, w))
 
 
-@pytest.mark.xfail(strict=True, raises=ValueError, reason="learner_loop "
-                   "passes its **gains to params=: 0.1's learner_loop(L, "
-                   "derivative='filter') is a ValueError 'no parameter(s) "
-                   "[derivative]'")
 def test_learner_loop_takes_its_old_derivative_keyword():
     nf = fb.consequent_learner(n_mf=(2, 2))
     with pytest.warns(DeprecationWarning):

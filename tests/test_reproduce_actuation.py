@@ -31,8 +31,10 @@ def test_no_observer_of_the_designs_uses_u(kind):
     d = 0.5 * (T >= 1.0)
     x1 = []
     for applied in (True, False):
-        loop = fb.closed_loop(kind, actuator=4.0, applied_u=applied)
-        r = fb.simulate(loop, T, d, fb.initial_state(loop), input_hold="zoh")
+        loop = fb.closed_loop(fb.controller(kind, applied_u=applied),
+                              actuator=4.0)
+        r = fb.simulate(loop, T, d, fb.initial_state(loop, 1.0, 1.0),
+                        input_hold="zoh")
         x1.append(r.outputs["x1"])
         assert np.any(np.abs(r.outputs["u"]) > 4.0)
     assert np.array_equal(*x1)
@@ -76,7 +78,7 @@ def test_reduced_study_against_direct_runs(reduced):
     late = (T >= study.late[0])
 
     def direct(loop, **kw):
-        return fb.simulate(loop, T, d, fb.initial_state(loop),
+        return fb.simulate(loop, T, d, fb.initial_state(loop, 1.0, 1.0),
                            **({"input_hold": "zoh"} | kw)).outputs
 
     ideal = direct(fb.closed_loop("flc-bndo"))
@@ -86,15 +88,16 @@ def test_reduced_study_against_direct_runs(reduced):
     assert free["peak_ua"] == np.max(np.abs(ideal["u"]))
     five = next(r for r in rows if r["sweep"] == "limit" and
                 r["value"] == 5.0 and r["applied_u"])
-    out = direct(fb.closed_loop("flc-bndo", actuator=5.0, applied_u=True))
+    out = direct(fb.closed_loop(fb.controller("flc-bndo", applied_u=True),
+                                actuator=5.0))
     assert five["late_max_x1"] == np.max(np.abs(out["x1"][late]))
     assert five["at_limit_pct"] == pytest.approx(
         100 * np.mean(np.abs(out["u"]) > 5.0))
     assert 0 < five["at_limit_pct"] < 100 and five["peak_ua"] == 5.0
     slow = next(r for r in rows if r["sweep"] == "rate" and r["value"] == 100)
-    loop = fb.closed_loop("flc-bndo", dt=0.001, rate=100, delay=0.01,
-                          applied_u=True)
-    out = fb.simulate(loop, T, d, fb.initial_state(loop)).outputs
+    loop = fb.sample(fb.closed_loop(fb.controller("flc-bndo", applied_u=True),
+                                    delay=0.01), 0.001, rate=100)
+    out = fb.simulate(loop, T, d, fb.initial_state(loop, 1.0, 1.0)).outputs
     assert slow["late_max_x1"] == np.max(np.abs(out["x1"][late]))
     assert {r["verdict"] for r in rows} <= {"stable", "limit cycle",
                                             "diverged"}
@@ -118,7 +121,9 @@ def test_reduced_study_writes_its_tables_and_figure(reduced):
 def test_real_plant_rows_unlimited_are_the_plant_study(monkeypatch):
     """The plant sweep's unlimited row is the plant's loop without blocks
     simulated directly with the plant study's parameters: the same late max
-    |x1|, bit for bit; at u_max / 2 the limit acts."""
+    |x1|, bit for bit.  At u_max / 2 (799 kN, one of the vessel's two main
+    propellers) FLC-BNDO's peak thrust stays under the limit, so its row
+    is the unlimited one; FLC-SLDO's reaches it."""
     from flc_blocks.reproduce import plants as P
     for name in ("DESIGNS", "WINDUP"):
         monkeypatch.setattr(A, name, ())
@@ -142,6 +147,9 @@ def test_real_plant_rows_unlimited_are_the_plant_study(monkeypatch):
     assert mine[0]["value"] == np.inf
     assert mine[0]["late_max_x1"] == np.max(np.abs(x1[late]))
     half = mine[2]
-    assert half["value"] == plant.u_max / 2 and half["peak_ua"] == \
-        plant.u_max / 2 and half["at_limit_pct"] > 0
+    assert half["value"] == plant.u_max / 2 and half["at_limit_pct"] == 0
+    assert half["late_max_x1"] == mine[0]["late_max_x1"]
+    sldo = [r for r in rows if r["plant"] == "supply_vessel"
+            and r["design"] == "flc-sldo"][2]
+    assert sldo["peak_ua"] == plant.u_max / 2 and sldo["at_limit_pct"] > 0
     assert {r["plant"] for r in rows} == set(P.setups())

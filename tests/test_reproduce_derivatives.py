@@ -25,11 +25,12 @@ def rows(study):
 
 
 def test_filter_loop_is_closed_loops(study):
-    """sldo_loop('filter', wf) is closed_loop('flc-sldo', derivative=
-    'filter', wf=wf): the same states and, noise-free over the quick
-    horizon, the same outputs."""
+    """sldo_loop('filter', wf) is FLC-SLDO with the filter at wf, built
+    with the toolbox's verbs: the same states and, noise-free over the
+    quick horizon, the same outputs."""
     T, d = scenario(study)
-    a = fb.closed_loop("flc-sldo", noise=True, derivative="filter", wf=20.0)
+    a = fb.closed_loop(fb.controller("flc-sldo", params={"wf": 20.0}),
+                       sensor=fb.measurement_noise(2))
     b = ds.sldo_loop("filter", 20.0, noise=True)
     assert a.state_labels == b.state_labels
     U = [d, 0.0, 0.0]
@@ -47,8 +48,10 @@ def test_rows_are_the_monte_carlo_of_reproduce(rows, study):
     T, d = scenario(study)
     res = {}
     for type2 in (True, False):
-        loop = fb.closed_loop("flc-sldo", noise=True, derivative="filter",
-                              wf=50.0, type2=type2)
+        loop = fb.closed_loop(
+            fb.controller("flc-sldo", learner=fb.t2nfs(type2=type2),
+                          params={"wf": 50.0}),
+            sensor=fb.measurement_noise(2))
         x0 = fb.initial_state(loop, 1.0, 1.0)
         y = simulate(loop, T, [d, 0 * d, 0 * d], x0,
                      input_hold="zoh").outputs

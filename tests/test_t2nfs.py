@@ -164,12 +164,7 @@ def test_sgn_is_eq_56():
     ({"params": {"sgn_delta": "0.05"}}, TypeError, "sgn_delta"),
     ({"initial": {"sigma_bounds": (0.1, 1.0)}}, ValueError, "initial"),
     ({"guards": {"q0": 0.5}}, ValueError, "guards"),
-    pytest.param({"initial": [0.5]}, TypeError, "initial",
-                 marks=pytest.mark.xfail(
-                     strict=True, raises=AssertionError, reason="t2nfs("
-                     "initial=[0.5]) raises the bare 'cannot convert "
-                     "dictionary update sequence element #0 to a sequence' "
-                     "(realization.moved_to: dict(given))")),
+    ({"initial": [0.5]}, TypeError, "initial"),
 ])
 def test_bad_learner_parameters(kwargs, error, name):
     with pytest.raises(error, match=name):

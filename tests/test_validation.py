@@ -10,11 +10,6 @@ import flc_blocks as fb
 M = fb.paper_model()
 
 
-_INITIAL_STATE = pytest.mark.xfail(
-    strict=True, reason="loops.initial_state checks no value (0.1 did, by "
-    "check_finite): initial_state(loop, 1.0, np.inf) returns [1, inf], "
-    "x1='one' raises 'could not convert string to float' (ValueError, no "
-    "name), x2= alone a KeyError 'x1' (0.1: x1 = 1 by default)")
 
 
 CASES = [
@@ -115,14 +110,14 @@ CASES = [
      "rate"),
     (lambda: fb.sample(fb.flc(M), 0.001, rate=100), TypeError, "rate"),
     pytest.param(lambda: fb.initial_state(fb.closed_loop("flc"), x1="one"),
-                 TypeError, "x1", marks=_INITIAL_STATE),
+                 TypeError, "x1"),
     pytest.param(lambda: fb.initial_state(fb.closed_loop("flc"), x2=np.inf),
-                 ValueError, "x2", marks=_INITIAL_STATE),
+                 ValueError, "x2"),
     pytest.param(lambda: fb.initial_state(fb.closed_loop("flc"), 1.0,
                                           x2=np.inf),
-                 ValueError, "x2", marks=_INITIAL_STATE),
+                 ValueError, "x2"),
     pytest.param(lambda: fb.initial_state(fb.closed_loop("flc"), "one", 1.0),
-                 TypeError, "x1", marks=_INITIAL_STATE),
+                 TypeError, "x1"),
     (lambda: fb.discretize(fb.plant(M), 0.0), ValueError, "dt"),
     (lambda: fb.discretize(fb.plant(M, dt=0.1), 0.1), ValueError, "sys"),
 ]
@@ -146,11 +141,8 @@ OLD_CASES = [
     (lambda: fb.closed_loop("flc", dt=np.nan), ValueError, "dt"),
     (lambda: fb.closed_loop("flc-bndo", l=(5.0, 0.0), l1=5.0), TypeError,
      "either l=.*or l1, l2"),
-    pytest.param(lambda: fb.closed_loop("flc-sldo", l=(5.0,)), ValueError,
-                 r"\bl\b|'l1', 'l2'", marks=pytest.mark.xfail(
-                     strict=True, raises=AssertionError, reason="closed_loop("
-                     "kind, l=(5.0,)) raises the bare 'not enough values to "
-                     "unpack (expected 2, got 1)' (loops._old_closed_loop)")),
+    (lambda: fb.closed_loop("flc-sldo", l=(5.0,)), ValueError,
+     r"\bl\b|'l1', 'l2'"),
 ]
 
 

@@ -136,6 +136,8 @@ def paper_equation(kind, params=None, **kwargs):
         The gains ``k1``, ``k2``, ``ki``, ``l1`` by name, the paper's
         (Section 4, `flc_blocks.parameters`) by default; those a kind does
         not use are ignored.
+    **kwargs
+        The 0.1 keywords ``k1=``, ... (deprecated; docs/migration.md).
 
     Returns
     -------

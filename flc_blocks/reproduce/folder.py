@@ -15,6 +15,7 @@ import warnings
 from contextlib import contextmanager
 from pathlib import Path
 
+from ..validation import FlcBlocksWarning
 from .manifest import MANIFEST, read_manifest, sha256
 
 __all__ = ["check_out", "foreign_files", "staged"]
@@ -148,7 +149,7 @@ def _discard(old, listed):
     except OSError:
         warnings.warn(f"left {old}: it holds files no reproduction wrote "
                       f"({', '.join(sorted(p.name for p in old.iterdir()))})",
-                      RuntimeWarning, stacklevel=3)
+                      FlcBlocksWarning, stacklevel=3)
 
 
 def _commit(tmp, out):

@@ -92,6 +92,8 @@ def build_loop(design, *, plant=None, noise=False, actuator=None,
     from ..actuators import quantizer
     from ..loops import closed_loop, controller, sample
     from ..plant import measurement_noise
+    if (sampled or rate is not None) and not dt:
+        raise ValueError("sampled, rate: a sampled loop needs a step dt > 0")
     ctrl = controller(design) if isinstance(design, str) else design
     chain = ([measurement_noise(ctrl.model.n)] if noise else []) + (
         [] if sensor is None else [quantizer(
