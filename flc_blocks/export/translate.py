@@ -163,11 +163,13 @@ class Val:
     """A value: a constant of the translation (``const`` set, ``value`` the
     Python object) or a run-time one (``type`` and its C ``code``)."""
 
-    __slots__ = ("const", "value", "type", "code")
+    __slots__ = ("const", "value", "type", "code", "time")
 
-    def __init__(self, type=None, code=None, const=False, value=None):
+    def __init__(self, type=None, code=None, const=False, value=None,
+                 time=False):
         self.type, self.code, self.const, self.value = type, code, const, \
             value
+        self.time = time            # the kernel's t, passed on unchanged
 
     @classmethod
     def of(cls, value):
@@ -457,7 +459,7 @@ def _arg_key(val):
             except TypeError:
                 pass
         return ("c", "id", id(v))
-    return ("r", val.type)
+    return ("r", val.type, val.time)
 
 
 class _Function:
@@ -492,6 +494,9 @@ class _Function:
         self.consts = {n: a for n, a in zip(argnames, args) if a.const}
         self.params = {n: a.type for n, a in zip(argnames, args)
                        if not a.const}
+        self.time_params = {n for n, a in zip(argnames, args) if a.time}
+        if top:
+            self.time_params.add(argnames[0])
         self.cname = program._name(fn.__name__.strip("<>"))
         self.text = None
         self.var_types, self.ret = {}, None
@@ -556,7 +561,7 @@ class _Function:
         for name, t in sorted(self.var_types.items()):
             if name in self.arrays:
                 continue
-            init = "NULL" if isinstance(t, Arr) else "0"
+            init = "0"
             decl.append(f"    {self._ctype(t)}{'' if isinstance(t, Arr) else ' '}"
                         f"{c_identifier(name)} = {init};")
         for name, t in self.temps.items():
@@ -884,7 +889,7 @@ class _Function:
                 return self.consts[n]
             if n in self.params:
                 self.loaded.add(n)
-                if n == self.argnames[0] and self.top:
+                if n in self.time_params:
                     self.reads_time = True
                 return Val(self.params[n], c_identifier(n))
             if n in self.locals:
@@ -1152,11 +1157,18 @@ class _Function:
         fn = getattr(f.value, "py_func", f.value)
         if not callable(fn) or isinstance(fn, np.ndarray):
             self.refuse(node, f"calling {type(fn).__name__}")
-        args = [self.expr(a, pre) for a in node.args]
         p = self.program
         if isinstance(fn, types.FunctionType) and fn is not scratch:
+            args = []
+            for a in node.args:
+                if isinstance(a, ast.Name) and a.id in self.time_params:
+                    self.loaded.add(a.id)           # t passed on
+                    args.append(Val(FLOAT, c_identifier(a.id), time=True))
+                else:
+                    args.append(self.expr(a, pre))
             spec = p._specialize(fn, args)
             self.calls.append(spec)
+            self.reads_time = self.reads_time or spec.reads_time
             call = f"{spec.cname}(" + ", ".join(
                 [self.code(a) for a in args if not a.const]
                 + (["st"] if spec.raises else [])) + ")"
@@ -1178,6 +1190,7 @@ class _Function:
                                       "returns nothing")
                 return Val(None, call)
             return Val(spec.ret, call)
+        args = [self.expr(a, pre) for a in node.args]
         if all(a.const for a in args) and (fn in MATH or fn in _INT_MATH or
                                            fn in (abs, min, max, float, int,
                                                   bool, len)):
