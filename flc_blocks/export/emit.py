@@ -69,6 +69,7 @@ class Generated:
     substeps: int
     h: float
     precision: str
+    files: dict = None
 
 
 def _terms(row, names):

@@ -15,7 +15,7 @@ hardware between it and the controller (``plant``, ``sensor``, ``adc``,
 ``zoh_x``, ``zoh_u``, ``delay``, ``act``, ``error``).
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import control as ct
@@ -47,11 +47,15 @@ class ControllerSide:
         at the plant's step h over each sample period, inputs held).
     order : int
         The plant's order n: `initial_state` takes x1, ..., xn.
+    origin : tuple, optional
+        Where it was in a loop (`from_loop`): the controller blocks'
+        indices, the sources of its inputs, the loop's outputs it gives.
     """
     diagram: ct.InterconnectedSystem
     h: float
     substeps: int
     order: int
+    origin: tuple = field(default=None, repr=False)
 
     @property
     def name(self):
@@ -242,4 +246,5 @@ def from_loop(loop, rate):
     side.params = {k: v for k, v in side.params.items()
                    if any(k in s.params for s in blocks)}
     order = loop.syslist[names.index("plant")].nstates
-    return ControllerSide(side, h, substeps, order)
+    return ControllerSide(side, h, substeps, order,
+                          (controller, sources, leaving))
