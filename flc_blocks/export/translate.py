@@ -914,7 +914,12 @@ class _Function:
                     isinstance(node.value, ast.Name)
                     and node.value.id in self.consts):
                 base = self.expr(node.value, pre)
-                index = self.expr(node.slice, pre)
+                parts = node.slice.elts if isinstance(node.slice, ast.Tuple) \
+                    else [node.slice]
+                vals = [self.expr(e, pre) for e in parts]
+                index = Val.of(tuple(v.value for v in vals)) if len(vals) > 1 \
+                    and all(v.const for v in vals) else vals[0] \
+                    if len(vals) == 1 else Val()
                 if base.const and index.const:
                     try:
                         return self.constant(base.value[index.value], node)
