@@ -19,7 +19,7 @@ from .translate import CProgram, ExportError
 
 __all__ = ["export_c", "c_in_the_loop", "ExportError", "CompilerNotFound",
            "CompileError", "ControllerSide", "Generated", "CProgram",
-           "compiler"]
+           "compiler", "from_loop", "generate", "build_library", "write"]
 
 
 def _name(loop):

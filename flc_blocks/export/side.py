@@ -100,10 +100,12 @@ def rewired(sys, syslist, dt, name=None):
 
 def discrete(side):
     """The sampled realization of ``side`` at its step h: each block with
-    states discretized on its own, the static ones kept."""
+    states discretized on its own, the static ones kept (those of
+    python-control's ``dt = None``; a static block declared continuous is
+    discretized, which changes nothing but its time base)."""
     blocks = []
     for s in side.diagram.syslist:
-        if s.nstates and not s.isdtime(strict=True):
+        if not s.isdtime(strict=True) and (s.nstates or s.dt is not None):
             s = discretize(s, side.h)
         blocks.append(s)
     return rewired(side.diagram, blocks, side.h)
