@@ -44,6 +44,8 @@ import inspect
 import linecache
 import math
 import operator
+import os
+from pathlib import Path
 import re
 import types
 
@@ -244,6 +246,16 @@ def _caller_source(match):
             f"    return fa, fb\n")
 
 
+_PACKAGE = str(Path(__file__).resolve().parents[1])
+
+
+def _shown(filename):
+    """A file of the toolbox by its path in the package, others as given."""
+    if filename.startswith(_PACKAGE):
+        return "flc_blocks" + filename[len(_PACKAGE):].replace(os.sep, "/")
+    return filename
+
+
 def function_tree(fn):
     """The `ast` node (FunctionDef or Lambda) of a Python function, found
     in its file's source by name and first line (lambdas on one line by
@@ -259,7 +271,7 @@ def function_tree(fn):
     match = _CALLER_FILE.fullmatch(filename)
     lines = ([line + "\n" for line in _caller_source(match).splitlines()]
              if match else linecache.getlines(filename, fn.__globals__))
-    where = f"{filename}:{code.co_firstlineno}"
+    where = f"{_shown(filename)}:{code.co_firstlineno}"
     if not lines:
         raise ExportError(f"{where}: the source of {fn.__qualname__} cannot "
                           "be read (a function made by exec or typed at an "
@@ -505,7 +517,7 @@ class _Function:
         self.error_codes = {}
 
     def where(self, node):
-        return f"{self.filename}:{getattr(node, 'lineno', self.first)}"
+        return f"{_shown(self.filename)}:{getattr(node, 'lineno', self.first)}"
 
     def refuse(self, node, what):
         raise ExportError(f"{self.where(node)} in {self.fn.__qualname__}: "
