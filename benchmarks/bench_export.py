@@ -4,7 +4,7 @@ single precision against double.
 Run from the repository's root:
 
     python benchmarks/bench_export.py cost        # ns per step, sizes
-    python benchmarks/bench_export.py precision   # single vs double
+    python benchmarks/bench_export.py precision [paper|motor]
     python benchmarks/bench_export.py options     # translator vs sympy
 
 ``cost``: each design exported at 1 kHz (the paper's loops), compiled with
@@ -18,8 +18,8 @@ filter) costs against the BNDO alone.  Size: ``size`` of the object file
 
 ``precision``: c_in_the_loop in double and in single precision on the
 paper's scenario (60 s, 1 kHz) and on the DC motor (FLC-BNDO and FLC-SLDO
-with the scaled learner at 10 kHz, 1 us plant step, the whole 0.6 s load
-profile): the late max |x1| (paper: t >= 40 s; motor: t >= 0.45 s), the
+with the scaled learner at 10 kHz and at 1 MHz, 1 us plant step, the whole
+0.6 s load profile): the late max |x1| (paper: t >= 40 s; motor: t >= 0.45 s), the
 peak |u|, and the learner's final tau_n and guard time.
 
 ``options``: what the two ways of one source of the equations give on the
@@ -153,13 +153,13 @@ def _run(loop, T, U, x0, params=None):
                        params=params)
 
 
-def precision():
+def precision(which="all"):
     from flc_blocks.reproduce.plants import design, motor_load, _setups, \
         _scales
     cases = []
     T = fb.paper_time()
     d = fb.paper_disturbance(T)
-    for kind in KINDS:
+    for kind in KINDS if which in ("all", "paper") else ():
         loop = fb.closed_loop(kind, dt=0.001, rate=1000)
         cases.append((f"paper, {kind}", loop, 1000, T, d, (1.0, 1.0), None,
                       T >= 40.0))
@@ -167,14 +167,16 @@ def precision():
     model, setup = plant.model(), _setups()["dc_motor"]
     Tm = fb.paper_time(setup.t_end, 1e-6)
     signals = plant.inputs(motor_load(Tm), None)
-    for kind in ("flc-bndo", "flc-sldo"):
+    motor = [(kind, rate) for rate in (1e4, 1e6)
+             for kind in ("flc-bndo", "flc-sldo")]
+    for kind, rate in motor if which in ("all", "motor") else ():
         kw = {"scaled_learner": True} if kind == "flc-sldo" else {}
-        loop = fb.closed_loop(kind, model=model, dt=1e-6, rate=1e4, **kw)
+        loop = fb.closed_loop(kind, model=model, dt=1e-6, rate=rate, **kw)
         U = np.vstack([signals[n] for n in loop.input_labels])
         p = design(kind, model, setup.bandwidth, _scales(plant, setup),
                    **kw)
-        cases.append((f"DC motor 10 kHz, {kind}", loop, 1e4, Tm, U,
-                      (0.0, 0.0, 0.0), p, Tm >= setup.late))
+        cases.append((f"DC motor {rate / 1e3:g} kHz, {kind}", loop, rate,
+                      Tm, U, (0.0, 0.0, 0.0), p, Tm >= setup.late))
     print(_machine())
     print("| run | late max abs x1, double | single | peak abs u, double |"
           " single | learner tau_n at the end, double / single | guard "
@@ -283,4 +285,5 @@ def _machine():
 
 if __name__ == "__main__":
     what = sys.argv[1] if len(sys.argv) > 1 else "cost"
-    {"cost": cost, "precision": precision, "options": options}[what]()
+    {"cost": cost, "precision": precision, "options": options}[what](
+        *sys.argv[2:3])

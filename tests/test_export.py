@@ -133,8 +133,7 @@ def _assert_loop_equal(loop, cloop, T, U, x0, params=None):
 def test_c_in_the_loop_equals_the_sampled_loop(kind):
     """Every kind on the paper's plant and scenario (60 s) at 1 kHz."""
     loop = fb.closed_loop(kind, dt=0.001, rate=1000)
-    cloop = fb.c_in_the_loop(loop, rate=1000) if hasattr(
-        fb, "c_in_the_loop") else export.c_in_the_loop(loop, rate=1000)
+    cloop = export.c_in_the_loop(loop, rate=1000)
     T = fb.paper_time()
     _assert_loop_equal(loop, cloop, T, fb.paper_disturbance(T), (1.0, 1.0))
 

@@ -76,8 +76,9 @@ def export_c(loop, folder, *, rate, precision="double", name=None):
     Examples
     --------
     >>> import tempfile, flc_blocks as fb
-    >>> g = fb.export_c(fb.closed_loop("flc-bndo"), tempfile.mkdtemp(),
-    ...                 rate=1000)
+    >>> from flc_blocks.export import export_c
+    >>> g = export_c(fb.closed_loop("flc-bndo"), tempfile.mkdtemp(),
+    ...              rate=1000)
     >>> g.name, g.measured, g.fed, g.outputs
     ('flc_bndo', ['x1', 'x2'], ['u'], ['u', 'dhat'])
     >>> g.params
