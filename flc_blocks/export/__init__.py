@@ -77,8 +77,8 @@ def export_c(loop, folder, *, rate, precision="double", name=None):
     --------
     >>> import tempfile, flc_blocks as fb
     >>> from flc_blocks.export import export_c
-    >>> g = export_c(fb.closed_loop("flc-bndo"), tempfile.mkdtemp(),
-    ...              rate=1000)
+    >>> loop = fb.closed_loop("flc-bndo", dt=0.001, rate=1000)
+    >>> g = export_c(loop, tempfile.mkdtemp(), rate=1000)
     >>> g.name, g.measured, g.fed, g.outputs
     ('flc_bndo', ['x1', 'x2'], ['u'], ['u', 'dhat'])
     >>> g.params
