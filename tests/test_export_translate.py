@@ -21,7 +21,7 @@ from flc_blocks.sldo import learner_scaling
 from flc_blocks.export.build import CompilerNotFound, compile_shared, \
     compiler
 from flc_blocks.export.translate import CProgram, ExportError, c_float
-from flc_blocks.realization import Kernel, block, no_jit, scratch
+from flc_blocks.realization import Kernel, block, no_jit
 
 try:
     compiler()

@@ -145,7 +145,7 @@ class _Emitter:
             for leaf in F.leaves:
                 leaf.both = None
         plan, leaf_order = schedule(F)
-        NL, NI = F.nl, F.ni
+        NL = F.nl
         xo, po, lo, io = (F.offsets(a) for a in ("nx", "npar", "ny", "nu"))
         R = self.real
 

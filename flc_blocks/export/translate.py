@@ -221,7 +221,8 @@ _PARSED = {}
 def _module_tree(filename, lines):
     key = (filename, len(lines), hash(tuple(lines)))
     if key not in _PARSED:
-        _PARSED.clear() if len(_PARSED) > 64 else None
+        if len(_PARSED) > 64:
+            _PARSED.clear()
         _PARSED[key] = ast.parse("".join(lines), filename)
     return _PARSED[key]
 
