@@ -102,7 +102,7 @@ int main(void)
 
 
 def _measurements(kind):
-    loop = fb.closed_loop(kind, dt=0.001, rate=1000)
+    loop = fb.sample(fb.closed_loop(kind), 0.001, rate=1000)
     T = fb.paper_time()
     r = fb.simulate(loop, T, fb.paper_disturbance(T),
                     fb.initial_state(loop, 1.0, 1.0))
@@ -154,27 +154,29 @@ def _run(loop, T, U, x0, params=None):
 
 
 def precision(which="all"):
-    from flc_blocks.reproduce.plants import design, motor_load, _setups, \
-        _scales
+    from flc_blocks.reproduce.plants import design, motor_load, setups, \
+        scales
     cases = []
     T = fb.paper_time()
     d = fb.paper_disturbance(T)
     for kind in KINDS if which in ("all", "paper") else ():
-        loop = fb.closed_loop(kind, dt=0.001, rate=1000)
+        loop = fb.sample(fb.closed_loop(kind), 0.001, rate=1000)
         cases.append((f"paper, {kind}", loop, 1000, T, d, (1.0, 1.0), None,
                       T >= 40.0))
     plant = fb.dc_motor()
-    model, setup = plant.model(), _setups()["dc_motor"]
+    setup = setups()["dc_motor"]
     Tm = fb.paper_time(setup.t_end, 1e-6)
     signals = plant.inputs(motor_load(Tm), None)
     motor = [(kind, rate) for rate in (1e4, 1e6)
              for kind in ("flc-bndo", "flc-sldo")]
     for kind, rate in motor if which in ("all", "motor") else ():
-        kw = {"scaled_learner": True} if kind == "flc-sldo" else {}
-        loop = fb.closed_loop(kind, model=model, dt=1e-6, rate=rate, **kw)
+        scaled = kind == "flc-sldo"
+        ctrl = fb.controller(kind, plant, learner=fb.scaled_learner()
+                             if scaled else None)
+        loop = fb.sample(fb.closed_loop(ctrl), 1e-6, rate=rate)
         U = np.vstack([signals[n] for n in loop.input_labels])
-        p = design(kind, model, setup.bandwidth, _scales(plant, setup),
-                   **kw)
+        p = design(kind, plant, setup.bandwidth, scales(plant, setup),
+                   learner="scaled" if scaled else "t2nfs")
         cases.append((f"DC motor {rate / 1e3:g} kHz, {kind}", loop, rate,
                       Tm, U, (0.0, 0.0, 0.0), p, Tm >= setup.late))
     print(_machine())

@@ -2,7 +2,7 @@
 ================================================================
 
 The design: FLC-SLDO (53) with its SLDO (16)-(34) on the paper's plant,
-sampled at 1 kHz (``closed_loop(..., dt=0.001, rate=1000)``: the observer
+sampled at 1 kHz (``sample(closed_loop(...), 0.001, rate=1000)``: the observer
 and the law each take one RK4 step per sample, the measurements held).
 
 1. **Export.**  `flc_blocks.export.export_c` writes what runs on the
@@ -42,7 +42,7 @@ from flc_blocks.export import CompilerNotFound, c_in_the_loop, export_c
 from flc_blocks.export.build import compile_program
 
 # the design, sampled at 1 kHz, and its Python run
-loop = fb.closed_loop("flc-sldo", dt=0.001, rate=1000)
+loop = fb.sample(fb.closed_loop("flc-sldo"), 0.001, rate=1000)
 T = fb.paper_time()
 d = fb.paper_disturbance(T)
 python = fb.simulate(loop, T, d, fb.initial_state(loop, 1.0, 1.0))

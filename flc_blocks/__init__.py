@@ -17,7 +17,8 @@ and `sample`; `initial_state`.
 Scenario: `paper_time`, `paper_disturbance`, `step`, `multisine`.  Real
 plants from the literature in the chain form: `supply_vessel`, `dc_motor`
 (`RealPlant`).  Analysis: `linearize`, `poles`, `disturbance_tf`, ...
-Fast simulation: `simulate`, `simulate_batch`.
+Fast simulation: `simulate`, `simulate_batch`.  The designed controller
+as C: `export_c`, `c_in_the_loop`.
 The paper's study: `Study`, `reproduce`.
 
 The names are imported on first use, so ``import flc_blocks`` (and the
@@ -44,7 +45,7 @@ __all__ = [
     "RealPlant", "supply_vessel", "dc_motor",
     "KINDS", "DESIGN_KINDS", "PEER_KINDS", "Controller", "ClosedLoop",
     "controller", "closed_loop", "sample", "learner_loop", "initial_state",
-    "Block",
+    "Block", "export_c", "c_in_the_loop",
     "simulate", "simulate_batch", "program_info", "Study", "reproduce",
     "held_states", "operating_point", "linearize", "poles",
     "disturbance_tf",
@@ -77,6 +78,7 @@ _WHERE = {
     "controller": "loops", "sample": "loops", "Controller": "loops",
     "ClosedLoop": "loops", "measurement_noise": "plant",
     "perturbed_plant": "actuators", "scaled_learner": "sldo",
+    "export_c": "export", "c_in_the_loop": "export",
     "simulate": "simulate", "simulate_batch": "simulate",
     "program_info": "simulate",
     "Study": "reproduce.study", "reproduce": "reproduce.pipeline",

@@ -2,6 +2,7 @@
 and the measurement noise added to the states the designs see."""
 
 from functools import partial
+import linecache
 
 import numpy as np
 
@@ -46,9 +47,11 @@ def _callers(n, k, offset):
                   f"    @jit\n    def fa(v, p):\n        return a({args})\n"
                   f"    @jit\n    def fb(v, p):\n        return b({args})\n"
                   f"    return fa, fb\n")
-        space = {}
-        exec(compile(source, f"<flc_blocks model call {key}>", "exec"),
-             space)
+        space, filename = {}, f"<flc_blocks model call {key}>"
+        # registered, so that inspect reads it (the C export translates it)
+        linecache.cache[filename] = (len(source), None,
+                                     source.splitlines(True), filename)
+        exec(compile(source, filename, "exec"), space)
         _CALLERS[key] = space["make"]
     return _CALLERS[key]
 

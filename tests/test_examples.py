@@ -22,7 +22,7 @@ EXAMPLES = sorted((Path(__file__).parent.parent / "examples").glob("*.py"))
 
 
 #: examples that take over 20 s (they run with the slow tests)
-SLOW = {"linear_stability_region.py"}
+SLOW = {"linear_stability_region.py", "export_c.py"}
 def _run(path, monkeypatch, tmp_path):
     copy = Path(shutil.copy(path, tmp_path))
     monkeypatch.setattr(sys, "argv", [str(copy)])

@@ -2,7 +2,7 @@
 design kind, its harness reproduces a Python run, and in the loop it equals
 the sampled loop it came from.
 
-Independent answers: the sampled loop ``closed_loop(kind, dt=h,
+Independent answers: the sampled loop ``sample(closed_loop(kind), h,
 rate=1/h)`` run by `flc_blocks.simulate` (numba's compile of the Python
 kernels), and the u it logged.  Tolerances: the issue's, 1e-9 of the peak
 of x1 in the loop and 1e-12 on u for the harness (both are met with
@@ -63,8 +63,16 @@ def test_no_globals(tmp_path):
     assert outside == []
 
 
+def _loop(kind, rate, model=None, dt=0.001, learner=None, applied_u=False,
+          **hardware):
+    """The sampled loop of ``kind`` at ``rate`` (steps of ``dt``), its
+    design seeing the applied input with ``applied_u``."""
+    ctrl = fb.controller(kind, model, learner=learner, applied_u=applied_u)
+    return fb.sample(fb.closed_loop(ctrl, **hardware), dt, rate=rate)
+
+
 def _python_run(kind, t_end, **loop):
-    sampled = fb.closed_loop(kind, dt=0.001, rate=1000, **loop)
+    sampled = _loop(kind, 1000, **loop)
     T = fb.paper_time(t_end)
     r = fb.simulate(sampled, T, fb.paper_disturbance(T),
                     fb.initial_state(sampled, 1.0, 1.0))
@@ -132,7 +140,7 @@ def _assert_loop_equal(loop, cloop, T, U, x0, params=None):
 @pytest.mark.parametrize("kind", KINDS)
 def test_c_in_the_loop_equals_the_sampled_loop(kind):
     """Every kind on the paper's plant and scenario (60 s) at 1 kHz."""
-    loop = fb.closed_loop(kind, dt=0.001, rate=1000)
+    loop = fb.sample(fb.closed_loop(kind), 0.001, rate=1000)
     cloop = export.c_in_the_loop(loop, rate=1000)
     T = fb.paper_time()
     _assert_loop_equal(loop, cloop, T, fb.paper_disturbance(T), (1.0, 1.0))
@@ -142,7 +150,7 @@ def test_c_in_the_loop_of_a_continuous_loop():
     """A continuous loop: its plant discretized at 1/rate, so the result is
     the sampled loop at that step."""
     cloop = export.c_in_the_loop(fb.closed_loop("flc-sldo"), rate=1000)
-    loop = fb.closed_loop("flc-sldo", dt=0.001, rate=1000)
+    loop = fb.sample(fb.closed_loop("flc-sldo"), 0.001, rate=1000)
     T = fb.paper_time(5.0)
     _assert_loop_equal(loop, cloop, T, fb.paper_disturbance(T), (1.0, 1.0))
 
@@ -150,7 +158,7 @@ def test_c_in_the_loop_of_a_continuous_loop():
 def test_run_time_parameters_reach_the_c():
     """params= of a run changes the C's parameter struct: the same as the
     Python loop with them (and different from the design's)."""
-    loop = fb.closed_loop("flc-bndo", dt=0.001, rate=1000)
+    loop = fb.sample(fb.closed_loop("flc-bndo"), 0.001, rate=1000)
     cloop = export.c_in_the_loop(loop, rate=1000)
     T = fb.paper_time(5.0)
     d = fb.paper_disturbance(T)
@@ -161,7 +169,7 @@ def test_run_time_parameters_reach_the_c():
 
 
 def test_simulate_batch_runs_the_c():
-    loop = fb.closed_loop("flc-sldo", dt=0.001, rate=1000)
+    loop = fb.sample(fb.closed_loop("flc-sldo"), 0.001, rate=1000)
     cloop = export.c_in_the_loop(loop, rate=1000)
     T = fb.paper_time(2.0)
     d = fb.paper_disturbance(T)
@@ -183,22 +191,23 @@ def test_anti_windup_and_delay_in_the_loop():
                             1000),
                            ("flc-bndo", {"actuator": 4.0, "applied_u": True,
                                          "delay": 0.01}, 100)):
-        loop = fb.closed_loop(kind, dt=0.001, rate=rate, **kw)
+        loop = _loop(kind, rate, **kw)
         cloop = export.c_in_the_loop(loop, rate=rate)
         _assert_loop_equal(loop, cloop, T, d, (1.0, 1.0))
 
 
 def _motor(kind, t_end):
-    from flc_blocks.reproduce.plants import design, motor_load, _setups, \
-        _scales
+    from flc_blocks.reproduce.plants import design, motor_load, setups, \
+        scales
     plant = fb.dc_motor()
-    model, setup = plant.model(), _setups()["dc_motor"]
-    kw = {"scaled_learner": True} if "sldo" in kind else {}
+    setup = setups()["dc_motor"]
+    scaled = "sldo" in kind
     # 1 us: RK4 on the motor's electrical pole (-1.45e6 rad/s) under a
     # held input needs h < 1.9 us
-    loop = fb.closed_loop(kind, model=model, dt=1e-6, rate=1e4, **kw)
-    params = design(kind, model, setup.bandwidth, _scales(plant, setup),
-                    **kw)
+    loop = _loop(kind, 1e4, plant, dt=1e-6,
+                 learner=fb.scaled_learner() if scaled else None)
+    params = design(kind, plant, setup.bandwidth, scales(plant, setup),
+                    learner="scaled" if scaled else "t2nfs")
     T = fb.paper_time(t_end, 1e-6)
     signals = plant.inputs(motor_load(T * (setup.t_end / T[-1])), None)
     U = np.vstack([signals[n] for n in loop.input_labels])
@@ -241,23 +250,24 @@ def _binding(g, library):
 
 def test_step_returns_error_codes_never_nan(tmp_path):
     model = fb.Model(a=_zero_a, b=_b_vanishing, name="vanishing b")
-    side = export.from_loop(fb.closed_loop("flc-bndo", model=model), 1000)
+    side = export.from_loop(fb.closed_loop("flc-bndo", model), 1000)
     g, library = export.build_library(side, folder=tmp_path)
     out = _binding(g, library)
     x = np.zeros(1)
     p = np.array(list(g.params.values()))
     y = np.zeros(len(g.outputs))
-    assert out(x.ctypes.data, p.ctypes.data, np.array([0.5, 0.0]).ctypes.data,
-               y.ctypes.data) == 0
-    code = out(x.ctypes.data, p.ctypes.data,
-               np.array([0.3, 0.0]).ctypes.data, y.ctypes.data)
-    assert code == 1 and "b(x) vanishes" in g.errors[0]
+    assert out(x.ctypes.data, p.ctypes.data, np.array([0.1, 0.0]).ctypes.data,
+               y.ctypes.data) == 0              # b = -0.2, as b(0) = -0.3
+    for x1 in (0.3, 0.5):       # b = 0, and b of the other sign than b(0)
+        code = out(x.ctypes.data, p.ctypes.data,
+                   np.array([x1, 0.0]).ctypes.data, y.ctypes.data)
+        assert code == 1 and "b(x) vanishes" in g.errors[0]
     code = out(x.ctypes.data, p.ctypes.data,
                np.array([np.nan, 0.0]).ctypes.data, y.ctypes.data)
     assert code == 1                      # the guard meets the NaN first
     code = out(x.ctypes.data, p.ctypes.data,
-               np.array([0.5, 1e308]).ctypes.data, y.ctypes.data)
-    assert code == len(g.errors)          # u = -(a + k2 x2 ...)/b = -inf
+               np.array([0.1, 1e308]).ctypes.data, y.ctypes.data)
+    assert code == len(g.errors)          # u = -(a + k2 x2 ...)/b = inf
     assert g.errors[-1] == "a non-finite output or state"
     assert f"{g.name.upper()}_ERR_NONFINITE {len(g.errors)}" in g.header
 
@@ -265,7 +275,7 @@ def test_step_returns_error_codes_never_nan(tmp_path):
 def test_a_guard_in_the_loop_raises():
     """In the loop, a C error code raises FloatingPointError naming it."""
     model = fb.Model(a=_zero_a, b=_b_vanishing, name="vanishing b")
-    loop = fb.closed_loop("flc-bndo", model=model, dt=0.001, rate=1000)
+    loop = _loop("flc-bndo", 1000, model)
     cloop = export.c_in_the_loop(loop, rate=1000)
     T = fb.paper_time(2.0)
     with pytest.raises(FloatingPointError, match="error code"):
@@ -317,10 +327,10 @@ def test_bad_arguments():
     with pytest.raises(ValueError, match="precision"):
         export.generate(export.from_loop(loop, 1000), "x", "half")
     with pytest.raises(ValueError, match="whole loop"):
-        export.from_loop(fb.closed_loop("flc-bndo", dt=0.001), 1000)
+        export.from_loop(fb.sample(fb.closed_loop("flc-bndo"), 0.001), 1000)
     with pytest.raises(ValueError, match="1/\\(rate dt\\)"):
-        export.from_loop(fb.closed_loop("flc-bndo", dt=0.001, rate=1000),
-                         300)
+        export.from_loop(fb.sample(fb.closed_loop("flc-bndo"), 0.001,
+                                   rate=1000), 300)
 
 
 def test_without_a_compiler_one_line(monkeypatch):

@@ -17,7 +17,6 @@ import pytest
 
 import flc_blocks as fb
 from flc_blocks.derivatives import higher_order_observer
-from flc_blocks.sldo import learner_scaling
 from flc_blocks.export.build import CompilerNotFound, compile_shared, \
     compiler
 from flc_blocks.export.translate import CProgram, ExportError, c_float
@@ -140,12 +139,18 @@ def _assert_equal(sys, tmp_path, points=40, seed=0):
 
 
 M = fb.paper_model()
-MOTOR = fb.dc_motor().model()
+MOTOR = fb.dc_motor()
+
+
+def _scaled_parts():
+    """The scaled learner's two static blocks (scales 2, 3, 0.5)."""
+    return fb.scaled_learner(params={"xi1_scale": 2.0, "xi2_scale": 3.0,
+                                     "tau_scale": 0.5}).parts
 
 BLOCKS = {
     "plant": lambda: fb.plant(M),
     "plant_motor": lambda: fb.plant(MOTOR),
-    "bndo": lambda: fb.bndo(M, 5.0, 0.7),
+    "bndo": lambda: fb.bndo(M, params={"l1": 5.0, "l2": 0.7}),
     "bndo_motor_d3": lambda: fb.bndo(MOTOR, disturbance="d3"),
     "differentiator": lambda: fb.differentiator(),
     "conventional_law": lambda: fb.conventional_law(),
@@ -173,13 +178,14 @@ BLOCKS = {
     "actuator": lambda: fb.actuator(2.0),
     "actuator_rate": lambda: fb.actuator(2.0, rate_max=5.0),
     "transport_delay": lambda: fb.transport_delay(0.05),
-    "sample_hold": lambda: fb.sample_hold(3),
-    "sample_hold_delay": lambda: fb.sample_hold(2, delay=2),
+    "sample_hold": lambda: fb.sample_hold(3, dt=True),
+    "sample_hold_delay": lambda: fb.sample_hold(2, n_delay=2, dt=True),
     "quantizer": lambda: fb.quantizer(0.01),
-    "learner_scaling_in": lambda: learner_scaling(2.0, 3.0, 0.5)[0],
-    "learner_scaling_out": lambda: learner_scaling(2.0, 3.0, 0.5)[1],
-    "model_error": lambda: fb.model_error(M, 0.1, -0.2),
-    "sensor": lambda: fb.sensor(),
+    "learner_scaling_in": lambda: _scaled_parts()[0],
+    "learner_scaling_out": lambda: _scaled_parts()[-1],
+    "model_error": lambda: fb.model_error(
+        M, params={"eps_a": 0.1, "eps_b": -0.2}),
+    "sensor": lambda: fb.measurement_noise(),
 }
 
 
@@ -190,7 +196,7 @@ def test_kernel_equals_python(kind, tmp_path):
 
 def test_sample_hold_at_its_phases(tmp_path):
     """The hold's branches on the phase (integers stored as floats)."""
-    sys = fb.sample_hold(3, delay=1)
+    sys = fb.sample_hold(3, n_delay=1, dt=True)
     lib = Compiled(sys, tmp_path)
     update, output, _ = sys.kernel.functions(no_jit)
     p = np.array([sys.params[k] for k in sys.kernel.params])
@@ -219,7 +225,9 @@ def test_guard_becomes_an_error_code(tmp_path):
     assert "b(x) vanishes" in lib.prog.errors[0]
     assert "controllers.py" in lib.prog.errors[0]
     code, y = lib.call("out", 0.0, np.zeros(0), np.array([0.5, 1.0]), p)
-    assert code == 0 and y[0] == pytest.approx(-(0.0 + 3 * 0.5 + 5.0) / 0.2,
+    assert code == 1                # b = 0.2: the other sign than b(0)
+    code, y = lib.call("out", 0.0, np.zeros(0), np.array([0.1, 1.0]), p)
+    assert code == 0 and y[0] == pytest.approx(-(0.0 + 3 * 0.1 + 5.0) / -0.2,
                                                rel=1e-15)
 
 

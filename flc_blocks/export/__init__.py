@@ -2,7 +2,7 @@
 
 `export_c` writes what runs on the target (observers, the SLDO with its
 learner, the law, anti-windup; not the plant) as C for a fixed sample rate,
-discretized exactly as the sampled loop ``closed_loop(..., rate=)`` runs
+discretized exactly as the sampled loop ``sample(closed_loop(...), h, rate=)`` runs
 it; `c_in_the_loop` compiles it and puts it back in the simulated loop.
 The C comes from the blocks' own kernels (`flc_blocks.export.translate`),
 never from a second copy of the equations.  docs/export.md tells the
@@ -48,7 +48,7 @@ def export_c(loop, folder, *, rate, precision="double", name=None):
     loop : control.InterconnectedSystem
         A loop of `flc_blocks.closed_loop`: continuous (the controller's
         blocks then take one RK4 step of h = 1/rate per sample) or sampled
-        (``closed_loop(kind, dt=h, rate=rate)``: 1/(rate h) steps of h per
+        (``sample(closed_loop(kind), h, rate=rate)``: 1/(rate h) steps of h per
         sample, as it runs them).
     folder : path
         Where the files go (made if missing): ``NAME.h``, ``NAME.c``,
@@ -77,7 +77,7 @@ def export_c(loop, folder, *, rate, precision="double", name=None):
     --------
     >>> import tempfile, flc_blocks as fb
     >>> from flc_blocks.export import export_c
-    >>> loop = fb.closed_loop("flc-bndo", dt=0.001, rate=1000)
+    >>> loop = fb.sample(fb.closed_loop("flc-bndo"), 0.001, rate=1000)
     >>> g = export_c(loop, tempfile.mkdtemp(), rate=1000)
     >>> g.name, g.measured, g.fed, g.outputs
     ('flc_bndo', ['x1', 'x2'], ['u'], ['u', 'dhat'])

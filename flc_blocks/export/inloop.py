@@ -27,7 +27,7 @@ import threading
 import numpy as np
 import control as ct
 
-from ..realization import Kernel, block, discretize, picklable
+from ..realization import Kernel, as_block, block, discretize, picklable
 from .side import from_loop
 
 __all__ = ["c_in_the_loop", "plugged"]
@@ -134,8 +134,7 @@ def _cblock(side, generated, library):
     sys = ct.nlsys(cont.updfcn, cont.outfcn, inputs=cont.input_labels,
                    outputs=cont.output_labels, states=cont.state_labels,
                    name=cont.name, params=dict(cont.params), dt=side.h)
-    sys.kernel = cont.kernel
-    return picklable(sys)
+    return picklable(as_block(sys, cont.kernel))
 
 
 def _kernels(sys):
@@ -222,7 +221,7 @@ def c_in_the_loop(loop, *, rate, precision="double", folder=None):
     ----------
     loop : control.InterconnectedSystem
         One of `flc_blocks.closed_loop`'s loops: sampled
-        (``closed_loop(kind, dt=h, rate=rate)``, the plant side kept as it
+        (``sample(closed_loop(kind), h, rate=rate)``, the plant side kept as it
         is) or continuous (its plant side then discretized at h = 1/rate).
     rate : float
         The controller's sample rate in Hz.

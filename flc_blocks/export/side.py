@@ -154,7 +154,7 @@ def from_loop(loop, rate):
     loop : control.InterconnectedSystem
         A continuous loop (``closed_loop(kind)``: the controller's blocks
         then step once per sample, h = 1 / rate) or a sampled one
-        (``closed_loop(kind, dt=h, rate=rate)``: h its step, 1/(rate h)
+        (``sample(closed_loop(kind), h, rate=rate)``: h its step, 1/(rate h)
         steps per sample, as it runs them).
     rate : float
         The sample rate in Hz.
@@ -166,7 +166,7 @@ def from_loop(loop, rate):
     if not isinstance(loop, ct.InterconnectedSystem):
         if hasattr(loop, "continuous"):
             raise ValueError(f"loop: '{loop.name}' is the discretization of "
-                             "a whole loop (closed_loop(dt=...) without "
+                             "a whole loop (sample(loop, dt) without "
                              "rate=); give the continuous loop or the "
                              "sampled one (rate=)")
         raise TypeError(f"loop: expected a closed loop (a control."

@@ -227,26 +227,6 @@ def _module_tree(filename, lines):
     return _PARSED[key]
 
 
-#: the name of the source `flc_blocks.plant._callers` compiles
-_CALLER_FILE = re.compile(r"<flc_blocks model call \((\d+), (\d+), (\d+)\)>")
-
-
-def _caller_source(match):
-    """The source of `flc_blocks.plant._callers` for its key (n, k, offset).
-
-    Adapter: plant._callers compiles this text with no file behind it, so
-    `inspect` cannot read it back; once it registers the text with
-    `linecache` (``linecache.cache[filename] = (len(source), None,
-    source.splitlines(True), filename)``), this function goes."""
-    n, k, offset = (int(g) for g in match.groups())
-    args = ", ".join([f"v[{i}]" for i in range(n)]
-                     + [f"p[{offset + i}]" for i in range(k)])
-    return (f"def make(jit, a, b):\n"
-            f"    @jit\n    def fa(v, p):\n        return a({args})\n"
-            f"    @jit\n    def fb(v, p):\n        return b({args})\n"
-            f"    return fa, fb\n")
-
-
 _PACKAGE = str(Path(__file__).resolve().parents[1])
 
 
@@ -269,9 +249,7 @@ def function_tree(fn):
     """
     code = fn.__code__
     filename = code.co_filename
-    match = _CALLER_FILE.fullmatch(filename)
-    lines = ([line + "\n" for line in _caller_source(match).splitlines()]
-             if match else linecache.getlines(filename, fn.__globals__))
+    lines = linecache.getlines(filename, fn.__globals__)
     where = f"{_shown(filename)}:{code.co_firstlineno}"
     if not lines:
         raise ExportError(f"{where}: the source of {fn.__qualname__} cannot "
@@ -679,7 +657,7 @@ class _Function:
                 self.refuse(s, f"returning both {err}")
             self.emit(f"return {self.code(v)};")
         elif isinstance(s, ast.Raise):
-            message = _literal_text(s.exc)
+            message = _literal_text(s.exc, self.try_const)
             if id(s) not in self.error_codes:
                 self.error_codes[id(s)] = self.program.error(
                     message, self.where(s), self.block)
@@ -1289,13 +1267,18 @@ def _as_load(target):
                          ctx=ast.Load(), lineno=target.lineno)
 
 
-def _literal_text(exc):
+def _literal_text(exc, const=None):
     """The literal text of a raise's message (the parts that are not
-    formatted in), or the exception's name."""
+    formatted in; a name of a constant string, by ``const``), or the
+    exception's name."""
     if isinstance(exc, ast.Call):
         name = ast.unparse(exc.func)
         if exc.args:
             first = exc.args[0]
+            if isinstance(first, ast.Name) and const is not None:
+                text = const(first)
+                if isinstance(text, str):
+                    return f"{name}: {text}"
             if isinstance(first, ast.Constant) and isinstance(first.value,
                                                               str):
                 return f"{name}: {first.value}"
