@@ -991,9 +991,9 @@ def initial_state(sys, *values, **states):
     [-5.0]
     >>> initial_state(closed_loop("flc-bndo"), 1.0, 1.0).tolist()
     [1.0, 1.0, -5.0]
-    >>> initial_state(closed_loop("flc", model=dc_motor()), 0.1).tolist()
+    >>> initial_state(closed_loop("flc", dc_motor()), 0.1).tolist()
     [0.1, 0.0, 0.0]
-    >>> initial_state(closed_loop("flc", model=dc_motor()), x3=2.0).tolist()
+    >>> initial_state(closed_loop("flc", dc_motor()), x3=2.0).tolist()
     [0.0, 0.0, 2.0]
     """
     return _initial(sys, _plant_start(values, states))

@@ -506,7 +506,7 @@ def test_model_method_is_the_old_form_bit_for_bit():
     parameters (a, b at the sources' values) and its loop runs bit for bit
     as the plant's; a plant of other values refuses it."""
     p = dc_motor()
-    with pytest.warns(DeprecationWarning, match="pass it where a model"):
+    with pytest.warns(DeprecationWarning, match=r"dc_motor\(\) itself"):
         old = p.model()
     assert old.params == {} and old.n == 3 and old.disturbances == \
         p.disturbances

@@ -598,7 +598,7 @@ def test_every_claim_has_a_flip_test():
 def test_zoh_is_the_default_and_equals_the_held_discrete_loop():
     """With input_hold="zoh" (the default) the continuous loop, one RK4 step
     per sample, sees d held over each step: exactly the discrete
-    whole-loop realization (RK4 with d held, `closed_loop(dt=...)`), to
+    whole-loop realization (RK4 with d held, `sample(loop, dt)`), to
     rounding.  Needs `fb.simulate(..., input_hold=)` (helper i17's
     change): TypeError before it."""
     assert Study().input_hold == "zoh"
@@ -618,7 +618,7 @@ def test_linear_hold_passes_no_keyword():
     loop = fb.closed_loop("flc")
     assert R._hold(loop, Study(**LINEAR).input_hold) == {}
     assert R._hold(loop, Study().input_hold) == {"input_hold": "zoh"}
-    assert R._hold(fb.closed_loop("flc", dt=1e-3), "zoh") == {}
+    assert R._hold(fb.sample(fb.closed_loop("flc"), 1e-3), "zoh") == {}
 
 
 def test_progress_modes():

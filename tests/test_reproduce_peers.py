@@ -59,7 +59,7 @@ def test_noise_free_numbers_from_a_direct_simulation(rows, label, kind,
     and |u| on [a, b) (the last segment closed), the late max over
     [t_late, t_end], the effort by the trapezoidal rule on [a, b]; 1e-12."""
     T, d = scenario(STUDY)
-    loop = fb.closed_loop(kind, **override)
+    loop = fb.closed_loop(kind, params=override)
     y = fb.simulate(loop, T, d, fb.initial_state(loop, 1.0, 1.0),
                     input_hold=HOLD).outputs
     for k, (a, b) in enumerate(STUDY.segments):
@@ -98,7 +98,7 @@ def test_noise_is_the_reproductions_convention(rows):
     from SeedSequence([seed, i]); the row is the mean over the seeds of the
     RMS of the true x1 over [0, 0.2) (1e-12)."""
     T, d = scenario(STUDY)
-    loop = fb.closed_loop("flc", noise=True)
+    loop = fb.closed_loop("flc", sensor=fb.measurement_noise(2))
     x0 = fb.initial_state(loop, 1.0, 1.0)
     y0 = fb.simulate(loop, T, [d, 0.0, 0.0], x0, input_hold=HOLD).outputs
     sig = [math.sqrt(np.mean(y0[s] ** 2) / 10 ** 4.0) for s in ("x1", "x2")]

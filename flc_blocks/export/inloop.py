@@ -242,6 +242,14 @@ def c_in_the_loop(loop, *, rate, precision="double", folder=None):
     ------
     flc_blocks.export.CompilerNotFound
         Without a C compiler.
+
+    Examples
+    --------
+    >>> import flc_blocks as fb
+    >>> loop = fb.sample(fb.closed_loop("flc-bndo"), 0.001, rate=1000)
+    >>> cloop = fb.c_in_the_loop(loop, rate=1000)      # compiles the C
+    >>> cloop.input_labels, cloop.output_labels
+    (['d'], ['x1', 'x2', 'u', 'ua', 'dhat'])
     """
     from . import build_library
     side = from_loop(loop, rate)

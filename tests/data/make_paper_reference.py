@@ -108,6 +108,15 @@ def inputs(T, d, noise):
     return np.vstack([d, n])
 
 
+def _loop(fb, kind, kw):
+    """The case's loop in the spelling of the code at hand: 0.2's
+    (measurement_noise as the sensor) where it has it, else 0.1's
+    (closed_loop(kind, noise=True))."""
+    if hasattr(fb, "measurement_noise") and kw.get("noise"):
+        return fb.closed_loop(kind, sensor=fb.measurement_noise(2))
+    return fb.closed_loop(kind, **kw)
+
+
 def simulate_case(case, code, tier):
     """The case's outputs, {name (current spelling): array}, on ``code``."""
     import flc_blocks as fb
@@ -115,7 +124,7 @@ def simulate_case(case, code, tier):
     from flc_blocks.reproduce.simulation import scenario
     kind, kw = CASES[case][code]
     T, d = scenario(Study())
-    loop = fb.closed_loop(kind, **kw)
+    loop = _loop(fb, kind, kw)
     resp = fb.simulate(loop, T, inputs(T, d, kw.get("noise", False)),
                        fb.initial_state(loop, 1.0, 1.0),
                        compile=TIERS[tier], squeeze=False)
