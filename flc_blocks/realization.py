@@ -595,34 +595,54 @@ def rename_params(sys, mapping):
                  states=sys.state_labels, name=sys.name)
 
 
-def _rk4(f, dt, t, x):
-    k1 = f(t, x)
-    k2 = f(t + dt / 2, x + dt / 2 * k1)
-    k3 = f(t + dt / 2, x + dt / 2 * k2)
-    k4 = f(t + dt, x + dt * k3)
-    return x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+def rk4_step(rates, data, t, x, ub, uc, p, h, w, k, xs, xn):
+    """One classical Runge-Kutta step of :math:`x' = f(t, x, u)`.
 
+    .. math:: k_1 = f(t, x, u_a), \\quad k_2 = f(t + h/2, x + h k_1/2, u_b),
+              \\quad k_3 = f(t + h/2, x + h k_2/2, u_b),
 
-def rk4_step(f, dt):
-    """One classical Runge-Kutta step ``x -> x(t + dt)`` of ``x' = f(t, x)``.
+    .. math:: k_4 = f(t + h, x + h k_3, u_c), \\qquad
+              x_n = x + \\frac{h}{6} (k_1 + 2 k_2 + 2 k_3 + k_4)
+
+    The one definition of the step: `discretize`'s realizations and every
+    program of `flc_blocks.simulation` (compiled by numba, or run as plain
+    Python) take it, and it is written in the subset those and a C
+    translation share (scalar arithmetic, loops, array indexing).
 
     Parameters
     ----------
-    f : callable
-        ``f(t, x) -> ndarray``.
-    dt : float
-        The step.
-
-    Returns
-    -------
-    callable
-        ``step(t, x)``, a `functools.partial` (picklable when ``f`` is).
+    rates : callable
+        ``rates(data, t, x, u, p, w, dx)`` writes :math:`f(t, x, u)` into
+        ``dx`` (``data``, ``p`` and the work vector ``w`` passed through).
+    data, p, w
+        Passed to ``rates``.
+    t, h : float
+        The time and the step.
+    x : ndarray, shape (n,)
+        The state at t.
+    ub, uc : ndarray
+        The inputs at t + h/2 and t + h.
+    k : ndarray, shape (4 n,)
+        The stages; on entry ``k[0:n]`` holds :math:`k_1`.
+    xs : ndarray, shape (n,)
+        Scratch.
+    xn : ndarray, shape (n,)
+        Receives the new state.
     """
-    return partial(_rk4, f, dt)
+    n = x.size
+    for s in range(1, 4):
+        c = h if s == 3 else h / 2
+        for j in range(n):
+            xs[j] = x[j] + c * k[(s - 1) * n + j]
+        rates(data, t + c, xs, uc if s == 3 else ub, p, w,
+              k[s * n:(s + 1) * n])
+    for j in range(n):
+        xn[j] = x[j] + h / 6 * (k[j] + 2 * k[n + j] + 2 * k[2 * n + j]
+                                + k[3 * n + j])
 
 
-def _held(sys, u, t, x):
-    return sys._rhs(t, x, u)
+def _held(sys, data, t, x, u, p, w, dx):
+    dx[:] = sys._rhs(t, x, u)
 
 
 class _Discrete:
@@ -633,7 +653,14 @@ class _Discrete:
 
     def update(self, t, x, u, params):
         self.sys._update_params(params)
-        return _rk4(partial(_held, self.sys, u), self.step, t, x)
+        x = np.asarray(x, dtype=float).reshape(-1)
+        u = np.asarray(u, dtype=float).reshape(-1)
+        n = x.size
+        k, xs, xn = np.empty(4 * n), np.empty(n), np.empty(n)
+        rates = partial(_held, self.sys)
+        rates(None, t, x, u, None, None, k[0:n])
+        rk4_step(rates, None, t, x, u, u, None, self.step, None, k, xs, xn)
+        return xn
 
     def output(self, t, x, u, params):
         self.sys._update_params(params)

@@ -1,6 +1,7 @@
 """Programs: fingerprints (what changes them and what does not), the
 in-memory and disk caches, the generated source."""
 
+import contextlib
 import functools
 import os
 import subprocess
@@ -13,7 +14,7 @@ import control as ct
 
 import flc_blocks as fb
 from flc_blocks.simulation import simulate, program_info
-from flc_blocks.simulation import cache
+from flc_blocks.simulation import compiling, programs
 from flc_blocks.simulation.codegen import generate
 from conftest import DT, T, D, assert_discrete_equal
 
@@ -21,7 +22,7 @@ def test_params_merged_as_ct_and_not_compiled_in():
     loop = fb.closed_loop("flc-bndo", dt=DT)
     X0 = fb.initial_state(loop)
     simulate(loop, T, D, X0)
-    programs = len(cache.PROGRAMS)
+    known = len(programs.PROGRAMS)
     params = {"k1": 4.0, "k2": 6.0, "l1": 8.0}
     # against ct on the first 2.5 s (the step at 2 s included)
     Ts, Ds = T[:2501], D[:2501]
@@ -32,7 +33,7 @@ def test_params_merged_as_ct_and_not_compiled_in():
     # a rebuilt loop with the same structure reuses the program
     again = fb.closed_loop("flc-bndo", dt=DT, k1=2.0)
     simulate(again, T, D, X0)
-    assert len(cache.PROGRAMS) == programs
+    assert len(programs.PROGRAMS) == known
     assert program_info(again)["fingerprint"] == \
         program_info(loop)["fingerprint"]
 
@@ -44,11 +45,11 @@ def test_disk_cache_loads_instead_of_compiling(tmp_path, monkeypatch):
     shared by every program (test_simulation_tables)."""
     monkeypatch.setenv("FLC_BLOCKS_CACHE", str(tmp_path))
     loop = fb.closed_loop("flc", dt=DT)
-    monkeypatch.setattr(cache, "PROGRAMS", {}); cache.forget(loop)
+    monkeypatch.setattr(programs, "PROGRAMS", {}); programs.forget(loop)
     first = program_info(loop, compile="fused")
     assert first["origin"] == "compiled"
     assert list(tmp_path.glob("fused_*.py"))
-    monkeypatch.setattr(cache, "PROGRAMS", {}); cache.forget(loop)           # a "new process"
+    monkeypatch.setattr(programs, "PROGRAMS", {}); programs.forget(loop)           # a "new process"
     assert program_info(loop)["origin"] == "disk cache"
     assert program_info(loop)["tier"] == "fused"
     assert program_info(loop, compile=False)["origin"] == "python"
@@ -59,14 +60,14 @@ def test_cache_files_written_side_by_side_by_threads(tmp_path):
     file (same stem) at once: each write goes through a temporary file of
     its own, so each file ends whole and nothing is left over."""
     texts = {tmp_path / "fused_x.py": "source\n" * 500,
-             tmp_path / "fused_x.hot": "2.5"}
+             tmp_path / "fused_x.ready": "2.5"}
 
     errors = []
 
     def write(path):
         try:
             for _ in range(1000):
-                cache._replace_text(path, texts[path])
+                compiling._replace_text(path, texts[path])
         except OSError as err:                  # a temporary file taken
             errors.append(err)
     threads = [threading.Thread(target=write, args=(path,))
@@ -89,16 +90,16 @@ def test_a_damaged_source_in_the_cache_is_replaced(tmp_path, monkeypatch):
     """A program's source file that is not the source its name digests
     (cut short, overwritten) is written again before it is imported."""
     monkeypatch.setenv("FLC_BLOCKS_CACHE", str(tmp_path))
-    monkeypatch.setattr(cache, "PROGRAMS", {})
+    monkeypatch.setattr(programs, "PROGRAMS", {})
     loop = fb.closed_loop("flc", dt=DT)
-    cache.forget(loop)
+    programs.forget(loop)
     X0 = fb.initial_state(loop)
     first = simulate(loop, T, D, X0, compile="fused").outputs
     path, = tmp_path.glob("fused_*.py")
     source = path.read_text()
     path.write_text("2.5" + source[3:])             # a broken first line
-    monkeypatch.setattr(cache, "PROGRAMS", {})
-    cache.forget(loop)                               # a "new process"
+    monkeypatch.setattr(programs, "PROGRAMS", {})
+    programs.forget(loop)                               # a "new process"
     np.testing.assert_array_equal(
         simulate(loop, T, D, X0, compile="fused").outputs, first)
     assert path.read_text() == source
@@ -113,9 +114,10 @@ def test_unwritable_cache_compiles_in_memory(tmp_path, monkeypatch):
     kept = simulate(loop, T, D, X0, compile="fused").outputs
     (tmp_path / "file").write_text("")
     monkeypatch.setenv("FLC_BLOCKS_CACHE", str(tmp_path / "file" / "cache"))
-    for name in ("_HELPERS", "_KERNELS", "PROGRAMS"):
-        monkeypatch.setattr(cache, name, {})
-    cache.forget(loop)
+    for name in ("_HELPERS", "_KERNELS"):
+        monkeypatch.setattr(compiling, name, {})
+    monkeypatch.setattr(programs, "PROGRAMS", {})
+    programs.forget(loop)
     info = program_info(loop, compile="fused")
     assert info["origin"] == "compiled"
     assert list(tmp_path.iterdir()) == [tmp_path / "file"]
@@ -129,20 +131,20 @@ def test_programs_share_compiled_kernels(tmp_path, monkeypatch):
     and law's kernels, each with one signature (offsets are run-time
     arguments), each kept on disk in its own file."""
     monkeypatch.setenv("FLC_BLOCKS_CACHE", str(tmp_path))
-    monkeypatch.setattr(cache, "_KERNELS", {})
-    monkeypatch.setattr(cache, "PROGRAMS", {})
+    monkeypatch.setattr(compiling, "_KERNELS", {})
+    monkeypatch.setattr(programs, "PROGRAMS", {})
     clean = fb.closed_loop("flc-bndo", dt=DT)
     noisy = fb.closed_loop("flc-bndo", dt=DT, noise=True)
     for loop in (clean, noisy):
-        cache.forget(loop)
+        programs.forget(loop)
         program_info(loop)
     assert program_info(clean)["fingerprint"] != \
         program_info(noisy)["fingerprint"]
-    shared = list(cache._KERNELS.values())
+    shared = list(compiling._KERNELS.values())
     kernels = []
     for loop in (clean, noisy):
         _, b, _, _ = generate(loop)
-        kernels.append({cache.digest([b.python.get(k + "_upd"),
+        kernels.append({compiling.digest([b.python.get(k + "_upd"),
                                       b.python[k + "_out"],
                                       b.python.get(k + "_both")])
                         for k, _ in b.kernels})
@@ -165,15 +167,15 @@ def test_kernel_raising_run_time_values_is_inlined(tier, tmp_path,
     inlined (not the called fallback), and the fault, at x0 = (0.5, 0)
     where b = x1 - 0.5 vanishes, reports the time and those values."""
     monkeypatch.setenv("FLC_BLOCKS_CACHE", str(tmp_path))
-    monkeypatch.setattr(cache, "_KERNELS", {})
-    monkeypatch.setattr(cache, "PROGRAMS", {})
+    monkeypatch.setattr(compiling, "_KERNELS", {})
+    monkeypatch.setattr(programs, "PROGRAMS", {})
     model = fb.Model(a=lambda x1, x2: -x1, b=lambda x1, x2: x1 - 0.5)
     loop = fb.closed_loop("flc", model=model, dt=DT)
     with pytest.raises(FloatingPointError, match=r"t = 0 s.*b\(x\) vanishes"
                        r".*x1, x2, b =', 0\.5, 0\.0, 0\.0\)"):
         simulate(loop, T[:10], 0.0, [0.5, 0.0], compile=tier)
-    bound = cache.program(loop, tier)
-    assert bound.program.resolve(tier) == tier
+    bound = programs.program(loop, tier)
+    assert bound.program.tier_for(tier) == tier
     assert bound.program.inlined
 
 
@@ -204,17 +206,15 @@ def _clip_sum_caller():
 def test_inliner_copies_the_scope_once_and_compiles_the_same_code(
         monkeypatch):
     """flc_blocks.simulation.compat: numba's inliner with one memo per
-    inlining copies each variable of the inlined function a few times, not
-    once per block, and numba makes the same machine code of it (the
-    assembly equal to numba's own inliner's, function names' version tags
-    aside); the answer is the same."""
+    inlining (inside `compiling` only) copies each variable of the inlined
+    function a few times, not once per block, and numba makes the same
+    machine code of it (the assembly equal to numba's own inliner's,
+    function names' version tags aside); the answer is the same."""
     import re
     from numba.core import ir
     from numba.core.inline_closurecall import InlineWorker
     from flc_blocks.simulation import compat
-    assert compat.one_scope_copy_when_inlining()
-    patched = InlineWorker.inline_ir
-    assert patched.one_memo
+    own = InlineWorker.inline_ir
     copies = []
     var_copy = ir.Var.__deepcopy__
 
@@ -224,17 +224,44 @@ def test_inliner_copies_the_scope_once_and_compiles_the_same_code(
     monkeypatch.setattr(ir.Var, "__deepcopy__", counted)
     v = np.linspace(-3.0, 3.0, 13)
     results, code = [], []
-    for inline_ir in (patched, patched.__wrapped__):
-        monkeypatch.setattr(InlineWorker, "inline_ir", inline_ir)
+    for patched in (True, False):
         copies.append(0)
         caller = _clip_sum_caller()
-        results.append(caller(v))
+        with compat.compiling() if patched else contextlib.nullcontext():
+            assert (InlineWorker.inline_ir is not own) == patched
+            results.append(caller(v))
         code.append(re.sub(r"B\d+v\d+", "",
                            caller.inspect_asm(caller.signatures[0])))
+    assert InlineWorker.inline_ir is own
     assert code[0] == code[1]
     assert results[0] == results[1] == np.clip(v, -1, 1).sum() \
         + np.clip(v, 0, 2).sum()
     assert copies[0] * 5 < copies[1]
+
+
+def test_numba_is_its_own_after_import_and_runs(tmp_path):
+    """After ``import flc_blocks`` and compiled runs of both tiers (a fresh
+    process, an empty cache: every kernel compiled), numba's inliner and
+    its table of statement visitors are numba's own."""
+    code = (
+        "from numba.core.inline_closurecall import InlineWorker\n"
+        "from numba.core import ir_utils\n"
+        "own, table = InlineWorker.inline_ir, dict(ir_utils."
+        "visit_vars_extensions)\n"
+        "import flc_blocks as fb\n"
+        "loop = fb.closed_loop('flc-bndo', dt=0.001)\n"
+        "T = fb.paper_time(0.1, 0.001)\n"
+        "for tier in ('fused', 'tables'):\n"
+        "    fb.simulate(loop, T, 0.0, fb.initial_state(loop, 1.0, 1.0),\n"
+        "                compile=tier)\n"
+        "assert InlineWorker.inline_ir is own, InlineWorker.inline_ir\n"
+        "assert dict(ir_utils.visit_vars_extensions) == table\n"
+        "print('own')\n")
+    env = dict(os.environ, FLC_BLOCKS_CACHE=str(tmp_path))
+    out = subprocess.run([sys.executable, "-c", code], env=env,
+                         capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert out.stdout.strip() == "own"
 
 
 def _scaled(x, y, k):
@@ -257,11 +284,11 @@ def test_digest_of_partials_and_callable_instances():
     equal, different when a bound argument differs."""
     a, b = functools.partial(_scaled, k=2.0), functools.partial(_scaled,
                                                                 k=2.0)
-    assert cache.digest(a) == cache.digest(b)
-    assert cache.digest(a) != cache.digest(functools.partial(_scaled, k=3.0))
-    assert cache.digest(Scaled(2.0)) == cache.digest(Scaled(2.0))
-    assert cache.digest(Scaled(2.0)) != cache.digest(Scaled(3.0))
-    assert cache.digest(Scaled(2.0)) != cache.digest(a)
+    assert compiling.digest(a) == compiling.digest(b)
+    assert compiling.digest(a) != compiling.digest(functools.partial(_scaled, k=3.0))
+    assert compiling.digest(Scaled(2.0)) == compiling.digest(Scaled(2.0))
+    assert compiling.digest(Scaled(2.0)) != compiling.digest(Scaled(3.0))
+    assert compiling.digest(Scaled(2.0)) != compiling.digest(a)
 
 
 def _gain_output(k, t, x, u, p, y):
@@ -317,17 +344,18 @@ def test_run_time_params_checked_by_the_kernel():
 
 
 def test_generated_loop_allocates_only_before_the_first_step():
-    """Every array of the run is allocated before its loop; the passes
-    and steps allocate nothing (nested discretizations use scratch
-    space), so no per-step allocation remains in the generated source."""
+    """Every array of the run is allocated in its entry, before the run
+    loop; the passes, the loop and its steps allocate nothing (nested
+    discretizations use scratch space), so no per-step allocation remains
+    in the generated source."""
     for loop in (fb.closed_loop("flc-sldo", dt=DT),
                  fb.closed_loop("flc-sldo", dt=DT, sampled=True),
                  fb.closed_loop("flc-bndo")):
         source = program_info(loop, compile=False)["source"]
-        body = source.split("def run(")
-        assert len(body) == 2
-        assert "np.empty" not in body[0] and "np.zeros" not in body[0]
-        loop_part = body[1].split("for i in range(T.size):")[1]
+        glue, entry = source.split("def run(")
+        assert "np.empty" not in glue and "np.zeros" not in glue
+        loop_part = entry.split("def advance(")[1]
+        assert "for i in range(i0, i1):" in loop_part
         assert "np." not in loop_part
 
 

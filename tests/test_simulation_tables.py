@@ -11,7 +11,7 @@ import control as ct
 
 import flc_blocks as fb
 from flc_blocks.simulation import simulate, program_info
-from flc_blocks.simulation import cache, tables
+from flc_blocks.simulation import compiling, programs, tables
 from conftest import DT, T, D
 
 numba = pytest.importorskip("numba")
@@ -74,7 +74,7 @@ def test_tables_equal_the_fused_program_bit_for_bit(name, sys, U, options):
     X0 = [1.0, 1.0, 0.0] if name == "ode-affine" else [0.3, -0.2, 0.1] \
         if name == "map-affine" else fb.initial_state(sys) if sys.nstates \
         else 0.0
-    assert cache.program(sys, True).table is not None
+    assert programs.program(sys, True).program.table is not None
     runs = {tier: simulate(sys, T, U, X0, return_states=True,
                            compile=tier, **options)
             for tier in ("tables", "fused")}
@@ -89,7 +89,7 @@ def test_tables_equal_the_fused_program_bit_for_bit(name, sys, U, options):
 
 def test_nested_discretization_and_foreign_leaves_run_fused():
     sampled = fb.closed_loop("flc", dt=DT, sampled=True)
-    assert cache.program(sampled, True).table is None
+    assert programs.program(sampled, True).program.table is None
     assert program_info(sampled, compile="tables")["tier"] == "fused"
 
 
@@ -107,90 +107,41 @@ def test_kernel_fault_raises_from_tables():
                  compile="tables")
 
 
-def test_fused_first_until_the_interpreter_is_compiled(tmp_path,
-                                                      monkeypatch):
-    """The process's first new program is compiled fused directly while
-    the table interpreter is neither compiled in this process nor on disk
-    (its marker), a second one from tables (compiling the interpreter);
-    with the marker, the first starts from tables too."""
-    monkeypatch.setenv("FLC_BLOCKS_CACHE", str(tmp_path))
-    monkeypatch.setattr(cache, "_INTERPRETER", [])
-    monkeypatch.setattr(cache, "_FUSED_FIRST", [])
-    monkeypatch.setattr(cache, "PROGRAMS", {})
-    loop = fb.closed_loop("flc-bndo", dt=DT)
-    cache.forget(loop)
-    assert not cache.interpreter_ready()
-    assert cache.program(loop, True).program.resolve() == "fused"
-    cache._FUSED_FIRST.append(object())         # another program went first
-    assert cache.program(loop, True).program.resolve() == "tables"
-    cache._FUSED_FIRST.clear()
-    cache._interpreter_marker().touch()
-    assert cache.interpreter_ready()
-    monkeypatch.setattr(cache, "PROGRAMS", {})
-    cache.forget(loop)                          # a "new process"
-    assert cache.program(loop, True).program.resolve() == "tables"
+def _new_process(monkeypatch, loop, interpreter=False):
+    """What a new process knows: no program in memory, the interpreter
+    compiled or not (its disk marker decides)."""
+    monkeypatch.setattr(programs, "PROGRAMS", {})
+    monkeypatch.setattr(compiling, "_INTERPRETER",
+                        compiling._INTERPRETER if interpreter else [])
+    programs.forget(loop)
 
 
-@pytest.fixture
-def interpreter():
-    """The table interpreter compiled (or loaded) in this process."""
-    cache._interpreter()
-
-
-def test_a_new_program_runs_from_tables_then_is_promoted(tmp_path,
-                                                          monkeypatch,
-                                                          interpreter):
-    """Empty cache, the interpreter compiled: tables first (only kernels
-    compiled); once PROMOTE_AFTER seconds of runs are summed, the next
-    run compiles the fused program and puts it on disk, and a new process
-    starts fused from the disk cache."""
-    monkeypatch.setenv("FLC_BLOCKS_CACHE", str(tmp_path))
-    monkeypatch.setattr(cache, "PROGRAMS", {})
-    monkeypatch.setattr(cache, "PROMOTE_AFTER", 0.0)
-    loop = fb.closed_loop("flc-bndo", dt=DT)
-    cache.forget(loop)
-    X0 = fb.initial_state(loop)
-    assert program_info(loop)["tier"] == "tables"
-    assert not list(tmp_path.glob("fused_*.ready"))
-    first = simulate(loop, T, D, X0)
-    assert program_info(loop)["tier"] == "tables"   # not in the first run
-    assert not list(tmp_path.glob("fused_*.ready"))
-    np.testing.assert_array_equal(simulate(loop, T, D, X0).outputs,
-                                  first.outputs)
-    assert program_info(loop)["tier"] == "fused"    # promoted in the second
-    assert list(tmp_path.glob("fused_*.ready"))
-    monkeypatch.setattr(cache, "PROGRAMS", {})
-    cache.forget(loop)                          # a "new process"
-    info = program_info(loop)
-    assert (info["tier"], info["origin"]) == ("fused", "disk cache")
-
-
-def test_run_time_counts_across_processes(tmp_path, monkeypatch,
-                                          interpreter):
-    """Seconds run from tables are summed over processes sharing the disk
-    cache: a structure run briefly in each of several processes is
-    promoted once the sum passes PROMOTE_AFTER, in a process's second
-    run, never its first."""
+def test_the_tier_rule(tmp_path, monkeypatch):
+    """docs/simulation.md, 'Tiers': on an empty cache a structure is
+    compiled fused at once; with the table interpreter compiled it starts
+    from tables, is promoted after PROMOTE_AFTER seconds of table runs in
+    the process (the run after the one that crosses it), and then runs
+    fused in this process and, from the disk cache, in the next."""
     monkeypatch.setenv("FLC_BLOCKS_CACHE", str(tmp_path))
     loop = fb.closed_loop("flc-bndo", dt=DT)
     X0 = fb.initial_state(loop)
-    Ts, Ds = T[:1001], D[:1001]
-    seconds = []
-    for _ in range(2):
-        monkeypatch.setattr(cache, "PROGRAMS", {})
-        cache.forget(loop)                      # a "new process"
-        assert program_info(loop)["tier"] == "tables"
-        simulate(loop, Ts, Ds, X0)
-        seconds.append(float(next(tmp_path.glob("fused_*.hot"))
-                             .read_text()))
-    assert 0 < seconds[0] < seconds[1]          # the second run added on
-    monkeypatch.setattr(cache, "PROMOTE_AFTER", seconds[1] / 2)
-    monkeypatch.setattr(cache, "PROGRAMS", {})
-    cache.forget(loop)
-    simulate(loop, Ts, Ds, X0)
-    assert program_info(loop)["tier"] == "tables"
-    simulate(loop, Ts, Ds, X0)
+    _new_process(monkeypatch, loop)
+    assert not compiling.interpreter_ready()
     assert program_info(loop)["tier"] == "fused"
+    other = fb.closed_loop("flc-i", dt=DT)                # not on disk
+    compiling.interpreter()                     # warmup compiles it
+    assert list(tmp_path.glob("tables_*.ready"))
+    _new_process(monkeypatch, other)
+    assert compiling.interpreter_ready()        # from its disk marker
+    assert program_info(other)["tier"] == "tables"
+    monkeypatch.setattr(programs, "PROMOTE_AFTER", 0.0)
+    first = simulate(other, T, D, X0)
+    assert program_info(other)["tier"] == "fused"   # after 0 s of tables
+    np.testing.assert_array_equal(simulate(other, T, D, X0).outputs,
+                                  first.outputs)
+    _new_process(monkeypatch, other, interpreter=True)
+    info = program_info(other)
+    assert (info["tier"], info["origin"]) == ("fused", "disk cache")
 
 
 def test_tables_cover_the_schedule():

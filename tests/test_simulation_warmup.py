@@ -5,7 +5,7 @@ import pytest
 
 import flc_blocks as fb
 from flc_blocks.cli import main
-from flc_blocks.simulation import cache, program_info
+from flc_blocks.simulation import programs, program_info
 from flc_blocks.simulation.warmup import warmup
 from conftest import DT
 
@@ -17,9 +17,9 @@ def test_warmup_puts_the_fused_program_on_disk(tmp_path, monkeypatch):
     from the disk cache instead of compiling it; each program reported
     before and after its compile."""
     monkeypatch.setenv("FLC_BLOCKS_CACHE", str(tmp_path))
-    monkeypatch.setattr(cache, "PROGRAMS", {})
+    monkeypatch.setattr(programs, "PROGRAMS", {})
     loop = fb.closed_loop("flc", dt=DT)
-    cache.forget(loop)
+    programs.forget(loop)
     lines = []
     done = warmup([loop, loop], tables=False, report=lines.append)
     assert [(name, origin) for name, origin, _ in done] == \
@@ -27,8 +27,8 @@ def test_warmup_puts_the_fused_program_on_disk(tmp_path, monkeypatch):
     assert lines[0] == "[1/2] flc: compiling ..."
     assert lines[1].startswith("[1/2] flc: compiled, ")
     assert list(tmp_path.glob("fused_*.ready"))
-    monkeypatch.setattr(cache, "PROGRAMS", {})
-    cache.forget(loop)                          # a "new process"
+    monkeypatch.setattr(programs, "PROGRAMS", {})
+    programs.forget(loop)                          # a "new process"
     info = program_info(loop)
     assert (info["tier"], info["origin"]) == ("fused", "disk cache")
 

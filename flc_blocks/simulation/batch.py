@@ -15,11 +15,12 @@ from concurrent.futures import ThreadPoolExecutor, as_completed, wait, \
 
 import numpy as np
 
+from threading import Event
+
 from ..validation import check_params
-from .cache import program
-from .step import rk4_steps
+from .programs import program
 from .run import (check_hold, check_inputs, check_outputs, check_state,
-                  check_substeps, check_times, response)
+                  check_substeps, check_times, integrate, response)
 
 __all__ = ["simulate_batch", "SUMMARIES"]
 
@@ -325,18 +326,16 @@ def _local(sys, T, runs, substeps, compile, input_hold, keep_states,
     keep = bool(keep_states) if keep_states is not None else (
         outputs is None and reduce is None)
 
+    stop = Event()
+
     def one(i):
         U, X0, p = runs.get(i)
         U = check_inputs(sys, T, U, f"Us[{i}]")
         x0 = check_state(sys, X0, f"X0s[{i}]")
         packed = prog.pack(p)
-        sub, opts = substeps or 1, None
-        if not sys.isdtime(strict=True) and sys.nstates:
-            sub, max_step = rk4_steps(sys, prog, T, U, x0, packed, substeps,
-                                      None)
-            opts = [max_step]
-        Y, X, error, steps, _ = prog.run(T, U, x0, packed, sub, hold, sel,
-                                         keep, opts)
+        Y, X, steps, error, _ = integrate(sys, prog, T, U, x0, packed,
+                                          substeps, None, hold, sel, keep,
+                                          stop)
         if error is not None:
             if not ignore_errors:
                 raise FloatingPointError(f"run {i}: {error}") from error
@@ -351,12 +350,13 @@ def _local(sys, T, runs, substeps, compile, input_hold, keep_states,
     k = _check_chunks(chunks, os.cpu_count() or 1, runs.n)
     if k == 1 or not prog.compiled:
         return ((i, one(i)) for i in range(runs.n))
-    return _threaded(one, runs.n, k)
+    return _threaded(one, runs.n, k, stop)
 
 
-def _threaded(one, n, k):
+def _threaded(one, n, k, stop):
     """Run one(i) for i < n on k threads, at most 2 k runs in flight, and
-    yield (i, result) as they finish."""
+    yield (i, result) as they finish; on leaving early (an error, Ctrl-C),
+    ``stop`` ends the runs in flight at their next chunk."""
     with ThreadPoolExecutor(k) as pool:
         pending, nxt = {}, 0
         try:
@@ -369,6 +369,7 @@ def _threaded(one, n, k):
                     i = pending.pop(future)
                     yield i, future.result()
         finally:
+            stop.set()
             for future in pending:
                 future.cancel()
 

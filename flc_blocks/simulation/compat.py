@@ -1,6 +1,11 @@
 """numba releases: a fix backported to the older ones the ``fast`` extra
 allows, a faster copy in numba's inliner, and a warning below the oldest.
 
+The first two change numba only while the simulator compiles its own
+functions (`compiling`, around each of its compiles): numba's
+``InlineWorker.inline_ir`` and its table of statement visitors are numba's
+own again after each, so a user's code is compiled by numba as released.
+
 Inlined kernels with a run-time ``raise`` (numba before 0.67)
 -------------------------------------------------------------
 The compiled simulator inlines each kernel's functions into the shared
@@ -13,11 +18,10 @@ callee's own names and fails, e.g. ``KeyError: 'x1'`` in
 ``lower_dynamic_raise`` for the guard of the feedback-linearizing laws
 (`flc_blocks.controllers`: ``raise FloatingPointError(..., x1, x2, bx)``).
 numba 0.67 added that case (numba pull request 10702, "Dynamic raise
-collapse"); `backport_dynamic_raise_renaming` registers the same two lines
+collapse"); `compiling` registers the same two lines
 through numba's hook for statement kinds of its own
 (``numba.core.ir_utils.visit_vars_extensions``, where numba's parfors
 register theirs), for older releases only.
-It is applied when `flc_blocks.simulation` is imported.
 
 One copy of a function's scope in numba's inliner (every release)
 ----------------------------------------------------------------
@@ -26,15 +30,14 @@ Inlining a function (``inline="always"``) copies its IR twice
 ``copy.deepcopy``.  Every block refers to the function's one ``ir.Scope``,
 which holds all of its variables, so each block's copy copies the whole
 scope again: a function of B blocks and V variables costs B V copies of a
-variable, where one copy of the IR needs V.  `one_scope_copy_when_inlining`
-gives the blocks of each inlining one memo (what ``copy.deepcopy`` of all
+variable, where one copy of the IR needs V.  `compiling` gives the blocks of each inlining one memo (what ``copy.deepcopy`` of all
 the blocks at once does), so that they share one copy of the scope.  The
 IR inlined is the same (the variables, their names, the statements), and
 so is what numba makes of it: the LLVM IR and the machine code of the
 learner's kernel (`flc_blocks.t2nfs`) are identical, byte for byte, with
 and without it; its compile falls from 2.6 to 2.1 s (numba's
 ``inline_inlinables`` pass from 1.1 to 0.2 s; docs/simulation.md, 'Cold
-start').  It is applied when `flc_blocks.simulation` is imported.
+start').
 
 Exceptions in first-class function calls (numba before 0.61)
 ------------------------------------------------------------
@@ -51,7 +54,9 @@ where an older numba is installed all the same.
 
 import copy
 import functools
+import threading
 import warnings
+from contextlib import contextmanager
 
 from ..validation import FlcBlocksWarning
 
@@ -61,8 +66,8 @@ try:
 except ImportError:                         # the fallback: plain Python
     numba = None
 
-__all__ = ["backport_dynamic_raise_renaming", "one_scope_copy_when_inlining",
-           "warn_if_too_old", "numba_version", "FIXED_IN", "MINIMUM"]
+__all__ = ["compiling", "warn_if_too_old", "numba_version", "FIXED_IN",
+           "MINIMUM"]
 
 #: the first numba release that renames a dynamic raise's arguments itself
 FIXED_IN = (0, 67)
@@ -78,28 +83,6 @@ def numba_version():
 def _visit_dynamic_raise(stmt, callback, cbdata):
     """numba 0.67's case of ``visit_vars_stmt`` for a dynamic raise."""
     stmt.exc_args = ir_utils.visit_vars_inner(stmt.exc_args, callback, cbdata)
-
-
-def backport_dynamic_raise_renaming():
-    """Let numba before 0.67 inline functions that raise run-time values.
-
-    Returns
-    -------
-    bool
-        True where the backport is registered (numba older than 0.67),
-        False where numba needs none or is not installed.
-
-    Examples
-    --------
-    >>> applied = backport_dynamic_raise_renaming()
-    >>> applied == (numba is not None and numba_version() < FIXED_IN)
-    True
-    """
-    if numba is None or numba_version() >= FIXED_IN:
-        return False
-    for kind in (ir.DynamicRaise, ir.DynamicTryRaise):
-        ir_utils.visit_vars_extensions.setdefault(kind, _visit_dynamic_raise)
-    return True
 
 
 class _OneMemo:
@@ -126,34 +109,57 @@ def _with_one_memo(inline_ir):
             return inline_ir(*args, **kwargs)
         finally:
             inline_closurecall.copy = saved
-    inline_ir_one_memo.one_memo = True
     return inline_ir_one_memo
 
 
-def one_scope_copy_when_inlining():
-    """Let numba's inliner copy a function's scope once per copy of its IR,
-    not once per block (module notes).
+_DEPTH = [0]
+_LOCK = threading.RLock()
 
-    Returns
-    -------
-    bool
-        True where numba's inliner now shares one memo per inlining (once
-        applied, it stays), False without numba or where its inliner does
-        not copy through the `copy` module.
+
+@contextmanager
+def compiling():
+    """numba as the simulator compiles with it, for the ``with`` block
+    only (module notes): the dynamic-raise backport (numba before 0.67)
+    and one scope copy per inlining.  Nested uses apply them once;
+    numba's own functions and tables are restored when the outermost
+    ends.
 
     Examples
     --------
-    >>> one_scope_copy_when_inlining() == (numba is not None)
+    >>> from numba.core.inline_closurecall import InlineWorker
+    >>> own = InlineWorker.inline_ir
+    >>> with compiling():
+    ...     InlineWorker.inline_ir is own
+    False
+    >>> InlineWorker.inline_ir is own
     True
     """
-    worker = getattr(inline_closurecall, "InlineWorker", None) if numba \
-        else None
-    if worker is None or not hasattr(worker, "inline_ir") \
-            or getattr(inline_closurecall, "copy", None) is not copy:
-        return False
-    if not getattr(worker.inline_ir, "one_memo", False):
-        worker.inline_ir = _with_one_memo(worker.inline_ir)
-    return True
+    if numba is None:
+        yield
+        return
+    with _LOCK:
+        if _DEPTH[0] == 0:
+            worker = inline_closurecall.InlineWorker
+            own = worker.__dict__.get("inline_ir")
+            patched = own is not None and getattr(
+                inline_closurecall, "copy", None) is copy
+            if patched:
+                worker.inline_ir = _with_one_memo(own)
+            kinds = [] if numba_version() >= FIXED_IN else [
+                kind for kind in (ir.DynamicRaise, ir.DynamicTryRaise)
+                if kind not in ir_utils.visit_vars_extensions]
+            for kind in kinds:
+                ir_utils.visit_vars_extensions[kind] = _visit_dynamic_raise
+        _DEPTH[0] += 1
+        try:
+            yield
+        finally:
+            _DEPTH[0] -= 1
+            if _DEPTH[0] == 0:
+                if patched:
+                    worker.inline_ir = own
+                for kind in kinds:
+                    ir_utils.visit_vars_extensions.pop(kind, None)
 
 
 def warn_if_too_old():

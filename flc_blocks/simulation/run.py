@@ -8,12 +8,13 @@ import warnings
 import numpy as np
 import control as ct
 
-from ..validation import (FlcBlocksWarning, check_finite, check_params,
-                          check_positive)
-from .cache import program
-from .step import rk4_steps
+from ..validation import FlcBlocksWarning, check_params, check_positive
+from .ivp import check_options, solve
+from .loop import ODE
+from .programs import Stiff, program
+from .step import Rule, STIFF_OPTIONS
 
-__all__ = ["simulate"]
+__all__ = ["simulate", "integrate"]
 
 #: python-control's names and aliases of the time-response arguments
 _ALIASES = {"timepts": "T", "inputs": "U", "initial_state": "X0",
@@ -172,18 +173,19 @@ def simulate(sys, timepts=None, inputs=0., initial_state=0., params=None,
         raise TypeError(f"simulate: unrecognized keyword(s) "
                         f"{sorted(kwargs)}")
     check_params(sys, params)
-    how, max_step, opts = "rk4", None, None
-    if not sys.isdtime(strict=True) and sys.nstates:
-        how, max_step, opts = solver(method, solve_ivp_kwargs)
-    if how == "fallback":
-        return _fallback(sys, T, U, X0, params, ignore_errors, transpose,
-                         return_states, squeeze, opts, t_eval, substeps,
-                         outputs)
-    if how == "rk45" and substeps is not None:
-        raise ValueError("substeps: fixed-step RK4's; solve_ivp_method "
-                         "'RK45' chooses its own steps (max_step bounds "
-                         "them)")
-    prog = program(sys, compile, how)
+    method, options = check_options(method, solve_ivp_kwargs)
+    continuous = not sys.isdtime(strict=True) and sys.nstates > 0
+    max_step = None
+    if continuous and method is None and set(options) <= {"max_step"}:
+        max_step = options.pop("max_step", None)     # RK4's maximum step
+        if max_step is not None:
+            max_step = check_positive("solve_ivp_kwargs['max_step']",
+                                      max_step)
+    solver = continuous and (method is not None or bool(options))
+    if solver and substeps is not None:
+        raise ValueError("substeps: fixed-step RK4's; scipy's solvers "
+                         "choose their own steps (max_step bounds them)")
+    prog = program(sys, compile)
     hold = check_hold(input_hold)
     T = check_times(sys, T)
     U = check_inputs(sys, T, U)
@@ -191,15 +193,15 @@ def simulate(sys, timepts=None, inputs=0., initial_state=0., params=None,
     packed = prog.pack(params)
     substeps = check_substeps(sys, substeps)
     T, U, pick = _evaluation(sys, T, U, t_eval, hold)
-    if how == "rk4" and not sys.isdtime(strict=True) and sys.nstates:
-        substeps, max_step = rk4_steps(sys, prog, T, U, x0, packed,
-                                       substeps, max_step)
-        opts = [max_step]
-    substeps = substeps or 1
     sel, labels = check_outputs(sys, outputs)
     keep = return_states or (return_states is None and outputs is None)
-    Y, X, error, steps, stats = prog.run(T, U, x0, packed, substeps, hold,
-                                         sel, keep, opts)
+    if solver:
+        Y, X, steps, error, stats = solve(prog, T, U, x0, packed, hold, sel,
+                                          keep, method, options)
+    else:
+        Y, X, steps, error, stats = integrate(
+            sys, prog, T, U, x0, packed, substeps, max_step, hold, sel,
+            keep)
     if error is not None and not ignore_errors:
         raise error
     if pick is not None:
@@ -212,9 +214,46 @@ def simulate(sys, timepts=None, inputs=0., initial_state=0., params=None,
     resp = response(sys, T, Y, X, U, params, labels,
                     transpose=transpose, return_x=bool(return_states),
                     squeeze=squeeze, error=error)
-    if how == "rk45":
+    if stats is not None:
         resp.solver_stats = stats
     return resp
+
+
+def integrate(sys, bound, T, U, x0, packed, substeps, max_step, hold, sel,
+              keep, stop=None):
+    """One run by fixed-step RK4 (or a discrete system's steps), the step
+    by `flc_blocks.simulation.step.Rule`, in chunks
+    (`flc_blocks.simulation.programs`); ``(Y, X, samples done, error,
+    stats)``, ``stats`` None or the solver's where the rule handed the run
+    (or its rest) to scipy's stiff solver."""
+    n, nx = T.size, sys.nstates
+    Y = np.empty((sel.size, n))
+    X = np.empty((nx, n if keep else 0))
+    x = x0.copy()
+    continuous = bound.program.mode == ODE
+    rule = Rule(sys, bound, T, packed, substeps, max_step) if continuous \
+        else None
+    substeps, stiff = substeps or 1, None
+    opts = np.array([np.inf])
+    if rule is not None:
+        substeps, opts[0], stiff = rule.start(T[0], x, U[:, 0])
+    if stiff is None:
+        done, error = bound.execute(T, U, x, packed, 0, n, substeps, hold,
+                                    sel, Y, X, opts, stop, retry=rule)
+        if not isinstance(error, Stiff):
+            return Y, X if keep else None, done, error, None
+        start, stiff = done, error.args[0]
+    else:
+        start = 0
+    warnings.warn(stiff, FlcBlocksWarning, stacklevel=3)
+    options = {k: v for k, v in STIFF_OPTIONS.items() if k != "method"}
+    Ys, Xs, done, error, stats = solve(
+        bound, T[start:], np.ascontiguousarray(U[:, start:]), x, packed,
+        hold, sel, True, STIFF_OPTIONS["method"], options)
+    Y[:, start:start + done] = Ys[:, :done]
+    if keep:
+        X[:, start:start + done] = Xs[:, :done]
+    return Y, X if keep else None, start + done, error, stats
 
 
 class Response(ct.TimeResponseData):
@@ -408,80 +447,6 @@ def check_state(sys, X0, name="X0"):
                           UserWarning, stacklevel=3)
         x0 = np.concatenate([x0, np.zeros(n - x0.size)])
     return np.ascontiguousarray(x0)
-
-
-#: scipy's solve_ivp methods; "RK45" is compiled, the others fall back
-SOLVE_IVP_METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
-#: the solve_ivp options the compiled RK45 takes
-_RK45_OPTIONS = {"rtol", "atol", "max_step", "first_step"}
-
-
-def solver(method, solve_ivp_kwargs):
-    """How a continuous system is integrated, from python-control's
-    solver arguments: ``("rk4", max_step, None)`` (no method, at most a
-    ``max_step``), ``("rk45", None, opts)`` (RK45, or its tolerances
-    given; ``opts`` the run's, `flc_blocks.simulation.codegen`) or
-    ``("fallback", None, solve_ivp_kwargs)`` (another method or option,
-    for `control.input_output_response`)."""
-    kw = dict(solve_ivp_kwargs or {})
-    if "method" in kw:
-        if method is not None:
-            raise ValueError("solve_ivp_method: given twice (and in "
-                             "solve_ivp_kwargs)")
-        method = kw.pop("method")
-    if isinstance(method, str) and method not in SOLVE_IVP_METHODS:
-        raise ValueError(
-            f"solve_ivp_method: {method!r} is not a solve_ivp method; "
-            "fb.simulate runs 'RK45' compiled (fixed-step RK4 without a "
-            f"method) and hands {list(SOLVE_IVP_METHODS[1:])} to "
-            "control.input_output_response")
-    if method is None and set(kw) <= {"max_step"}:
-        max_step = kw.get("max_step")
-        if max_step is not None:
-            max_step = check_positive("solve_ivp_kwargs['max_step']",
-                                      max_step)
-        return "rk4", max_step, None
-    if method in (None, "RK45") and set(kw) <= _RK45_OPTIONS and all(
-            np.ndim(kw.get(k, 0)) == 0 for k in ("rtol", "atol")):
-        return "rk45", None, [
-            check_positive("solve_ivp_kwargs['max_step']",
-                           kw.get("max_step", np.inf)) if np.isfinite(
-                kw.get("max_step", np.inf)) else np.inf,
-            check_positive("solve_ivp_kwargs['rtol']", kw.get("rtol", 1e-3)),
-            _non_negative("solve_ivp_kwargs['atol']", kw.get("atol", 1e-6)),
-            check_positive("solve_ivp_kwargs['first_step']",
-                           kw["first_step"]) if kw.get("first_step")
-            is not None else 0.0]
-    return "fallback", None, dict(kw, method=method or "RK45")
-
-
-def _non_negative(name, value):
-    value = check_finite(name, value)
-    if value < 0:
-        raise ValueError(f"{name}: must be >= 0, got {value}")
-    return value
-
-
-def _fallback(sys, T, U, X0, params, ignore_errors, transpose,
-              return_states, squeeze, kw, t_eval, substeps, outputs):
-    """A method or option fb.simulate does not compile: the run of
-    `control.input_output_response`, with one warning."""
-    for name, value in (("substeps", substeps), ("outputs", outputs)):
-        if value is not None:
-            raise ValueError(f"{name}: not with solve_ivp_method "
-                             f"{kw['method']!r} (control."
-                             "input_output_response runs it)")
-    given = sorted(set(kw) - _RK45_OPTIONS - {"method"})
-    warnings.warn(
-        f"simulate: '{sys.name}': solve_ivp_method {kw['method']!r}"
-        + (f" with {given}" if given else "") + " is not compiled "
-        "(fb.simulate compiles fixed-step RK4 and RK45 with rtol, atol, "
-        "max_step, first_step); running control.input_output_response",
-        FlcBlocksWarning, stacklevel=3)
-    return ct.input_output_response(
-        sys, T, U, X0, params=params, ignore_errors=ignore_errors,
-        transpose=transpose, return_states=bool(return_states),
-        squeeze=squeeze, solve_ivp_kwargs=kw, evaluation_times=t_eval)
 
 
 def check_outputs(sys, outputs):

@@ -1,37 +1,40 @@
-"""The internal step of a continuous run: chosen from the system, or forced
-by the caller, and checked before the run.
+"""The internal step of a continuous run: the step rule.
 
 A continuous system is integrated by classical RK4 in equal steps within
-each interval of the time points ``T``: ``substeps`` of them, or more where
-the interval is longer than the internal step ``max_step``.  Outputs are
-produced at ``T``; the step does not depend on it:
+each interval of the time points ``T``: ``substeps`` of them, or more
+where the interval is longer than the maximum step.  The rule
+(docs/simulation.md, 'The step rule'), from the eigenvalues
+:math:`\\lambda_i` of the system's linearization (central differences of
+the compiled program's own derivative, `Rule.modes`):
 
-* **by default** the step comes from the system: the fastest mode of its
-  linearization at the initial point (:math:`t_0`, :math:`x_0`,
-  :math:`u(t_0)`, the parameters of the run),
+* **by default** the maximum step is
 
-  .. math:: h_{max} = \\max\\Big(\\frac{\\text{ACCURACY}}{\\max_i
-            |\\lambda_i|},\\ \\text{FINEST\\_DEFAULT}\\Big),
+  .. math:: h_{max} = \\min\\Big(h_{acc},\\ \\text{MARGIN} \\min_i
+            \\frac{r(\\arg \\lambda_i)}{|\\lambda_i|}\\Big),
 
-  with ACCURACY = 0.25 (RK4's relative error on that mode,
-  :math:`|h\\lambda|^5/120 \\approx 8 \\cdot 10^{-6}` a step, a tenth of
-  its stability bound on the real axis, 2.785) and FINEST_DEFAULT = 1 ms,
-  the paper's sampling: no default step is finer, so that a grid of 1 ms
-  or finer is integrated on the grid itself, without a linearization, as
-  before (the reproduction's runs do not move);
-* **forced**: ``solve_ivp_kwargs={"max_step": h}`` (python-control's way),
-  or ``substeps=n`` steps per interval.
-
-Whenever a step longer than 1 ms is used (a coarser grid, or a forced
-step), it is checked against the same linearization: where
-:math:`h \\lambda_i` of a decaying mode lies outside RK4's stability region,
-:math:`|R(h\\lambda)| > 1` with :math:`R(z) = 1 + z + z^2/2 + z^3/6 +
-z^4/24`, or :math:`h \\max |\\lambda_i| > 1` (INACCURATE), a
-`flc_blocks.FlcBlocksWarning` says so before the run.  The linearization
-is the central difference of the generated ``rhs`` (run as Python) at the
-initial point: a nonlinear loop's modes move along the trajectory, so it
-is a guide, not a bound (a run that diverges all the same stops with a
-`FloatingPointError`).
+  with :math:`r(\\theta)` the distance from 0 to the boundary of RK4's
+  stability region, :math:`|R(z)| \\le 1`, :math:`R(z) = 1 + z + z^2/2 +
+  z^3/6 + z^4/24`, in the direction of each decaying or undamped mode
+  (2.785 on the negative real axis, 2.828 on the imaginary one), MARGIN =
+  0.5, and, on grids coarser than FINEST_DEFAULT = 1 ms only,
+  :math:`h_{acc} = \\max(\\text{ACCURACY} / \\max_i |\\lambda_i|,\\
+  \\text{FINEST\\_DEFAULT})` (ACCURACY = 0.25: RK4's relative error on that
+  mode, :math:`|h\\lambda|^5/120 \\approx 8 \\cdot 10^{-6}` a step); a
+  grid of 1 ms or finer whose step fits is stepped on its own points.  It
+  is chosen at the initial point, and chosen again at a sample where the
+  run stops on a non-finite value or a kernel's fault: the samples of that
+  chunk of the run are stepped again one by one, the rule applied at
+  each, so that a mode that becomes fast during the run (an actuator that
+  saturates) gets the step it needs from where it appears;
+* where that step would need more than STIFF = 100 RK4 steps in an
+  interval of ``T``, the system is too stiff for explicit steps on that
+  grid: the run (or its rest) is integrated by scipy's LSODA
+  (`flc_blocks.simulation.ivp`, ``STIFF_OPTIONS``), with one
+  `flc_blocks.FlcBlocksWarning` naming the mode;
+* **forced**: ``solve_ivp_kwargs={"max_step": h}`` (python-control's way)
+  or ``substeps=n``; a forced step outside the stability region, or
+  inaccurate (:math:`h \\max |\\lambda_i| > 1`), is reported by a
+  `flc_blocks.FlcBlocksWarning` before the run.
 """
 
 import warnings
@@ -40,15 +43,22 @@ import numpy as np
 
 from ..validation import FlcBlocksWarning
 
-__all__ = ["rk4_steps", "fastest_mode", "rk4_growth", "ACCURACY",
-           "FINEST_DEFAULT", "INACCURATE"]
+__all__ = ["Rule", "rk4_growth", "stability_radius", "ACCURACY",
+           "FINEST_DEFAULT", "MARGIN", "STIFF", "INACCURATE",
+           "STIFF_OPTIONS"]
 
-#: h * max |lambda| of the default step (module docstring)
+#: h * max |lambda| of the default step on grids coarser than 1 ms
 ACCURACY = 0.25
-#: the finest default step (s): the paper's sampling time
+#: the finest default step of the accuracy rule (s): the paper's sampling
 FINEST_DEFAULT = 1e-3
-#: h * max |lambda| above which a step is reported inaccurate
+#: the fraction of RK4's stability boundary a default step may reach
+MARGIN = 0.5
+#: RK4 steps in one interval of T beyond which a system is stiff there
+STIFF = 100
+#: h * max |lambda| above which a forced step is reported inaccurate
 INACCURATE = 1.0
+#: scipy's method and tolerances for a system too stiff for RK4
+STIFF_OPTIONS = {"method": "LSODA", "rtol": 1e-8, "atol": 1e-10}
 #: relative finite-difference step of the linearization
 _EPS = 1e-6
 
@@ -65,83 +75,126 @@ def rk4_growth(z):
     return 1 + z + z ** 2 / 2 + z ** 3 / 6 + z ** 4 / 24
 
 
-def fastest_mode(prog, t, x, u, packed):
-    """The eigenvalues of the linearization of ``prog``'s right-hand side at
-    one point (central differences), or None where it cannot be evaluated
-    (a kernel's fault, a non-finite value)."""
-    n = x.size
-    J = np.empty((n, n))
-    try:
-        for j in range(n):
-            e = _EPS * max(1.0, abs(x[j]))
-            xp, xm = x.copy(), x.copy()
-            xp[j] += e
-            xm[j] -= e
-            J[:, j] = (prog.derivative(t, xp, u, packed)
-                       - prog.derivative(t, xm, u, packed)) / (2 * e)
-    except (FloatingPointError, ZeroDivisionError, ValueError):
-        return None
-    if not np.all(np.isfinite(J)):
-        return None
-    return np.linalg.eigvals(J) if n else np.zeros(0)
+def stability_radius(theta):
+    """The distance from 0 to the boundary of RK4's stability region in the
+    directions ``theta`` (radians), to 1e-4.
+
+    Examples
+    --------
+    >>> stability_radius(np.array([np.pi, np.pi / 2])).round(3).tolist()
+    [2.785, 2.828]
+    """
+    theta = np.atleast_1d(np.asarray(theta, dtype=float))
+    r = np.linspace(0.0, 4.0, 40001)[1:]
+    grows = np.abs(rk4_growth(np.outer(np.exp(1j * theta), r))) > 1 + 1e-12
+    first = np.where(grows.any(axis=1), grows.argmax(axis=1), r.size)
+    return np.concatenate([[0.0], r])[first]
 
 
-def rk4_steps(sys, prog, T, U, x0, packed, substeps, max_step):
-    """``(substeps, max_step)`` for the run of a continuous system (module
-    docstring): the caller's, or by default chosen from the system; the
-    step checked where it is longer than `FINEST_DEFAULT`."""
-    span = float(np.max(np.diff(T)))
-    fine = FINEST_DEFAULT * (1 + 1e-9)
-    forced = substeps is not None or max_step is not None
-    substeps = 1 if substeps is None else substeps
-    if not forced and span <= fine:
-        return substeps, np.inf                 # the grid's own step
-    lam = None
-    if not forced:
-        lam = _modes(prog, T, U, x0, packed)
-        fast = _fastest(lam)
-        max_step = max(ACCURACY / fast, FINEST_DEFAULT) if fast > 0 \
-            else np.inf
-    max_step = np.inf if max_step is None else max_step
-    h = span / max(substeps, int(np.ceil(span / max_step * (1 - 1e-9))))
-    if h > fine:
-        if forced:
-            lam = _modes(prog, T, U, x0, packed)
-        if lam is not None:
-            _check(sys, h, lam, _fastest(lam), forced)
-    return substeps, max_step
+def _stable_step(lam):
+    """The longest step with every decaying or undamped mode in RK4's
+    stability region (inf without one)."""
+    lam = lam[(lam.real <= 1e-9 * np.abs(lam)) & (np.abs(lam) > 0)]
+    if not lam.size:
+        return np.inf, None
+    h = stability_radius(np.angle(lam)) / np.abs(lam)
+    return float(h.min()), lam[np.argmin(h)]
 
 
-def _modes(prog, T, U, x0, packed):
-    return fastest_mode(prog, float(T[0]), x0,
-                        np.ascontiguousarray(U[:, 0]), packed)
+class Rule:
+    """The step rule of one run (module docstring).
 
+    ``bound`` is the run's program (`flc_blocks.simulation.programs.Bound`)
+    and ``packed`` its parameters; ``substeps`` and ``max_step`` as the
+    caller gave them (None: the default step).
+    """
 
-def _fastest(lam):
-    return float(np.max(np.abs(lam))) if lam is not None and lam.size \
-        else 0.0
+    def __init__(self, sys, bound, T, packed, substeps, max_step):
+        self.sys, self.bound, self.packed = sys, bound, packed
+        self.forced = substeps is not None or max_step is not None
+        self.substeps = 1 if substeps is None else substeps
+        self.span = float(np.max(np.diff(T)))
+        self.max_step = np.inf if max_step is None else max_step
 
+    def modes(self, t, x, u):
+        """The eigenvalues of the linearization at one point, or None where
+        it cannot be evaluated (a kernel's fault, a non-finite value)."""
+        n = x.size
+        if not n:
+            return np.zeros(0)
+        if not np.all(np.isfinite(x)):
+            return None
+        e = _EPS * np.maximum(1.0, np.abs(x))
+        X = np.repeat(x[:, None], 2 * n, axis=1)
+        X[np.arange(n), np.arange(n)] += e
+        X[np.arange(n), n + np.arange(n)] -= e
+        U = np.repeat(np.asarray(u, dtype=float)[:, None], 2 * n, axis=1)
+        with np.errstate(all="ignore"):
+            try:
+                D = self.bound.derivatives(t, X, U, self.packed)
+            except (FloatingPointError, ZeroDivisionError, ValueError):
+                return None
+            J = (D[:, :n] - D[:, n:]) / (2 * e)
+        if not np.all(np.isfinite(J)):
+            return None
+        return np.linalg.eigvals(J)
 
-def _check(sys, h, lam, fast, forced):
-    """Warn where the step ``h`` is unstable or inaccurate for the modes
-    ``lam`` of the linearization."""
-    decaying = lam[lam.real < 0]
-    growth = np.abs(rk4_growth(h * decaying))
-    how = "the step asked for" if forced else "the finest default step"
-    if growth.size and growth.max() > 1:
-        worst = decaying[np.argmax(growth)]
-        warnings.warn(
-            f"simulate: '{sys.name}': {how}, h = {h:.4g} s, is outside "
-            f"RK4's stability region for the mode {worst:.4g} of the "
-            f"linearization at the initial point (|R(h lambda)| = "
-            f"{growth.max():.3g} > 1): the result is likely wrong; give a "
-            f"smaller max_step (solve_ivp_kwargs) or substeps, or omit them",
-            FlcBlocksWarning, stacklevel=4)
-    elif h * fast > INACCURATE:
-        warnings.warn(
-            f"simulate: '{sys.name}': {how}, h = {h:.4g} s, is inaccurate "
-            f"for the fastest mode (|lambda| = {fast:.4g}) of the "
-            f"linearization at the initial point: h |lambda| = "
-            f"{h * fast:.3g} > {INACCURATE:g}; give a smaller max_step "
-            f"(solve_ivp_kwargs) or substeps, or omit them",
-            FlcBlocksWarning, stacklevel=4)
+    def start(self, t, x, u):
+        """``(substeps, max_step, stiff)`` at the initial point: ``stiff``
+        the warning's text where the run goes to scipy's stiff solver."""
+        lam = self.modes(t, x, u)
+        if self.forced:
+            if lam is not None:
+                self._check_forced(lam)
+            return self.substeps, self.max_step, None
+        return (self.substeps,) + self.choose(t, lam)
+
+    def choose(self, t, lam):
+        """``(max_step, stiff)`` by the default rule for the modes ``lam``
+        at time t (unchanged where they are unknown)."""
+        if lam is None:
+            return self.max_step, None
+        fast = float(np.max(np.abs(lam))) if lam.size else 0.0
+        step = np.inf
+        if self.span > FINEST_DEFAULT * (1 + 1e-9) and fast > 0:
+            step = max(ACCURACY / fast, FINEST_DEFAULT)
+        stable, mode = _stable_step(lam)
+        step = min(step, MARGIN * stable)
+        self.max_step = step
+        if self.span / step > STIFF:
+            return step, (
+                f"simulate: '{self.sys.name}': the mode {mode:.4g} of its "
+                f"linearization at t = {t:.6g} s needs RK4 steps under "
+                f"{stable:.3g} s ({int(np.ceil(self.span / step))} in an "
+                f"interval of T): too stiff for explicit steps; integrating "
+                f"with scipy's {STIFF_OPTIONS['method']} (rtol "
+                f"{STIFF_OPTIONS['rtol']:g}, atol {STIFF_OPTIONS['atol']:g})"
+                "; solve_ivp_method= and solve_ivp_kwargs= choose another "
+                "solver, solve_ivp_kwargs={'max_step': h} fixed RK4 steps")
+        return step, None
+
+    def _check_forced(self, lam):
+        """Warn where the forced step is unstable or inaccurate."""
+        h = self.span / max(self.substeps,
+                            int(np.ceil(self.span / self.max_step
+                                        * (1 - 1e-9))))
+        decaying = lam[lam.real < 0]
+        growth = np.abs(rk4_growth(h * decaying))
+        fast = float(np.max(np.abs(lam))) if lam.size else 0.0
+        if growth.size and growth.max() > 1:
+            worst = decaying[np.argmax(growth)]
+            warnings.warn(
+                f"simulate: '{self.sys.name}': the step asked for, h = "
+                f"{h:.4g} s, is outside RK4's stability region for the mode "
+                f"{worst:.4g} of the linearization at the initial point "
+                f"(|R(h lambda)| = {growth.max():.3g} > 1): the result is "
+                "likely wrong; give a smaller max_step (solve_ivp_kwargs) or "
+                "substeps, or omit them", FlcBlocksWarning, stacklevel=4)
+        elif h * fast > INACCURATE:
+            warnings.warn(
+                f"simulate: '{self.sys.name}': the step asked for, h = "
+                f"{h:.4g} s, is inaccurate for the fastest mode (|lambda| = "
+                f"{fast:.4g}) of the linearization at the initial point: "
+                f"h |lambda| = {h * fast:.3g} > {INACCURATE:g}; give a "
+                "smaller max_step (solve_ivp_kwargs) or substeps, or omit "
+                "them", FlcBlocksWarning, stacklevel=4)

@@ -23,24 +23,22 @@ in three typed lists of `SLOTS` (the rest `unused`), called through
 numba's first-class function type.  The
 operations, their order and their arithmetic are those of the generated
 source (`flc_blocks.simulation.codegen`), so the two give the same numbers
-(the tests compare them).  The run loop is `flc_blocks.simulation.codegen`'s
-``run``, the mode (``MODES``) a number.
+(the tests compare them).  The run loop is `flc_blocks.simulation.loop`'s,
+the mode a number.
 """
 
 from dataclasses import dataclass
 
 import numpy as np
 
-from .codegen import affine_into, first_nonfinite
+from .loop import advance, affine_into
 
-__all__ = ["Tables", "tables", "interpretable", "MODES", "INTERPRETER"]
+__all__ = ["Tables", "tables", "interpretable", "INTERPRETER"]
 
 #: the columns of an operation row
 OP = ("code", "a", "b", "xa", "xb", "ua", "ub", "pa", "pb", "ya", "yb")
 #: operation codes
 IN, OUT, BOTH, AOUT, UPD, AUPD = range(6)
-#: the run modes (`flc_blocks.simulation.codegen`)
-MODES = {"static": 0, "map": 1, "rk4": 2, "ode": 3}
 #: kernel leaves a table program can call (its function lists are filled
 #: from tuples of this length: one type for every program)
 SLOTS = 16
@@ -119,8 +117,10 @@ def row_value(w, u, idx, val, nl, a, b):
     return acc
 
 
-def signals_pass(t, x, u, p, w, dx, ops, idx, val, nl, outs, boths):
+def signals_pass(data, t, x, u, p, w, dx):
     """Every leaf's inputs and outputs (``f_sig`` of the generated code)."""
+    tab, idx, val, nl, outs, upds, boths = data
+    ops = tab[0]
     for k in range(ops.shape[0]):
         code = ops[k, 0]
         if code == IN:
@@ -140,14 +140,17 @@ def signals_pass(t, x, u, p, w, dx, ops, idx, val, nl, outs, boths):
                         ops[k, 6] - ops[k, 5], w, ops[k, 5], w, ops[k, 9])
 
 
-def outputs_pass(w, u, y, ops, idx, val, nl):
+def outputs_pass(data, w, u, y):
     """The diagram's outputs into y (``f_y``)."""
+    tab, idx, val, nl = data[0], data[1], data[2], data[3]
+    ops = tab[1]
     for k in range(ops.shape[0]):
         y[ops[k, 9]] = row_value(w, u, idx, val, nl, ops[k, 1], ops[k, 2])
 
 
-def updates_pass(t, x, p, w, dx, ops, upds):
+def updates_pass(data, t, x, p, w, dx):
     """The other leaves' updates into dx (``f_dx``)."""
+    ops, upds = data[0][2], data[5]
     for k in range(ops.shape[0]):
         if ops[k, 0] == UPD:
             f = upds[ops[k, 1]]
@@ -159,30 +162,10 @@ def updates_pass(t, x, p, w, dx, ops, upds):
                         ops[k, 6] - ops[k, 5], w, ops[k, 5], dx, ops[k, 3])
 
 
-def rk4(t, x, ua, ub, uc, p, h, w, k, xs, xn, tab, idx, val, nl, outs,
-        upds, boths):
-    """One classical RK4 step (``f_step``), given the first stage's pass."""
-    sig, upd = tab[0], tab[2]
-    n = x.size
-    k0 = k[0:n]
-    k1 = k[n:2 * n]
-    k2 = k[2 * n:3 * n]
-    k3 = k[3 * n:4 * n]
-    updates_pass(t, x, p, w, k0, upd, upds)
-    for j in range(n):
-        xs[j] = x[j] + h / 2 * k0[j]
-    signals_pass(t + h / 2, xs, ub, p, w, k1, sig, idx, val, nl, outs, boths)
-    updates_pass(t + h / 2, xs, p, w, k1, upd, upds)
-    for j in range(n):
-        xs[j] = x[j] + h / 2 * k1[j]
-    signals_pass(t + h / 2, xs, ub, p, w, k2, sig, idx, val, nl, outs, boths)
-    updates_pass(t + h / 2, xs, p, w, k2, upd, upds)
-    for j in range(n):
-        xs[j] = x[j] + h * k2[j]
-    signals_pass(t + h, xs, uc, p, w, k3, sig, idx, val, nl, outs, boths)
-    updates_pass(t + h, xs, p, w, k3, upd, upds)
-    for j in range(n):
-        xn[j] = x[j] + h / 6 * (k0[j] + 2 * k1[j] + 2 * k2[j] + k3[j])
+def rates_pass(data, t, x, u, p, w, dx):
+    """The derivative at one point (``f_rates``)."""
+    signals_pass(data, t, x, u, p, w, dx)
+    updates_pass(data, t, x, p, w, dx)
 
 
 def fill(functions, out):
@@ -194,86 +177,20 @@ def fill(functions, out):
         out.append(functions[k])
 
 
-def interpret(T, U, x0, p, substeps, hold, sel, Y, X, info, opts, mode, dt,
-              tab, idx, val, nl, nw, ny, outs, upds, boths):
-    """The run loop of `flc_blocks.simulation.codegen` (``run``) over the
-    tables ``tab = (signals, outputs, updates)``, the mode a number."""
-    sig, out, upd = tab
+def interpret(T, U, x0, p, i0, i1, substeps, hold, sel, Y, X, D, info, opts,
+              mode, dt, tab, idx, val, nl, nw, ny, outs, upds, boths):
+    """The fused program's ``run`` (`flc_blocks.simulation.codegen`) over
+    the tables ``tab = (signals, outputs, updates)``, the mode a number."""
+    data = (tab, idx, val, nl, outs, upds, boths)
     nx, nu = x0.size, U.shape[0]
     x = x0.copy()
-    xn = np.empty(nx)
-    xs = np.empty(nx)
-    k = np.empty(4 * nx)
-    w = np.zeros(nw)
-    y = np.empty(ny)
-    ui = np.empty(nu)
-    un = np.empty(nu)
-    ua = np.empty(nu)
-    ub = np.empty(nu)
-    uc = np.empty(nu)
-    keep = X.shape[1] > 0
-    for i in range(T.size):
-        info[0] = i
-        for e in range(nu):
-            ui[e] = U[e, i]
-        bad = first_nonfinite(x)
-        if bad >= 0:
-            info[1] = 1
-            info[2] = bad
-            return
-        # the updates this pass computes: the map's new state, or the
-        # first RK4 stage
-        signals_pass(T[i], x, ui, p, w, xn if mode < 2 else k[0:nx], sig,
-                     idx, val, nl, outs, boths)
-        outputs_pass(w, ui, y, out, idx, val, nl)
-        bad = first_nonfinite(y)
-        if bad >= 0:
-            info[1] = 2
-            info[2] = bad
-            return
-        for e in range(sel.size):
-            Y[e, i] = y[sel[e]]
-        if keep:
-            for e in range(nx):
-                X[e, i] = x[e]
-        if mode == 1:
-            updates_pass(T[i], x, p, w, xn, upd, upds)
-            x, xn = xn, x
-        elif mode == 2:
-            rk4(T[i], x, ui, ui, ui, p, dt, w, k, xs, xn, tab, idx, val, nl,
-                outs, upds, boths)
-            x, xn = xn, x
-        elif mode == 3 and i + 1 < T.size:
-            span = T[i + 1] - T[i]
-            v = span / opts[0] * (1.0 - 1e-9)
-            m = int(v)
-            if m < v:
-                m += 1
-            m = max(substeps, m)
-            h = span / m
-            for e in range(nu):
-                un[e] = U[e, i + 1]
-            for j in range(m):
-                fa = j / m
-                fb = (j + 0.5) / m
-                fc = (j + 1.0) / m
-                for e in range(nu):
-                    if hold:
-                        ua[e] = ui[e]
-                        ub[e] = ui[e]
-                        uc[e] = ui[e]
-                    else:
-                        ua[e] = ui[e] * (1.0 - fa) + un[e] * fa
-                        ub[e] = ui[e] * (1.0 - fb) + un[e] * fb
-                        uc[e] = ui[e] * (1.0 - fc) + un[e] * fc
-                t = T[i] + fa * span
-                if j > 0:
-                    signals_pass(t, x, ua, p, w, k[0:nx], sig, idx, val, nl,
-                                 outs, boths)
-                rk4(t, x, ua, ub, uc, p, h, w, k, xs, xn, tab, idx, val, nl,
-                    outs, upds, boths)
-                x, xn = xn, x
-    info[0] = T.size
+    advance(signals_pass, outputs_pass, updates_pass, rates_pass, data, T,
+            U, x, p, i0, i1, mode, dt, substeps, hold, sel, Y, X, D, info,
+            opts, np.zeros(nw), np.empty(4 * nx), np.empty(nx),
+            np.empty(nx), np.empty(ny), np.empty(nu), np.empty(nu),
+            np.empty(nu), np.empty(nu))
+    for e in range(nx):
+        x0[e] = x[e]
 
 
 def unused(t, x, w, p, y, xa, xb, ua, ub, pa, pb, ya, yb):
@@ -286,6 +203,7 @@ def unused_both(t, x, w, p, y, dx, xa, xb, ua, ub, pa, pb, ya, yb):
     raise RuntimeError("an empty kernel slot was called")
 
 
-#: the interpreter's functions, in the order they are compiled
-INTERPRETER = (row_value, signals_pass, outputs_pass, updates_pass, rk4,
-               fill, interpret, unused, unused_both)
+#: the interpreter's functions, in the order they are compiled (with
+#: `flc_blocks.simulation.loop`'s step and run loop)
+INTERPRETER = (row_value, signals_pass, outputs_pass, updates_pass,
+               rates_pass, fill, interpret, unused, unused_both)

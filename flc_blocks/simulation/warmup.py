@@ -6,13 +6,13 @@ program (seconds; ``benchmarks/bench_simulate.py --cold``).  `warmup`
 pays that once, ahead, for the systems given: each fused program is
 compiled (or loaded) and put on the disk cache, and so is the table
 interpreter, with which a structure met later starts at once from tables
-(`flc_blocks.simulation.cache.Program`).  ``flc-blocks warmup`` runs it
+(`flc_blocks.simulation.programs.Program.tier_for`).  ``flc-blocks warmup`` runs it
 on the paper's loops.
 """
 
 import time
 
-from . import cache
+from . import compiling, programs
 
 __all__ = ["warmup"]
 
@@ -55,16 +55,16 @@ def warmup(systems, tables=True, report=None):
     for i, sys in enumerate(systems, 1):
         say(f"[{i}/{total}] {sys.name}: compiling ...")
         start = time.perf_counter()
-        bound = cache.program(sys, "fused")
-        bound.ensure_ready()
+        bound = programs.program(sys, "fused")
+        bound.program.ready("fused")
         took = time.perf_counter() - start
         done.append((sys.name, bound.program.origin, took))
         say(f"[{i}/{total}] {sys.name}: {bound.program.origin}, "
             f"{took:.1f} s")
-    if tables and cache.numba is not None:
+    if tables and compiling.numba is not None:
         say(f"[{total}/{total}] table interpreter: compiling ...")
         start = time.perf_counter()
-        stats = getattr(cache._interpreter().interpret, "stats", None)
+        stats = getattr(compiling.interpreter().interpret, "stats", None)
         took = time.perf_counter() - start
         origin = "disk cache" if stats and stats.cache_hits else "compiled"
         done.append(("table interpreter", origin, took))
