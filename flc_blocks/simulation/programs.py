@@ -207,7 +207,7 @@ class Bound:
         return p, ctx
 
     def execute(self, T, U, x, packed, i0, i1, substeps, hold, sel, Y, X,
-                opts, stop=None, D=None, retry=None):
+                opts, stop=None, D=None, retry=None, span=None):
         """Run samples ``i0 <= i < i1`` from the state ``x`` (advanced in
         place), in chunks; return ``(samples done, error)``.
 
@@ -220,7 +220,8 @@ class Bound:
         tier, run = prog.ready(self.tier)
         steps = 1
         if prog.mode == ODE and D is None and T.size > 1:
-            steps = max(substeps, int(np.ceil(np.max(np.diff(T)) / opts[0])))
+            span = np.max(np.diff(T)) if span is None else span
+            steps = max(substeps, int(np.ceil(span / opts[0])))
         info = np.array([i0, 0, -1], dtype=np.int64)
         D = np.empty((x.size, 0)) if D is None else D
         p = packed[0]
@@ -242,8 +243,11 @@ class Bound:
                     continue
                 x[:], info[:], fault = saved, (a, 0, -1), None
                 for s in range(a, b):
-                    step, stiff = retry.choose(T[s], retry.modes(
-                        T[s], x, U[:, s]))
+                    step, stiff = retry.again(T[s], x, U[:, s], lambda h, y:
+                                              self._trial(run, T, U, y, p, s,
+                                                          substeps, hold,
+                                                          sel, Y, X, D, info,
+                                                          h))
                     if stiff is not None:
                         return s, Stiff(stiff)
                     opts[0] = step
@@ -271,6 +275,20 @@ class Bound:
                 f"simulate: {kind} '{labels[info[2]]}' of '{self.sys.name}' "
                 f"is not finite at t = {T[info[0]]:.6g} s")
         return int(info[0]), error
+
+    @staticmethod
+    def _trial(run, T, U, x, p, s, substeps, hold, sel, Y, X, D, info, h):
+        """The state after sample s's interval in steps of at most h (a
+        copy; None at a fault)."""
+        y = x.copy()
+        try:
+            run(T, U, y, p, s, s + 1, substeps, hold, sel, Y, X, D, info,
+                np.array([h]))
+        except (FloatingPointError, ZeroDivisionError):
+            return None
+        ok = not info[1] and np.all(np.isfinite(y))
+        info[1] = 0
+        return y if ok else None
 
     def derivatives(self, t, X, U, packed):
         """The state derivative at the columns of ``X`` (inputs ``U``, one

@@ -238,8 +238,9 @@ def integrate(sys, bound, T, U, x0, packed, substeps, max_step, hold, sel,
     if rule is not None:
         substeps, opts[0], stiff = rule.start(T[0], x, U[:, 0])
     if stiff is None:
-        done, error = bound.execute(T, U, x, packed, 0, n, substeps, hold,
-                                    sel, Y, X, opts, stop, retry=rule)
+        done, error = bound.execute(
+            T, U, x, packed, 0, n, substeps, hold, sel, Y, X, opts, stop,
+            retry=rule, span=None if rule is None else rule.span)
         if not isinstance(error, Stiff):
             return Y, X if keep else None, done, error, None
         start, stiff = done, error.args[0]

@@ -59,6 +59,9 @@ STIFF = 100
 INACCURATE = 1.0
 #: scipy's method and tolerances for a system too stiff for RK4
 STIFF_OPTIONS = {"method": "LSODA", "rtol": 1e-8, "atol": 1e-10}
+#: relative agreement of one RK4 step and two half steps, when a run is
+#: stepped again after a fault
+AGREE = 1e-6
 #: relative finite-difference step of the linearization
 _EPS = 1e-6
 
@@ -77,7 +80,8 @@ def rk4_growth(z):
 
 def stability_radius(theta):
     """The distance from 0 to the boundary of RK4's stability region in the
-    directions ``theta`` (radians), to 1e-4.
+    directions ``theta`` (radians): the first crossing of a scan in steps
+    of 1/16, refined by bisection to 1e-9.
 
     Examples
     --------
@@ -85,16 +89,29 @@ def stability_radius(theta):
     [2.785, 2.828]
     """
     theta = np.atleast_1d(np.asarray(theta, dtype=float))
-    r = np.linspace(0.0, 4.0, 40001)[1:]
-    grows = np.abs(rk4_growth(np.outer(np.exp(1j * theta), r))) > 1 + 1e-12
-    first = np.where(grows.any(axis=1), grows.argmax(axis=1), r.size)
-    return np.concatenate([[0.0], r])[first]
+    ray = np.exp(1j * theta)[:, None]
+    r = np.linspace(0.0, 4.0, 65)
+    grows = np.abs(rk4_growth(ray * r[1:])) > 1 + 1e-12
+    first = np.where(grows.any(axis=1), grows.argmax(axis=1) + 1, r.size - 1)
+    lo, hi = r[first - 1], r[first]
+    for _ in range(30):
+        mid = (lo + hi) / 2
+        out = np.abs(rk4_growth(ray[:, 0] * mid)) > 1 + 1e-12
+        lo, hi = np.where(out, lo, mid), np.where(out, mid, hi)
+    return lo
 
 
-def _stable_step(lam):
+#: the smallest distance from 0 to the boundary of RK4's stability region
+#: in the left half-plane (at 0.682 pi; `stability_radius`)
+_NEAREST = 2.615
+
+
+def _stable_step(lam, span):
     """The longest step with every decaying or undamped mode in RK4's
-    stability region (inf without one)."""
-    lam = lam[(lam.real <= 1e-9 * np.abs(lam)) & (np.abs(lam) > 0)]
+    stability region, or inf where each fits with a step of MARGIN times
+    it at a step of ``span`` (the others need no closer look)."""
+    lam = lam[(lam.real <= 1e-9 * np.abs(lam))
+              & (np.abs(lam) * span > MARGIN * _NEAREST)]
     if not lam.size:
         return np.inf, None
     h = stability_radius(np.angle(lam)) / np.abs(lam)
@@ -158,7 +175,7 @@ class Rule:
         step = np.inf
         if self.span > FINEST_DEFAULT * (1 + 1e-9) and fast > 0:
             step = max(ACCURACY / fast, FINEST_DEFAULT)
-        stable, mode = _stable_step(lam)
+        stable, mode = _stable_step(lam, self.span)
         step = min(step, MARGIN * stable)
         self.max_step = step
         if self.span / step > STIFF:
@@ -172,6 +189,30 @@ class Rule:
                 "; solve_ivp_method= and solve_ivp_kwargs= choose another "
                 "solver, solve_ivp_kwargs={'max_step': h} fixed RK4 steps")
         return step, None
+
+    def again(self, t, x, u, trial):
+        """``(max_step, stiff)`` for one interval of a run stepped again
+        after a fault (module docstring): the rule's step at its start,
+        halved until one step of it and two of half of it agree to
+        `AGREE` (relative to the state) at the interval's end, or stiff
+        where that would take more than `STIFF` steps.  ``trial(h, x)``
+        is the state at the interval's end in steps of at most h, or None
+        at a fault."""
+        step, stiff = self.choose(t, self.modes(t, x, u))
+        while stiff is None:
+            h = min(step, self.span)
+            one, two = trial(h, x), trial(h / 2, x)
+            if one is not None and two is not None and np.max(np.abs(
+                    one - two)) <= AGREE * (1.0 + np.max(np.abs(two))):
+                return h, None
+            step = h / 2
+            if self.span / step > STIFF:
+                stiff = (f"simulate: '{self.sys.name}': near t = {t:.6g} s "
+                         f"RK4 steps of {h:.3g} s do not settle (the "
+                         "system is too stiff for explicit steps there); "
+                         "integrating the rest with scipy's "
+                         f"{STIFF_OPTIONS['method']}")
+        return step, stiff
 
     def _check_forced(self, lam):
         """Warn where the forced step is unstable or inaccurate."""
