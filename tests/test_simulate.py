@@ -398,7 +398,11 @@ def test_evaluation_times():
 
 def test_ignore_errors_returns_the_run_up_to_the_fault():
     """ignore_errors=True: no exception, success False, the message names
-    the signal, and the response ends before the fault (ct's meaning)."""
+    the signal, and the response ends before the fault (ct's meaning).
+    The run that faulted is stepped again after the fault, interval by
+    interval until one RK4 step and two half steps agree to 1e-6
+    (flc_blocks/simulation/step.py): what it returns is e^{800 t} to
+    RK4's 1e-6 a step, 1e-4 over its first 50 samples."""
     unstable = ct.ss(800.0, 1.0, 1.0, 0.0, inputs="w", outputs="y",
                      states="blowup", name="unstable")
     T1 = fb.paper_time(2.0, DT)
@@ -406,12 +410,8 @@ def test_ignore_errors_returns_the_run_up_to_the_fault():
     assert r.success is False and "'blowup'" in r.message
     assert 0 < r.time.size < T1.size
     assert np.all(np.isfinite(r.outputs))
-    # the part it returns is the analytic e^{800 t} (RK4, h = 1 ms)
-    h = DT
-    growth = 1 + 800 * h + (800 * h) ** 2 / 2 + (800 * h) ** 3 / 6 \
-        + (800 * h) ** 4 / 24
-    np.testing.assert_allclose(r.outputs[:50], growth ** np.arange(50),
-                               rtol=1e-9)
+    np.testing.assert_allclose(r.outputs[:50], np.exp(800 * r.time[:50]),
+                               rtol=1e-4)
 
 
 def integrator():

@@ -245,93 +245,77 @@ def bound(kw, y):
                  * np.abs(y).max())
 
 
-def test_rk45_is_python_controls_rk45():
-    """The compiled Dormand-Prince 5(4) takes scipy's RK45 steps (its
-    tableau, first step, step control and dense output): against
-    python-control (scipy's solve_ivp) with the same tolerances on the
-    paper's FLC-BNDO loop, within `bound` (measured: 4.4e-10 at rtol 1e-6,
-    where the step of d makes a decision differ; 1.8e-12 on the paper's
-    disturbance at rtol 1e-3)."""
+def test_scipys_methods_as_python_control_runs_them():
+    """Tolerances or a method: scipy's solve_ivp on the compiled program's
+    derivative, as python-control runs it on the diagram's: the same
+    solver on the same equations, against python-control with the same
+    options on the paper's FLC-BNDO loop, within `bound`."""
     loop = fb.closed_loop("flc-bndo")
     X0 = fb.initial_state(loop)
     T = fb.paper_time(6.0, 0.01)
     d = fb.step(T, 2.0, 0.5)
-    for kw in ({"rtol": 1e-6, "atol": 1e-9}, {"rtol": 1e-3},
-               {"rtol": 1e-4, "max_step": 0.05, "first_step": 1e-3}):
+    for method, kw in (("RK45", {"rtol": 1e-6, "atol": 1e-9}),
+                       ("RK45", {"rtol": 1e-3}),
+                       ("RK45", {"rtol": 1e-4, "max_step": 0.05,
+                                 "first_step": 1e-3}),
+                       ("LSODA", {}), ("Radau", {"rtol": 1e-6})):
         ref = ct.input_output_response(loop, T, d, X0, solve_ivp_kwargs=kw,
-                                       solve_ivp_method="RK45")
-        r = simulate(loop, T, d, X0, solve_ivp_kwargs=kw,
-                     solve_ivp_method="RK45", compile=False)
-        assert r.output_labels == ref.output_labels
-        np.testing.assert_allclose(r.outputs, ref.outputs, rtol=0,
-                                   atol=bound(kw, ref.outputs))
-        np.testing.assert_allclose(r.states, ref.states, rtol=0,
-                                   atol=bound(kw, ref.states))
-        assert r.solver_stats["steps"] > 0
+                                       solve_ivp_method=method)
+        for compile in (True, False):
+            r = simulate(loop, T, d, X0, solve_ivp_kwargs=kw,
+                         solve_ivp_method=method, compile=compile)
+            assert r.output_labels == ref.output_labels
+            np.testing.assert_allclose(r.outputs, ref.outputs, rtol=0,
+                                       atol=bound(kw, ref.outputs))
+            np.testing.assert_allclose(r.states, ref.states, rtol=0,
+                                       atol=bound(kw, ref.states))
+            assert r.solver_stats["nfev"] > 0
     # responses at other times (evaluation_times), as python-control's
+    kw = {"rtol": 1e-6, "atol": 1e-9}
     te = np.linspace(0.05, 5.95, 7)
     at_ref = ct.input_output_response(loop, T, d, X0, solve_ivp_kwargs=kw,
                                       evaluation_times=te)
-    at = simulate(loop, T, d, X0, solve_ivp_kwargs=kw, evaluation_times=te,
-                  compile=False)
+    at = simulate(loop, T, d, X0, solve_ivp_kwargs=kw, evaluation_times=te)
     np.testing.assert_array_equal(at.time, at_ref.time)
     np.testing.assert_allclose(at.outputs, at_ref.outputs, rtol=0,
                                atol=bound(kw, at_ref.outputs))
     # tolerances without a method: python-control's default method, RK45
     np.testing.assert_array_equal(
-        simulate(loop, T, d, X0, solve_ivp_kwargs=kw, compile=False).outputs,
-        r.outputs)
+        simulate(loop, T, d, X0, solve_ivp_kwargs=kw).outputs,
+        simulate(loop, T, d, X0, solve_ivp_kwargs=kw,
+                 solve_ivp_method="RK45").outputs)
 
 
 def test_rk45_on_the_sldo_against_solve_ivp():
     """FLC-SLDO (T2NFS learner, sgn with sgn_delta): against scipy's
-    solve_ivp on python-control's right-hand side of the same loop."""
+    solve_ivp on python-control's right-hand side of the same loop; the
+    same method on the same equations takes as many evaluations within
+    10 % (the learner's switching makes the step sequences part where a
+    rounding difference turns a decision)."""
     from scipy.integrate import solve_ivp
     loop = fb.closed_loop("flc-sldo", derivative="filter")
     X0 = fb.initial_state(loop)
     T = fb.paper_time(1.0, 0.01)
     d = fb.step(T, 0.5, 0.5)
     kw = {"rtol": 1e-6, "atol": 1e-9}
-    r = simulate(loop, T, d, X0, solve_ivp_kwargs=kw, compile=False)
+    r = simulate(loop, T, d, X0, solve_ivp_kwargs=kw)
     loop._update_params({})
     sol = solve_ivp(lambda t, x: loop._rhs(t, x, [np.interp(t, T, d)]),
                     (T[0], T[-1]), X0, t_eval=T, method="RK45", **kw)
     np.testing.assert_allclose(r.states, sol.y, rtol=0,
                                atol=bound(kw, sol.y))
-    # the same method: as many evaluations within 10 % (measured 3302
-    # against 3194: the learner's switching makes the step sequences part
-    # where a rounding difference turns a decision)
-    assert abs(r.solver_stats["evaluations"] - sol.nfev) <= 0.1 * sol.nfev
+    assert abs(r.solver_stats["nfev"] - sol.nfev) <= 0.1 * sol.nfev
 
 
-def test_other_methods_fall_back_with_one_warning():
+def test_solver_arguments_are_checked():
     loop = fb.closed_loop("flc")
     T = fb.paper_time(2.0, 0.01)
     d = fb.step(T, 1.0, 0.5)
-    ref = ct.input_output_response(loop, T, d, [1, 1],
-                                   solve_ivp_method="LSODA")
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        r = simulate(loop, T, d, [1, 1], solve_ivp_method="LSODA")
-    assert [w.category for w in caught] == [fb.FlcBlocksWarning]
-    assert "LSODA" in str(caught[0].message)
-    np.testing.assert_array_equal(r.outputs, ref.outputs)
-    np.testing.assert_array_equal(r.states, ref.states)
-    with pytest.raises(ValueError, match="'RK45'.*'LSODA'"):
+    with pytest.raises(ValueError, match="'Euler' is not a solve_ivp "
+                                         "method; one of.*'LSODA'"):
         simulate(loop, T, d, [1, 1], solve_ivp_method="Euler")
     with pytest.raises(ValueError, match="substeps"):
         simulate(loop, T, d, [1, 1], solve_ivp_method="RK45", substeps=2)
-
-
-@pytest.mark.slow
-def test_rk45_compiled_equals_python():
-    loop = fb.closed_loop("flc-bndo")
-    X0 = fb.initial_state(loop)
-    T = fb.paper_time(20.0, 0.001)
-    d = fb.paper_disturbance(T)
-    kw = {"rtol": 1e-6, "atol": 1e-9}
-    fast = simulate(loop, T, d, X0, solve_ivp_kwargs=kw)
-    slow = simulate(loop, T, d, X0, solve_ivp_kwargs=kw, compile=False)
-    np.testing.assert_allclose(fast.outputs, slow.outputs, rtol=0,
-                               atol=1e-12)
-    assert fast.solver_stats == slow.solver_stats
+    with pytest.raises(ValueError, match=r"unknown option\(s\) "
+                                         r"\['events'\]"):
+        simulate(loop, T, d, [1, 1], solve_ivp_kwargs={"events": None})

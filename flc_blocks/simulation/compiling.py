@@ -30,6 +30,7 @@ import hashlib
 import importlib.util
 import inspect
 import os
+import re
 import sys as _sys
 import threading
 import types
@@ -327,12 +328,18 @@ def _shared(kernel, update, output, both, used, inline=True):
 
 
 def _first_line(err):
-    """What a numba typing error says first (the name it cannot type)."""
-    for line in str(err).splitlines():
-        line = line.strip()
-        if line and not line.startswith(("Failed in", "During:", "File ")):
-            return line.rstrip(".")
-    return type(err).__name__
+    """What a numba typing error says first (the name it cannot type), and
+    the function where it says so."""
+    text = str(err)
+    first = next((line.strip().rstrip(".") for line in text.splitlines()
+                  if line.strip() and not line.strip().startswith(
+                      ("Failed in", "During:", "File "))), type(err).__name__)
+    where = re.search(r'File "([^"]+)", line (\d+):\s*\n(?:<source elided>'
+                      r'\s*\n)?\s*def (\w+)', text)
+    if where:
+        first += (f" (in {where[3]}, {os.path.basename(where[1])} line "
+                  f"{where[2]})")
+    return first
 
 
 def _shared_signature(kind):
@@ -352,11 +359,13 @@ def _callback(fn, key, t, x, u, out):
     fn(t, x, u, out, FOREIGN.ctx[key])
 
 
-def namespace(b, source, compiled, inline=True):
+def namespace(b, source, compiled, inline=True, names=None):
     """What the generated source refers to, compiled or plain Python.
 
-    Raises `NotCompiled` (compiled) where numba cannot compile a kernel.
+    Raises `NotCompiled` (compiled) where numba cannot compile a kernel,
+    naming its block (``names``: prefix -> block name) and numba's reason.
     """
+    names = names or {}
     ns = {"np": np, "_callback": _callback, "_scratch": scratch, **MODES}
     ns.update(b.foreign)
     if not compiled:
@@ -378,9 +387,14 @@ def namespace(b, source, compiled, inline=True):
     for prefix, kernel in b.kernels:
         used = {kind for kind in ("upd", "out", "both")
                 if f"{prefix}_{kind}(" in source}
-        found = _shared(kernel, b.python.get(prefix + "_upd"),
-                        b.python[prefix + "_out"],
-                        b.python.get(prefix + "_both"), used, inline)
+        try:
+            found = _shared(kernel, b.python.get(prefix + "_upd"),
+                            b.python[prefix + "_out"],
+                            b.python.get(prefix + "_both"), used, inline)
+        except NotCompiled as err:
+            raise NotCompiled(f"numba cannot compile block "
+                              f"'{names.get(prefix, prefix)}': {err}") \
+                from None
         _bind(ns, prefix, found, b.python)
     return ns
 

@@ -19,6 +19,8 @@ other key by name: a misspelt option never changes the solver silently.
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from ..validation import check_finite, check_positive
+
 __all__ = ["solve", "check_options", "METHODS", "OPTIONS"]
 
 #: scipy's solve_ivp methods
@@ -46,6 +48,16 @@ def check_options(method, solve_ivp_kwargs):
     if unknown:
         raise ValueError(f"solve_ivp_kwargs: unknown option(s) {unknown}; "
                          f"scipy's solve_ivp takes {list(OPTIONS)}")
+    for key in ("rtol", "max_step", "first_step", "atol", "min_step"):
+        value = kw.get(key)
+        if value is None or np.ndim(value):
+            continue
+        name = f"solve_ivp_kwargs['{key}']"
+        if key in ("atol", "min_step"):
+            if check_finite(name, value) < 0:
+                raise ValueError(f"{name}: must be >= 0, got {value}")
+        elif not (key == "max_step" and value == np.inf):
+            check_positive(name, value)
     return method, kw
 
 

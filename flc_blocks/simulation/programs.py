@@ -20,6 +20,7 @@ the run.  The state carries over exactly, so the chunks do not change a
 number.
 """
 
+import sys
 import threading
 import time
 import warnings
@@ -51,9 +52,10 @@ _LOCK = threading.Lock()
 #: program is compiled (about what compiling it costs)
 PROMOTE_AFTER = 2.0
 #: floats of work between two returns to Python: steps times (states +
-#: work vector); about 0.02-0.05 s of a compiled run, far less than the
-#: 0.5 s a Ctrl-C may wait
-CHUNK_WORK = 2 ** 21
+#: work vector), eight times fewer from tables and a thousand times fewer
+#: with Python callbacks; about 0.01-0.03 s of a run on an idle core, far
+#: less than the 0.5 s a Ctrl-C may wait
+CHUNK_WORK = 2 ** 20
 
 
 class Interrupted(Exception):
@@ -74,10 +76,10 @@ class Program:
     """
 
     def __init__(self, source, builder, fingerprint, compiled, table, mode,
-                 nwork):
+                 nwork, names=None):
         self.source, self.fingerprint = source, fingerprint
         self.compiled, self.table, self.mode = compiled, table, mode
-        self.nwork = nwork
+        self.nwork, self.names = nwork, names or {}
         self._builder = builder
         self._runs = {}             # tier -> run
         self.origin, self.seconds = None, None
@@ -105,9 +107,10 @@ class Program:
             want = self.tier_for(tier)
             if want not in self._runs:
                 start = time.perf_counter()
-                self._runs[want] = self._make(want)
+                made = self._make(want)
                 self.seconds = time.perf_counter() - start
                 want = self.tier_for(tier)      # python after NotCompiled
+                self._runs[want] = made
             return want, self._runs[want]
 
     def _make(self, tier):
@@ -118,22 +121,22 @@ class Program:
             return _quiet(ns["run"])
         try:
             try:
-                ns = _compiling.namespace(self._builder, self.source, True)
+                ns = _compiling.namespace(self._builder, self.source, True,
+                                          names=self.names)
                 return self._compiled(tier, ns)
             except (KeyError, _compiling.NotCompiled,
                     numba.core.errors.NumbaError) as err:
                 # a limit of numba's inliner: the kernels called instead
                 self.inlined, self.why = False, _compiling._first_line(err)
                 ns = _compiling.namespace(self._builder, self.source, True,
-                                          inline=False)
+                                          inline=False, names=self.names)
                 return self._compiled(tier, ns)
         except _compiling.NotCompiled as err:
             self.python_because = str(err)
             warnings.warn(
-                f"simulate: numba cannot compile a block of "
-                f"'{self._builder.lines and self.source.split(chr(39))[1]}': "
-                f"{err}; the diagram runs as plain Python (compile=False), "
-                "far slower", FlcBlocksWarning, stacklevel=5)
+                f"simulate: {err}; the diagram runs as plain Python, as "
+                "with compile=False (far slower)", FlcBlocksWarning,
+                stacklevel=_outside())
             return self._make("python")
 
     def _compiled(self, tier, ns):
@@ -161,16 +164,28 @@ class Program:
                       tab.nwork, ny, *lists)
         return run
 
-    def chunks(self, run, T, x, i0, i1, steps, stop):
+    def chunks(self, tier, x, i0, i1, steps, stop):
         """Sample ranges of at most `CHUNK_WORK` floats of work."""
         width = max(1, int(x.size) + self.nwork)
         if self._builder.foreign:
             width *= 1000           # Python callbacks at every evaluation
+        elif tier == "tables":
+            width *= 8
         per = max(1, CHUNK_WORK // (width * max(1, steps)))
         for a in range(i0, i1, per):
             if stop is not None and stop.is_set():
                 raise Interrupted
             yield a, min(i1, a + per)
+
+
+def _outside():
+    """The stack level of the first caller outside flc_blocks (where a
+    warning points)."""
+    frame, level = sys._getframe(1), 1
+    while frame is not None and frame.f_globals.get(
+            "__name__", "").startswith("flc_blocks"):
+        frame, level = frame.f_back, level + 1
+    return level
 
 
 def _quiet(run):
@@ -229,7 +244,7 @@ class Bound:
         start = time.perf_counter()
         fault = None
         try:
-            for a, b in prog.chunks(run, T, x, i0, i1, steps, stop):
+            for a, b in prog.chunks(tier, x, i0, i1, steps, stop):
                 saved = x.copy() if retry is not None else None
                 try:
                     run(T, U, x, p, a, b, substeps, hold, sel, Y, X, D, info,
@@ -352,7 +367,8 @@ def program(sys, compile):
                          float(sys.dt) if hasattr(sys, "continuous")
                          else 0.0)
             prog = Program(source, builder, fp, compiled, table, mode,
-                           flat.nwork)
+                           flat.nwork, {leaf.out[:-4]: leaf.name for leaf
+                                        in flat.leaves if leaf.kernel})
             if fp:
                 PROGRAMS[(fp, compiled)] = prog
     bound = Bound(prog, sys, flat.pack, tuple(builder.foreign_names), tier)

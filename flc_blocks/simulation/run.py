@@ -172,6 +172,9 @@ def simulate(sys, timepts=None, inputs=0., initial_state=0., params=None,
     if kwargs:
         raise TypeError(f"simulate: unrecognized keyword(s) "
                         f"{sorted(kwargs)}")
+    if not isinstance(sys, ct.NonlinearIOSystem):
+        raise TypeError(f"sys: expected a control.NonlinearIOSystem, got "
+                        f"{type(sys).__name__}")
     check_params(sys, params)
     method, options = check_options(method, solve_ivp_kwargs)
     continuous = not sys.isdtime(strict=True) and sys.nstates > 0

@@ -59,9 +59,9 @@ STIFF = 100
 INACCURATE = 1.0
 #: scipy's method and tolerances for a system too stiff for RK4
 STIFF_OPTIONS = {"method": "LSODA", "rtol": 1e-8, "atol": 1e-10}
-#: relative agreement of one RK4 step and two half steps, when a run is
-#: stepped again after a fault
-AGREE = 1e-6
+#: relative and absolute agreement of one RK4 step and two half steps in
+#: each state, when a run is stepped again after a fault
+AGREE, AGREE_ABS = 1e-6, 1e-9
 #: relative finite-difference step of the linearization
 _EPS = 1e-6
 
@@ -194,24 +194,34 @@ class Rule:
         """``(max_step, stiff)`` for one interval of a run stepped again
         after a fault (module docstring): the rule's step at its start,
         halved until one step of it and two of half of it agree to
-        `AGREE` (relative to the state) at the interval's end, or stiff
-        where that would take more than `STIFF` steps.  ``trial(h, x)``
-        is the state at the interval's end in steps of at most h, or None
-        at a fault."""
-        step, stiff = self.choose(t, self.modes(t, x, u))
+        `AGREE` (relative, in each state, and `AGREE_ABS`) at the
+        interval's end; stiff where
+        that would take more than `STIFF` steps.  Where every trial
+        faults, the fault is the system's own (a divergence): the rule's
+        step, for the run to report it.  ``trial(h, x)`` is the state at
+        the interval's end in steps of at most h, or None at a fault."""
+        first, stiff = self.choose(t, self.modes(t, x, u))
+        step, settled = first, False
         while stiff is None:
             h = min(step, self.span)
             one, two = trial(h, x), trial(h / 2, x)
-            if one is not None and two is not None and np.max(np.abs(
-                    one - two)) <= AGREE * (1.0 + np.max(np.abs(two))):
-                return h, None
+            if one is not None and two is not None:
+                settled = True
+                if np.all(np.abs(one - two) <= AGREE * np.abs(two)
+                          + AGREE_ABS):
+                    return h, None
             step = h / 2
             if self.span / step > STIFF:
+                if not settled:
+                    return first, None
                 stiff = (f"simulate: '{self.sys.name}': near t = {t:.6g} s "
                          f"RK4 steps of {h:.3g} s do not settle (the "
                          "system is too stiff for explicit steps there); "
                          "integrating the rest with scipy's "
-                         f"{STIFF_OPTIONS['method']}")
+                         f"{STIFF_OPTIONS['method']} (rtol "
+                         f"{STIFF_OPTIONS['rtol']:g}, atol "
+                         f"{STIFF_OPTIONS['atol']:g}); solve_ivp_method= "
+                         "runs the whole of it with a scipy solver")
         return step, stiff
 
     def _check_forced(self, lam):
