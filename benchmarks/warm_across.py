@@ -6,8 +6,9 @@ Run:  python benchmarks/warm_across.py A=/path/to/tree B=/path/to/other \
 
 Each ``NAME=TREE`` is a checkout of the project (a ``git worktree`` of a
 commit); each round runs one child process per tree, in turn, with
-``PYTHONPATH=TREE`` and a disk cache of its own (``TREE/.cache-warm``,
-filled by the round before, so only the first round compiles).  A child
+``PYTHONPATH=TREE`` and a disk cache of its own (``flc-warm-NAME`` in
+the temporary folder, filled by the round before, so only the first round
+compiles).  A child
 builds ``closed_loop(LOOP)`` discretized at 1 ms (or, with
 ``--continuous``, continuous on the 1 ms grid), runs the paper's 60 s
 once (compile or load) and then ``--runs`` times; it reports the median
@@ -23,6 +24,7 @@ import os
 import statistics
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -79,9 +81,9 @@ print(json.dumps({"first": first, "median": float(np.median(times)),
 """
 
 
-def child(tree, loop, runs, how, code=CHILD):
-    env = dict(os.environ, PYTHONPATH=str(tree),
-               FLC_BLOCKS_CACHE=str(Path(tree) / ".cache-warm"))
+def child(name, tree, loop, runs, how, code=CHILD):
+    cache = Path(tempfile.gettempdir()) / f"flc-warm-{name}"
+    env = dict(os.environ, PYTHONPATH=str(tree), FLC_BLOCKS_CACHE=str(cache))
     out = subprocess.run([sys.executable, "-c", code, loop, str(runs),
                           str(HERE), how], env=env, capture_output=True,
                          text=True, check=True)
@@ -106,10 +108,10 @@ def main():
     for r in range(args.rounds):
         for name in names:
             if name == "jax":
-                got = child(next(iter(trees.values())), args.loop,
+                got = child(name, next(iter(trees.values())), args.loop,
                             args.runs, "", JAX)
             else:
-                got = child(trees[name], args.loop, args.runs,
+                got = child(name, trees[name], args.loop, args.runs,
                             "continuous" if args.continuous else "sampled")
             medians[name].append(got["median"])
             print(f"round {r} {name}: median {got['median'] * 1e3:.2f} ms "

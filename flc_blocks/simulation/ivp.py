@@ -16,6 +16,8 @@ diagram.
 other key by name: a misspelt option never changes the solver silently.
 """
 
+from bisect import bisect_left, bisect_right
+
 import numpy as np
 from scipy.integrate import solve_ivp
 
@@ -65,20 +67,20 @@ def solve(bound, T, U, x0, packed, hold, sel, keep, method, options):
     """Integrate from ``T[0]`` with scipy; return ``(Y, X, done, error,
     stats)`` as the RK4 path does (``stats``: solve_ivp's ``nfev``,
     ``njev``, ``nlu``)."""
-    nu = U.shape[0]
+    times, columns = T.tolist(), list(U.T)
 
     def inputs(t):
         if hold:
-            j = min(max(np.searchsorted(T, t, side="right") - 1, 0),
-                    T.size - 1)
-            return U[:, j]
-        j = min(max(np.searchsorted(T, t), 1), T.size - 1)
-        frac = (t - T[j - 1]) / (T[j] - T[j - 1])
-        return U[:, j - 1] * (1.0 - frac) + U[:, j] * frac
+            j = min(max(bisect_right(times, t) - 1, 0), T.size - 1)
+            return columns[j]
+        j = min(max(bisect_left(times, t), 1), T.size - 1)
+        frac = (t - times[j - 1]) / (times[j] - times[j - 1])
+        return columns[j - 1] * (1.0 - frac) + columns[j] * frac
+
+    f = bound.rates(packed)
 
     def rates(t, x):
-        return bound.derivatives(t, x.reshape(-1, 1),
-                                 inputs(t).reshape(nu, 1), packed)[:, 0]
+        return f(t, x, inputs(t))
 
     with np.errstate(all="ignore"):
         sol = solve_ivp(rates, (T[0], T[-1]), x0, method=method or "RK45",

@@ -318,6 +318,25 @@ class Bound:
                      np.array([np.inf]), D=D)
         return D
 
+    def rates(self, packed):
+        """``f(t, x, u)``: the state derivative at one point, by one call
+        of the compiled run loop's probe (the solver path's right-hand
+        side, `flc_blocks.simulation.ivp`)."""
+        tier, run = self.program.ready(self.tier)
+        nx, nu = self.sys.nstates, self.sys.ninputs
+        T, U = np.zeros(1), np.zeros((nu, 1))
+        X, D, Y = np.zeros((nx, 1)), np.zeros((nx, 1)), np.empty((0, 1))
+        x, info = np.empty(nx), np.zeros(3, dtype=np.int64)
+        sel, opts = np.zeros(0, dtype=np.int64), np.array([np.inf])
+        p, ctx = packed
+
+        def f(t, state, u):
+            T[0], X[:, 0], U[:, 0], info[1] = t, state, u, 0
+            _compiling.FOREIGN.ctx = ctx
+            run(T, U, x, p, 0, 1, 1, 1, sel, Y, X, D, info, opts)
+            return D[:, 0].copy()
+        return f
+
     def outputs(self, T, X, U, packed, sel):
         """The outputs ``sel`` at the states ``X`` (columns at ``T``)."""
         m = T.size
