@@ -108,28 +108,32 @@ def test_kernel_fault_raises_from_tables():
 
 
 def _new_process(monkeypatch, loop, interpreter=False):
-    """What a new process knows: no program in memory, the interpreter
-    compiled or not (its disk marker decides)."""
+    """What a new process knows: no program in memory, none compiled, the
+    interpreter compiled or not (its disk marker decides)."""
     monkeypatch.setattr(programs, "PROGRAMS", {})
+    monkeypatch.setattr(programs, "COMPILED", [0])
     monkeypatch.setattr(compiling, "_INTERPRETER",
                         compiling._INTERPRETER if interpreter else [])
     programs.forget(loop)
 
 
 def test_the_tier_rule(tmp_path, monkeypatch):
-    """docs/simulation.md, 'Tiers': on an empty cache a structure is
-    compiled fused at once; with the table interpreter compiled it starts
-    from tables, is promoted after PROMOTE_AFTER seconds of table runs in
-    the process (the run after the one that crosses it), and then runs
-    fused in this process and, from the disk cache, in the next."""
+    """docs/simulation.md, 'Tiers': on an empty cache a process's first new
+    structure is compiled fused at once, its second runs from tables (the
+    interpreter compiled); with the interpreter on disk the first starts
+    from tables too; a structure is promoted after PROMOTE_AFTER seconds
+    of table runs in the process (the run after the one that crosses it),
+    and then runs fused in this process and, from the disk cache, in the
+    next."""
     monkeypatch.setenv("FLC_BLOCKS_CACHE", str(tmp_path))
     loop = fb.closed_loop("flc-bndo", dt=DT)
     X0 = fb.initial_state(loop)
     _new_process(monkeypatch, loop)
     assert not compiling.interpreter_ready()
     assert program_info(loop)["tier"] == "fused"
+    assert programs.COMPILED == [1]
     other = fb.closed_loop("flc-i", dt=DT)                # not on disk
-    compiling.interpreter()                     # warmup compiles it
+    assert program_info(other)["tier"] == "tables"
     assert list(tmp_path.glob("tables_*.ready"))
     _new_process(monkeypatch, other)
     assert compiling.interpreter_ready()        # from its disk marker

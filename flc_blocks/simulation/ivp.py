@@ -92,8 +92,7 @@ def solve(bound, T, U, x0, packed, hold, sel, keep, method, options):
         error = FloatingPointError(
             f"simulate: solve_ivp ({method}) on '{bound.sys.name}' failed "
             f"near t = {T[max(done - 1, 0)]:.6g} s: {sol.message}")
-    Y, ok, fault = bound.outputs(T[:done], X, np.ascontiguousarray(
-        U[:, :done]), packed, sel)
+    Y, _, ok, fault = bound.probe(T[:done], X, U[:, :done], packed, sel)
     if fault is not None:
         error, done = fault, ok
     stats = {"nfev": int(sol.nfev), "njev": int(sol.njev),

@@ -51,6 +51,9 @@ _LOCK = threading.Lock()
 #: seconds a program runs from tables in a process before its fused
 #: program is compiled (about what compiling it costs)
 PROMOTE_AFTER = 2.0
+#: fused programs this process has compiled (not loaded): from the second
+#: new structure on, the table interpreter is worth its compile
+COMPILED = [0]
 #: floats of work between two returns to Python: steps times (states +
 #: work vector), eight times fewer from tables and a thousand times fewer
 #: with Python callbacks; about 0.01-0.03 s of a run on an idle core, far
@@ -99,7 +102,8 @@ class Program:
         if "fused" in self._runs or _compiling.on_disk(self.fingerprint) \
                 or self.table_seconds > PROMOTE_AFTER:
             return "fused"
-        return "tables" if _compiling.interpreter_ready() else "fused"
+        return "tables" if COMPILED[0] or _compiling.interpreter_ready() \
+            else "fused"
 
     def ready(self, tier=None):
         """The ``run`` of the tier `tier_for` gives, made runnable."""
@@ -136,7 +140,7 @@ class Program:
             warnings.warn(
                 f"simulate: {err}; the diagram runs as plain Python, as "
                 "with compile=False (far slower)", FlcBlocksWarning,
-                stacklevel=_outside())
+                stacklevel=outside())
             return self._make("python")
 
     def _compiled(self, tier, ns):
@@ -144,6 +148,7 @@ class Program:
             run, loaded = _compiling.compile_run(self.source, ns,
                                                  self.fingerprint)
             self.origin = "disk cache" if loaded else "compiled"
+            COMPILED[0] += not loaded and self.table is not None
             return run
         tab, mode, dt = self.table
         functions = {kind: [ns[getattr(leaf, kind)] for k, leaf in
@@ -178,7 +183,7 @@ class Program:
             yield a, min(i1, a + per)
 
 
-def _outside():
+def outside():
     """The stack level of the first caller outside flc_blocks (where a
     warning points)."""
     frame, level = sys._getframe(1), 1
@@ -305,18 +310,17 @@ class Bound:
         info[1] = 0
         return y if ok else None
 
-    def derivatives(self, t, X, U, packed):
-        """The state derivative at the columns of ``X`` (inputs ``U``, one
-        time ``t``), by the program's own run loop (its probe)."""
-        m = X.shape[1]
-        T = np.full(m, float(t))
-        Y = np.empty((0, m))
-        D = np.empty_like(X)
-        x = np.empty(X.shape[0])
-        self.execute(T, np.ascontiguousarray(U), x, packed, 0, m, 1, 1,
-                     np.zeros(0, dtype=np.int64), Y, np.ascontiguousarray(X),
-                     np.array([np.inf]), D=D)
-        return D
+    def probe(self, T, X, U, packed, sel):
+        """The outputs ``sel`` and the state derivatives at the states
+        ``X`` (columns at the times ``T``, inputs ``U``), by the program's
+        own run loop: ``(Y, D, columns done, error)``."""
+        m = T.size
+        Y, D = np.empty((sel.size, m)), np.empty((X.shape[0], m))
+        done, error = self.execute(
+            np.ascontiguousarray(T, dtype=float), np.ascontiguousarray(U),
+            np.empty(X.shape[0]), packed, 0, m, 1, 1, sel, Y,
+            np.ascontiguousarray(X), np.array([np.inf]), D=D)
+        return Y, D, done, error
 
     def rates(self, packed):
         """``f(t, x, u)``: the state derivative at one point, by one call
@@ -336,17 +340,6 @@ class Bound:
             run(T, U, x, p, 0, 1, 1, 1, sel, Y, X, D, info, opts)
             return D[:, 0].copy()
         return f
-
-    def outputs(self, T, X, U, packed, sel):
-        """The outputs ``sel`` at the states ``X`` (columns at ``T``)."""
-        m = T.size
-        Y = np.empty((sel.size, m))
-        x = np.empty(X.shape[0])
-        done, error = self.execute(T, U, x, packed, 0, m, 1, 1, sel, Y,
-                                   np.ascontiguousarray(X),
-                                   np.array([np.inf]),
-                                   D=np.empty((X.shape[0], m)))
-        return Y, done, error
 
 
 def _compiled_flag(compile):

@@ -11,7 +11,7 @@ import control as ct
 from ..validation import FlcBlocksWarning, check_params, check_positive
 from .ivp import check_options, solve
 from .loop import ODE
-from .programs import Stiff, program
+from .programs import Stiff, outside, program
 from .step import Rule, STIFF_OPTIONS
 
 __all__ = ["simulate", "integrate"]
@@ -29,11 +29,12 @@ def simulate(sys, timepts=None, inputs=0., initial_state=0., params=None,
              **kwargs):
     """Simulate a diagram of blocks like `control.input_output_response`.
 
-    The system is fused into one program (`flc_blocks.simulation`),
-    compiled with numba when it is installed, and stepped on the time
-    points: a discrete system as python-control steps it (the two agree to
-    rounding), a continuous one by classical RK4 in steps chosen from the
-    system (or by the compiled RK45 when tolerances are given).
+    The system runs as one program (`flc_blocks.simulation`), compiled
+    with numba when it is installed: a discrete system stepped as
+    python-control steps it (the two agree to rounding), a continuous one
+    by classical RK4 in steps the step rule chooses from the system
+    (docs/simulation.md, 'The step rule'), or by scipy's ``solve_ivp`` on
+    the compiled program when a method or tolerances are given.
 
     Parameters
     ----------
@@ -47,16 +48,17 @@ def simulate(sys, timepts=None, inputs=0., initial_state=0., params=None,
         a `control.TimeResponseList` of their responses, as
         python-control does.
     timepts : array_like
-        Increasing time points (alias ``T``); evenly spaced with step ``sys.dt`` for a
-        discrete system.
+        Increasing time points (alias ``T``); evenly spaced with step
+        ``sys.dt`` for a discrete system.
     inputs : array_like, list or number, optional
-        Inputs at the time points (alias ``U``), as for `control.input_output_response`:
-        shape ``(ninputs, len(T))``, a 1-D array for a single input, a
-        number, or a list of per-input rows or numbers.
+        Inputs at the time points (alias ``U``), as for
+        `control.input_output_response`: shape ``(ninputs, len(T))``, a 1-D
+        array for a single input, a number, or a list of per-input rows or
+        numbers.
     initial_state : array_like, list or number, optional
-        Initial state (alias ``X0``).  A list is flattened and concatenated (``[[1, 1],
-        -5]``); a shorter state is padded with zeros, with a warning when
-        its last value is not zero, as python-control does.
+        Initial state (alias ``X0``).  A list is flattened and concatenated
+        (``[[1, 1], -5]``); a shorter state is padded with zeros, with a
+        warning when its last value is not zero, as python-control does.
     params : dict, optional
         Parameter values, merged into every block's parameters exactly as
         python-control merges them, and checked by each kernel's rules.
@@ -73,43 +75,41 @@ def simulate(sys, timepts=None, inputs=0., initial_state=0., params=None,
         False: a memory-lean run that keeps only the outputs
         (``resp.states`` raises `AttributeError`, ``resp.x`` is None).
     solve_ivp_kwargs : dict, optional
-        python-control's solver options, honoured on continuous systems
-        (`flc_blocks.simulation.step`): ``{"max_step": h}`` alone sets the
-        internal step of fixed-step RK4; ``rtol``, ``atol`` (numbers),
-        ``max_step``, ``first_step``, with ``solve_ivp_method`` "RK45" or
-        none, run the compiled Dormand-Prince 5(4) pair with scipy's step
-        control and dense output at ``T`` (the response's
-        ``solver_stats``: accepted and rejected steps, evaluations).
-        Another method (``solve_ivp_method`` "RK23", "DOP853", "Radau",
-        "BDF", "LSODA") or option is handed to
-        `control.input_output_response`, with one
-        `flc_blocks.FlcBlocksWarning`; an unknown method raises
-        `ValueError` naming these.  Discrete systems ignore them, as
-        python-control does.
+        python-control's solver options, for continuous systems:
+        ``{"max_step": h}`` alone bounds fixed-step RK4's step; any other
+        option of `scipy.integrate.solve_ivp`'s methods (``rtol``,
+        ``atol``, ``first_step``, ``min_step``, ``jac``, ...) or a
+        ``solve_ivp_method`` ("RK45", "RK23", "DOP853", "Radau", "BDF",
+        "LSODA"; "RK45" where only options are given, as python-control)
+        runs ``solve_ivp`` on the compiled program, with python-control's
+        input interpolation and its outputs at ``T`` (the response's
+        ``solver_stats``: ``nfev``, ``njev``, ``nlu``).  An unknown method
+        or option raises `ValueError` naming it.  Discrete systems ignore
+        them, as python-control does.
     evaluation_times : array_like, optional
-        Times of the response (alias ``t_eval``) (default: ``timepts``).  Continuous: within
-        ``[T[0], T[-1]]``, integrated on the union of both grids.  Discrete:
-        the grid the system is stepped on, inputs interpolated from
-        ``timepts``, as python-control does.
+        Times of the response (alias ``t_eval``) (default: ``timepts``).
+        Continuous: within ``[T[0], T[-1]]``, integrated on the union of
+        both grids.  Discrete: the grid the system is stepped on, inputs
+        interpolated from ``timepts``, as python-control does.
     substeps : int, optional
-        RK4 steps per interval of ``T`` (continuous systems only).  By
-        default the internal step is chosen from the system, not from
-        ``T``: the fastest mode of its linearization at the initial point
-        sets a maximum step, no finer than 1 ms, so that a grid of 1 ms or
-        finer is stepped on its own points (`flc_blocks.simulation.step`);
-        a forced step (``substeps``, or ``solve_ivp_kwargs={"max_step":
-        h}``) longer than 1 ms that is unstable or inaccurate for that mode
-        is reported by a `flc_blocks.FlcBlocksWarning` before the run.
+        At least this many RK4 steps per interval of ``T`` (continuous
+        systems only).  By default the step rule chooses the step from the
+        system's linearization (`flc_blocks.simulation.step`): a grid of
+        1 ms or finer whose step fits RK4's stability region is stepped on
+        its own points; a system too stiff for explicit steps on its grid
+        is integrated by scipy's LSODA, with one
+        `flc_blocks.FlcBlocksWarning`.  A forced step (``substeps``, or
+        ``solve_ivp_kwargs={"max_step": h}``) that is unstable or
+        inaccurate for the fastest mode is reported by a warning before
+        the run.
     compile : bool or {"tables", "fused"}, optional
         Compile with numba (True), run the same program as plain Python
-        (False), or compile when numba is installed (None, the default).
-        Compiled, a structure met for the first time runs from tables (no
-        compile beyond its new kernels; on an empty cache, until the table
-        interpreter is compiled, its fused program directly) and is
-        promoted to its fused program after 2 s of runs, never in a
-        process's first run (`flc_blocks.simulation`); "tables" or
-        "fused" asks for one tier (numba needed).  Both give the same
-        numbers.
+        (False), or compile when numba is installed (None, the default),
+        the tier by the rule of docs/simulation.md, 'Tiers'; "tables" or
+        "fused" asks for one tier (numba needed).  All give the same
+        numbers (plain Python to rounding).  A block numba cannot compile
+        runs as plain Python, with one `flc_blocks.FlcBlocksWarning` naming
+        it and numba's reason.
     input_hold : {"linear", "zoh"}, optional
         A continuous system's input between samples: interpolated linearly
         (default, as python-control) or held at the sample (zero-order
@@ -135,6 +135,9 @@ def simulate(sys, timepts=None, inputs=0., initial_state=0., params=None,
     FloatingPointError
         If a kernel raises it, or a state or output becomes non-finite
         (with the time and the signal), unless ``ignore_errors``.
+    KeyboardInterrupt
+        On Ctrl-C, within a fraction of a second (the run returns to Python
+        between chunks of a few thousand steps).
     ValueError, TypeError
         For bad arguments (named in the message), bad parameter values,
         unsupported blocks or algebraic loops.
@@ -249,7 +252,7 @@ def integrate(sys, bound, T, U, x0, packed, substeps, max_step, hold, sel,
         start, stiff = done, error.args[0]
     else:
         start = 0
-    warnings.warn(stiff, FlcBlocksWarning, stacklevel=3)
+    warnings.warn(stiff, FlcBlocksWarning, stacklevel=outside())
     options = {k: v for k, v in STIFF_OPTIONS.items() if k != "method"}
     Ys, Xs, done, error, stats = solve(
         bound, T[start:], np.ascontiguousarray(U[:, start:]), x, packed,

@@ -42,6 +42,7 @@ import warnings
 import numpy as np
 
 from ..validation import FlcBlocksWarning
+from .programs import outside
 
 __all__ = ["Rule", "rk4_growth", "stability_radius", "ACCURACY",
            "FINEST_DEFAULT", "MARGIN", "STIFF", "INACCURATE",
@@ -148,8 +149,12 @@ class Rule:
         U = np.repeat(np.asarray(u, dtype=float)[:, None], 2 * n, axis=1)
         with np.errstate(all="ignore"):
             try:
-                D = self.bound.derivatives(t, X, U, self.packed)
+                _, D, _, error = self.bound.probe(
+                    np.full(2 * n, float(t)), X, U, self.packed,
+                    np.zeros(0, dtype=np.int64))
             except (FloatingPointError, ZeroDivisionError, ValueError):
+                return None
+            if error is not None:
                 return None
             J = (D[:, :n] - D[:, n:]) / (2 * e)
         if not np.all(np.isfinite(J)):
@@ -233,19 +238,16 @@ class Rule:
         growth = np.abs(rk4_growth(h * decaying))
         fast = float(np.max(np.abs(lam))) if lam.size else 0.0
         if growth.size and growth.max() > 1:
-            worst = decaying[np.argmax(growth)]
-            warnings.warn(
-                f"simulate: '{self.sys.name}': the step asked for, h = "
-                f"{h:.4g} s, is outside RK4's stability region for the mode "
-                f"{worst:.4g} of the linearization at the initial point "
-                f"(|R(h lambda)| = {growth.max():.3g} > 1): the result is "
-                "likely wrong; give a smaller max_step (solve_ivp_kwargs) or "
-                "substeps, or omit them", FlcBlocksWarning, stacklevel=4)
+            why = (f"outside RK4's stability region for the mode "
+                   f"{decaying[np.argmax(growth)]:.4g} (|R(h lambda)| = "
+                   f"{growth.max():.3g} > 1): the result is likely wrong")
         elif h * fast > INACCURATE:
-            warnings.warn(
-                f"simulate: '{self.sys.name}': the step asked for, h = "
-                f"{h:.4g} s, is inaccurate for the fastest mode (|lambda| = "
-                f"{fast:.4g}) of the linearization at the initial point: "
-                f"h |lambda| = {h * fast:.3g} > {INACCURATE:g}; give a "
-                "smaller max_step (solve_ivp_kwargs) or substeps, or omit "
-                "them", FlcBlocksWarning, stacklevel=4)
+            why = (f"inaccurate for the fastest mode (|lambda| = {fast:.4g}"
+                   f"): h |lambda| = {h * fast:.3g} > {INACCURATE:g}")
+        else:
+            return
+        warnings.warn(
+            f"simulate: '{self.sys.name}': the step asked for, h = {h:.4g} "
+            f"s, is {why} of the linearization at the initial point; give "
+            "a smaller max_step (solve_ivp_kwargs) or substeps, or omit "
+            "them", FlcBlocksWarning, stacklevel=outside())
