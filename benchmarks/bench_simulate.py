@@ -20,7 +20,7 @@ Rows, each checked for agreement before it is timed:
 - ``fb.simulate`` on ``closed_loop("flc-sldo", derivative="filter",
   dt=0.001)``, 60 s: min and median of 5 runs (a median far above the min
   means page-fault spikes), its fused program and its tables (the two
-  tiers, `flc_blocks.simulation.cache.Program`; equal outputs checked);
+  tiers, `flc_blocks.simulation.programs.Program`; equal outputs checked);
 - 60 s FLC-BNDO (the small loop; the JAX ``lax.scan`` RK4 port of the issue
   took 0.009 s on this machine class), against its own allocation-free
   scalar loop (``bndo_floor_run``, the JAX port's equations, a(x) once per
@@ -32,11 +32,11 @@ Rows, each checked for agreement before it is timed:
   ``return_states=False``) and with them (the default), against the
   arrays' own size;
 - the adaptive integrator (``solve_ivp_kwargs={"rtol": 1e-6, "atol":
-  1e-9}``: the compiled Dormand-Prince 5(4)) on the continuous 60 s
+  1e-9}``: scipy's RK45 on the compiled program) on the continuous 60 s
   FLC-SLDO and FLC-BNDO loops, against fixed-step ``fb.simulate`` (RK4 at
   1 ms) and, for FLC-SLDO, ``solve_ivp`` RK45 with the same tolerances on
   the numpy right-hand side; accuracy of each against RK4 with 8 substeps,
-  steps, rejections and evaluations, and where solve_ivp's steps of the
+  evaluations, and where solve_ivp's steps of the
   same method go (``--dropin`` runs only these rows and the warm FLC-SLDO
   with and without states);
 - a Monte Carlo of ``--mc-runs`` runs x 60 s (10,000 by default, 200 with
@@ -704,9 +704,9 @@ RK45_TOL = {"rtol": 1e-6, "atol": 1e-9}
 def dropin_rows(rows, notes, long_run, loop, T, d, X0, t_floor, m_floor,
                 hargs):
     """Warm FLC-SLDO with states (the default) and without (the lean
-    call), the long run's memory, and the compiled RK45 on the continuous
-    loops against solve_ivp (the same method, the numpy RHS) and against
-    fixed-step RK4."""
+    call), the long run's memory, and RK45 (solve_ivp on the compiled
+    program) on the continuous loops against solve_ivp on the numpy RHS
+    and against fixed-step RK4."""
     rows.append(("60 s FLC-SLDO, allocation-free scalar loop (floor)",
                  t_floor, m_floor, "1.0"))
     fb.simulate(loop, T, d, X0, compile="fused")
@@ -741,14 +741,13 @@ def dropin_rows(rows, notes, long_run, loop, T, d, X0, t_floor, m_floor,
             f"fixed-step RK4 at 1 ms {e_rk4:.1e}, "
             f"RK45 rtol {RK45_TOL['rtol']:g} atol {RK45_TOL['atol']:g} "
             f"{np.abs(r45.outputs['x1'] - ref).max():.1e}; RK45 "
-            f"{st['steps']} steps, {st['rejected']} rejected, "
-            f"{st['evaluations']} evaluations (RK4: {4 * (T.size - 1)})")
+            f"{st['nfev']} evaluations (RK4: {4 * (T.size - 1)})")
         rows.append((f"60 s {name} continuous, fb.simulate fixed-step RK4 "
                      "(1 ms, the default; fused)", t_rk4, m_rk4, "1.0"))
-        rows.append((f"60 s {name} continuous, fb.simulate RK45 (compiled, "
-                     f"rtol {RK45_TOL['rtol']:g})", t_45, m_45,
-                     f"{t_45 / t_rk4:.2f} x fixed-step RK4; "
-                     f"{st['evaluations'] / (4 * (T.size - 1)):.2f} x its "
+        rows.append((f"60 s {name} continuous, fb.simulate RK45 (solve_ivp "
+                     f"on the compiled program, rtol {RK45_TOL['rtol']:g})",
+                     t_45, m_45, f"{t_45 / t_rk4:.2f} x fixed-step RK4; "
+                     f"{st['nfev'] / (4 * (T.size - 1)):.2f} x its "
                      "evaluations"))
         if name != "FLC-SLDO":
             continue
@@ -760,7 +759,7 @@ def dropin_rows(rows, notes, long_run, loop, T, d, X0, t_floor, m_floor,
             f"solve_ivp RK45 (numpy RHS) vs fb.simulate RK45, the same "
             f"tolerances: max |x1 diff| "
             f"{np.abs(sol.y[0] - r45.outputs['x1']).max():.1e}; "
-            f"evaluations {sol.nfev} against {st['evaluations']}")
+            f"evaluations {sol.nfev} against {st['nfev']}")
         rows.append((f"60 s {name} continuous, solve_ivp RK45 numpy RHS, "
                      "the same tolerances", t_ivp, None,
                      f"{t_ivp / t_45:.0f} x fb.simulate RK45"))

@@ -248,3 +248,37 @@ def test_ctrl_c_stops_a_long_compiled_run(how):
     assert word == "interrupted"
     assert float(caught) - wall <= 0.5
     assert took <= 0.5 + overhead, (took, overhead)
+
+
+def test_ctrl_c_stops_the_command_line(tmp_path):
+    """`flc-blocks reproduce --quick` interrupted during its FLC-SLDO runs
+    (warm: the programs loaded from the disk cache): status 130, its one
+    line, and gone within 0.5 s plus the start-up and exit of a process
+    with flc_blocks loaded (as above)."""
+    env = dict(os.environ, MPLBACKEND="Agg")
+    warm = subprocess.run([sys.executable, "-m", "flc_blocks", "reproduce",
+                           "--quick", "--out", str(tmp_path / "warm")],
+                          env=env, capture_output=True, text=True,
+                          timeout=1200)
+    assert warm.returncode == 0, warm.stderr[-2000:]
+    start = time.perf_counter()
+    _child("none").communicate(timeout=300)
+    overhead = time.perf_counter() - start
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "flc_blocks", "reproduce", "--quick",
+         "--out", str(tmp_path / "run")], env=env, stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE, text=True)
+    for line in proc.stderr:
+        if "FLC-SLDO grid" in line:
+            break
+    else:
+        raise AssertionError(proc.wait())
+    time.sleep(0.2)
+    sent = time.perf_counter()
+    proc.send_signal(signal.SIGINT)
+    _, rest = proc.communicate(timeout=60)
+    took = time.perf_counter() - sent
+    assert proc.returncode == 130, rest
+    assert rest.strip().splitlines()[-1] == \
+        "flc-blocks: interrupted; nothing written"
+    assert took <= 0.5 + overhead, (took, overhead)

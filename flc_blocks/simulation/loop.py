@@ -87,6 +87,7 @@ def advance(sig, outp, upd, rates, data, T, U, x, p, i0, i1, mode, dt,
     nu = ui.size
     keep = X.shape[1] > 0
     probe = D.shape[1] > 0
+    held = hold or mode != ODE or probe
     for i in range(i0, i1):
         info[0] = i
         if probe:
@@ -94,33 +95,15 @@ def advance(sig, outp, upd, rates, data, T, U, x, p, i0, i1, mode, dt,
                 x[e] = X[e, i]
         for e in range(nu):
             ui[e] = U[e, i]
-        bad = first_nonfinite(x)
-        if bad >= 0:
-            info[1] = 1
-            info[2] = bad
-            return
-        # the updates this pass computes: the map's new state, or the
-        # first RK4 stage
-        sig(data, T[i], x, ui, p, w, xn if mode == MAP else k[0:nx])
-        outp(data, w, ui, y)
-        bad = first_nonfinite(y)
-        if bad >= 0:
-            info[1] = 2
-            info[2] = bad
-            return
-        for e in range(sel.size):
-            Y[e, i] = y[sel[e]]
-        if keep and not probe:
-            for e in range(nx):
-                X[e, i] = x[e]
-        if mode == STATIC or (mode == ODE and not probe
-                              and i + 1 >= T.size):
-            continue
+        # steps from sample i: none (outputs only), one (a map, a
+        # discretization's RK4 step, a probe's step of 0), or the ODE's
         m = 1
         h = 0.0 if probe else dt
         span = 0.0
-        held = hold or mode != ODE or probe
-        if mode == ODE and not probe:
+        if mode == STATIC or (mode == ODE and not probe
+                              and i + 1 >= T.size):
+            m = 0
+        elif mode == ODE and not probe:
             span = T[i + 1] - T[i]
             # substeps, or more where the interval is longer than the
             # maximum step (an interval of a grid of that step, rounded,
@@ -131,10 +114,10 @@ def advance(sig, outp, upd, rates, data, T, U, x, p, i0, i1, mode, dt,
                 m += 1
             m = max(substeps, m)
             h = span / m
-        for j in range(m):
-            fa = j / m
-            fb = (j + 0.5) / m
-            fc = (j + 1.0) / m
+        for j in range(max(m, 1)):
+            fa = j / max(m, 1)
+            fb = (j + 0.5) / max(m, 1)
+            fc = (j + 1.0) / max(m, 1)
             for e in range(nu):
                 if held:
                     ua[e] = ui[e]
@@ -145,8 +128,31 @@ def advance(sig, outp, upd, rates, data, T, U, x, p, i0, i1, mode, dt,
                     ub[e] = ui[e] * (1.0 - fb) + U[e, i + 1] * fb
                     uc[e] = ui[e] * (1.0 - fc) + U[e, i + 1] * fc
             t = T[i] + fa * span
-            if j > 0:
-                sig(data, t, x, ua, p, w, k[0:nx])
+            if j == 0:
+                bad = first_nonfinite(x)
+                if bad >= 0:
+                    info[1] = 1
+                    info[2] = bad
+                    return
+            # the signals, and the updates this pass computes: the map's
+            # new state, or the first RK4 stage; at the sample itself the
+            # outputs too
+            sig(data, t, x, ui if j == 0 else ua, p, w,
+                xn if mode == MAP else k[0:nx])
+            if j == 0:
+                outp(data, w, ui, y)
+                bad = first_nonfinite(y)
+                if bad >= 0:
+                    info[1] = 2
+                    info[2] = bad
+                    return
+                for e in range(sel.size):
+                    Y[e, i] = y[sel[e]]
+                if keep and not probe:
+                    for e in range(nx):
+                        X[e, i] = x[e]
+            if m == 0:
+                break
             upd(data, t, x, p, w, xn if mode == MAP else k[0:nx])
             if mode != MAP:
                 rk4_step(rates, data, t, x, ub, uc, p, h, w, k, xs, xn)

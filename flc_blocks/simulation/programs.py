@@ -56,9 +56,9 @@ PROMOTE_AFTER = 2.0
 COMPILED = [0]
 #: floats of work between two returns to Python: steps times (states +
 #: work vector), eight times fewer from tables and a thousand times fewer
-#: with Python callbacks; about 0.01-0.03 s of a run on an idle core, far
+#: with Python callbacks; about 0.005-0.015 s of a run on an idle core, far
 #: less than the 0.5 s a Ctrl-C may wait
-CHUNK_WORK = 2 ** 20
+CHUNK_WORK = 2 ** 19
 
 
 class Interrupted(Exception):
