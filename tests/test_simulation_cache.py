@@ -14,7 +14,7 @@ import control as ct
 
 import flc_blocks as fb
 from flc_blocks.simulation import simulate, program_info
-from flc_blocks.simulation import compiling, programs
+from flc_blocks.simulation import cache, programs
 from flc_blocks.simulation.codegen import generate
 from conftest import DT, T, D, assert_discrete_equal
 
@@ -67,7 +67,7 @@ def test_cache_files_written_side_by_side_by_threads(tmp_path):
     def write(path):
         try:
             for _ in range(1000):
-                compiling._replace_text(path, texts[path])
+                cache._replace_text(path, texts[path])
         except OSError as err:                  # a temporary file taken
             errors.append(err)
     threads = [threading.Thread(target=write, args=(path,))
@@ -115,7 +115,7 @@ def test_unwritable_cache_compiles_in_memory(tmp_path, monkeypatch):
     (tmp_path / "file").write_text("")
     monkeypatch.setenv("FLC_BLOCKS_CACHE", str(tmp_path / "file" / "cache"))
     for name in ("_HELPERS", "_KERNELS"):
-        monkeypatch.setattr(compiling, name, {})
+        monkeypatch.setattr(cache, name, {})
     monkeypatch.setattr(programs, "PROGRAMS", {})
     programs.forget(loop)
     info = program_info(loop, compile="fused")
@@ -131,7 +131,7 @@ def test_programs_share_compiled_kernels(tmp_path, monkeypatch):
     and law's kernels, each with one signature (offsets are run-time
     arguments), each kept on disk in its own file."""
     monkeypatch.setenv("FLC_BLOCKS_CACHE", str(tmp_path))
-    monkeypatch.setattr(compiling, "_KERNELS", {})
+    monkeypatch.setattr(cache, "_KERNELS", {})
     monkeypatch.setattr(programs, "PROGRAMS", {})
     clean = fb.closed_loop("flc-bndo", dt=DT)
     noisy = fb.closed_loop("flc-bndo", dt=DT, noise=True)
@@ -140,11 +140,11 @@ def test_programs_share_compiled_kernels(tmp_path, monkeypatch):
         program_info(loop)
     assert program_info(clean)["fingerprint"] != \
         program_info(noisy)["fingerprint"]
-    shared = list(compiling._KERNELS.values())
+    shared = list(cache._KERNELS.values())
     kernels = []
     for loop in (clean, noisy):
         _, b, _, _ = generate(loop)
-        kernels.append({compiling.digest([b.python.get(k + "_upd"),
+        kernels.append({cache.digest([b.python.get(k + "_upd"),
                                       b.python[k + "_out"],
                                       b.python.get(k + "_both")])
                         for k, _ in b.kernels})
@@ -167,7 +167,7 @@ def test_kernel_raising_run_time_values_is_inlined(tier, tmp_path,
     inlined (not the called fallback), and the fault, at x0 = (0.5, 0)
     where b = x1 - 0.5 vanishes, reports the time and those values."""
     monkeypatch.setenv("FLC_BLOCKS_CACHE", str(tmp_path))
-    monkeypatch.setattr(compiling, "_KERNELS", {})
+    monkeypatch.setattr(cache, "_KERNELS", {})
     monkeypatch.setattr(programs, "PROGRAMS", {})
     model = fb.Model(a=lambda x1, x2: -x1, b=lambda x1, x2: x1 - 0.5)
     loop = fb.closed_loop("flc", model=model, dt=DT)
@@ -284,11 +284,11 @@ def test_digest_of_partials_and_callable_instances():
     equal, different when a bound argument differs."""
     a, b = functools.partial(_scaled, k=2.0), functools.partial(_scaled,
                                                                 k=2.0)
-    assert compiling.digest(a) == compiling.digest(b)
-    assert compiling.digest(a) != compiling.digest(functools.partial(_scaled, k=3.0))
-    assert compiling.digest(Scaled(2.0)) == compiling.digest(Scaled(2.0))
-    assert compiling.digest(Scaled(2.0)) != compiling.digest(Scaled(3.0))
-    assert compiling.digest(Scaled(2.0)) != compiling.digest(a)
+    assert cache.digest(a) == cache.digest(b)
+    assert cache.digest(a) != cache.digest(functools.partial(_scaled, k=3.0))
+    assert cache.digest(Scaled(2.0)) == cache.digest(Scaled(2.0))
+    assert cache.digest(Scaled(2.0)) != cache.digest(Scaled(3.0))
+    assert cache.digest(Scaled(2.0)) != cache.digest(a)
 
 
 def _gain_output(k, t, x, u, p, y):

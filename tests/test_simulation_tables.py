@@ -11,7 +11,7 @@ import control as ct
 
 import flc_blocks as fb
 from flc_blocks.simulation import simulate, program_info
-from flc_blocks.simulation import compiling, programs, tables
+from flc_blocks.simulation import cache, programs, tables
 from conftest import DT, T, D
 
 numba = pytest.importorskip("numba")
@@ -112,8 +112,8 @@ def _new_process(monkeypatch, loop, interpreter=False):
     interpreter compiled or not (its disk marker decides)."""
     monkeypatch.setattr(programs, "PROGRAMS", {})
     monkeypatch.setattr(programs, "COMPILED", [0])
-    monkeypatch.setattr(compiling, "_INTERPRETER",
-                        compiling._INTERPRETER if interpreter else [])
+    monkeypatch.setattr(cache, "_INTERPRETER",
+                        cache._INTERPRETER if interpreter else [])
     programs.forget(loop)
 
 
@@ -129,14 +129,14 @@ def test_the_tier_rule(tmp_path, monkeypatch):
     loop = fb.closed_loop("flc-bndo", dt=DT)
     X0 = fb.initial_state(loop)
     _new_process(monkeypatch, loop)
-    assert not compiling.interpreter_ready()
+    assert not cache.interpreter_ready()
     assert program_info(loop)["tier"] == "fused"
     assert programs.COMPILED == [1]
     other = fb.closed_loop("flc-i", dt=DT)                # not on disk
     assert program_info(other)["tier"] == "tables"
     assert list(tmp_path.glob("tables_*.ready"))
     _new_process(monkeypatch, other)
-    assert compiling.interpreter_ready()        # from its disk marker
+    assert cache.interpreter_ready()        # from its disk marker
     assert program_info(other)["tier"] == "tables"
     monkeypatch.setattr(programs, "PROMOTE_AFTER", 0.0)
     first = simulate(other, T, D, X0)

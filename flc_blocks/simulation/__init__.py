@@ -17,7 +17,7 @@ docs/simulation.md describes the whole):
 * `flc_blocks.simulation.tables`: the same evaluation as tables, run by
   one interpreter compiled once for every diagram of kernels and
   state-space blocks, with the run loop;
-* `flc_blocks.simulation.compat` and `flc_blocks.simulation.compiling`:
+* `flc_blocks.simulation.compat` and `flc_blocks.simulation.cache`:
   numba, as the simulator compiles with it, the fingerprints and the disk
   cache;
 * `flc_blocks.simulation.programs`: a system's program, its tier, its runs

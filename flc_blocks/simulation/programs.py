@@ -5,7 +5,7 @@ chunks.
 generated (`flc_blocks.simulation.codegen`) on the system's first run and
 remembered for it (a `weakref.WeakKeyDictionary`: nothing is attached to
 the system); systems of one structure share one `Program` (its
-fingerprint, `flc_blocks.simulation.compiling`).  A program runs in one of
+fingerprint, `flc_blocks.simulation.cache`).  A program runs in one of
 three tiers, all from the same run loop (`flc_blocks.simulation.loop`)
 and giving the same numbers: ``"fused"`` (its generated source compiled),
 ``"tables"`` (the table interpreter, `flc_blocks.simulation.tables`,
@@ -34,13 +34,13 @@ from ..validation import FlcBlocksWarning
 from .codegen import generate
 from .flatten import schedule
 from .loop import ODE
-from . import compiling as _compiling
+from . import cache as _cache
 from . import tables as _tables
 
 __all__ = ["program", "program_info", "Program", "PROMOTE_AFTER",
            "CHUNK_WORK"]
 
-numba = _compiling.numba
+numba = _cache.numba
 
 #: (fingerprint, compiled) -> Program, shared by the systems of a structure
 PROGRAMS = {}
@@ -99,10 +99,10 @@ class Program:
             return "fused"
         if tier is not None:
             return tier
-        if "fused" in self._runs or _compiling.on_disk(self.fingerprint) \
+        if "fused" in self._runs or _cache.on_disk(self.fingerprint) \
                 or self.table_seconds > PROMOTE_AFTER:
             return "fused"
-        return "tables" if COMPILED[0] or _compiling.interpreter_ready() \
+        return "tables" if COMPILED[0] or _cache.interpreter_ready() \
             else "fused"
 
     def ready(self, tier=None):
@@ -119,23 +119,23 @@ class Program:
 
     def _make(self, tier):
         if tier == "python":
-            ns = _compiling.namespace(self._builder, self.source, False)
+            ns = _cache.namespace(self._builder, self.source, False)
             exec(compile(self.source, "<flc_blocks fused>", "exec"), ns)
             self.origin = "python"
             return _quiet(ns["run"])
         try:
             try:
-                ns = _compiling.namespace(self._builder, self.source, True,
+                ns = _cache.namespace(self._builder, self.source, True,
                                           names=self.names)
                 return self._compiled(tier, ns)
-            except (KeyError, _compiling.NotCompiled,
+            except (KeyError, _cache.NotCompiled,
                     numba.core.errors.NumbaError) as err:
                 # a limit of numba's inliner: the kernels called instead
-                self.inlined, self.why = False, _compiling._first_line(err)
-                ns = _compiling.namespace(self._builder, self.source, True,
+                self.inlined, self.why = False, _cache._first_line(err)
+                ns = _cache.namespace(self._builder, self.source, True,
                                           inline=False, names=self.names)
                 return self._compiled(tier, ns)
-        except _compiling.NotCompiled as err:
+        except _cache.NotCompiled as err:
             self.python_because = str(err)
             warnings.warn(
                 f"simulate: {err}; the diagram runs as plain Python, as "
@@ -145,7 +145,7 @@ class Program:
 
     def _compiled(self, tier, ns):
         if tier == "fused":
-            run, loaded = _compiling.compile_run(self.source, ns,
+            run, loaded = _cache.compile_run(self.source, ns,
                                                  self.fingerprint)
             self.origin = "disk cache" if loaded else "compiled"
             COMPILED[0] += not loaded and self.table is not None
@@ -154,8 +154,8 @@ class Program:
         functions = {kind: [ns[getattr(leaf, kind)] for k, leaf in
                             tab.kernels if k == kind]
                      for kind in ("out", "upd", "both")}
-        lists = _compiling.function_lists(functions)
-        interpret = _compiling.interpreter().interpret
+        lists = _cache.function_lists(functions)
+        interpret = _cache.interpreter().interpret
         ops, ny = (tab.signals, tab.outputs, tab.updates), len(tab.outputs)
         loaded = [getattr(fn, "stats", None) for fn in
                   (interpret, *sum(functions.values(), []))]
@@ -245,7 +245,7 @@ class Bound:
         info = np.array([i0, 0, -1], dtype=np.int64)
         D = np.empty((x.size, 0)) if D is None else D
         p = packed[0]
-        _compiling.FOREIGN.ctx = packed[1]
+        _cache.FOREIGN.ctx = packed[1]
         start = time.perf_counter()
         fault = None
         try:
@@ -336,7 +336,7 @@ class Bound:
 
         def f(t, state, u):
             T[0], X[:, 0], U[:, 0], info[1] = t, state, u, 0
-            _compiling.FOREIGN.ctx = ctx
+            _cache.FOREIGN.ctx = ctx
             run(T, U, x, p, 0, 1, 1, 1, sel, Y, X, D, info, opts)
             return D[:, 0].copy()
         return f
@@ -369,7 +369,7 @@ def program(sys, compile):
     if bound is not None:
         return bound
     source, builder, flat, mode = generate(sys)
-    fp = _compiling.fingerprint_of(source, builder, compiled)
+    fp = _cache.fingerprint_of(source, builder, compiled)
     with _LOCK:
         prog = PROGRAMS.get((fp, compiled)) if fp else None
         if prog is None:

@@ -12,7 +12,7 @@ on the paper's loops.
 
 import time
 
-from . import compiling, programs
+from . import cache, programs
 
 __all__ = ["warmup"]
 
@@ -61,10 +61,10 @@ def warmup(systems, tables=True, report=None):
         done.append((sys.name, bound.program.origin, took))
         say(f"[{i}/{total}] {sys.name}: {bound.program.origin}, "
             f"{took:.1f} s")
-    if tables and compiling.numba is not None:
+    if tables and cache.numba is not None:
         say(f"[{total}/{total}] table interpreter: compiling ...")
         start = time.perf_counter()
-        stats = getattr(compiling.interpreter().interpret, "stats", None)
+        stats = getattr(cache.interpreter().interpret, "stats", None)
         took = time.perf_counter() - start
         origin = "disk cache" if stats and stats.cache_hits else "compiled"
         done.append(("table interpreter", origin, took))
