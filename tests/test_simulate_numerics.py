@@ -5,8 +5,8 @@
   1.9 us.  Its open-loop plant (the chain-form inputs u, d2, d3) and its
   FLC-BNDO loop saturating at the 12 V limit under a 0.07 N m load are
   compared with python-control's LSODA at rtol 1e-10, atol 1e-12, the
-  reference; the tolerances are stated at each test (measured errors are
-  10 to 100 times below them).
+  reference, or refused with one line; the tolerances are stated at each
+  test (measured errors are 10 to 100 times below them).
 * A plant numba cannot compile runs as plain Python with one warning.
 * An unknown solve_ivp option is refused by name.
 * Ctrl-C stops a compiled run within 0.5 s (a subprocess).
@@ -83,11 +83,12 @@ def _motor_loop(kind):
 @pytest.mark.parametrize("dt", [1e-3, 1e-4])
 def test_the_motor_loop_saturating_under_load(dt):
     """FLC-BNDO under a 0.07 N m load saturates at 12 V near t = 4 ms,
-    where the law's cancellation of the electrical pole ends: the run
-    stops on a fault, is stepped again from its chunk's start and goes to
-    LSODA from there, with one warning.  x1 within 1e-6 rad of the
-    reference (peak 0.217 rad; measured 9e-8 and 9e-9), the applied
-    limit's u within 1e-3 V."""
+    where the law's cancellation of the electrical pole ends: RK4 would
+    need more than 100 steps an interval there, so the run stops with one
+    line saying so and what to pass (its outputs up to there kept with
+    ignore_errors, within 1e-6 rad of the reference); with that,
+    solve_ivp_method="LSODA", x1 is within 1e-6 rad of the reference (peak
+    0.217 rad; measured 2e-8) and the applied u within 1e-3 V."""
     motor, loop, params = _motor_loop("flc-bndo")
     T = np.arange(0.0, 0.3 + dt / 2, dt)
     signals = motor.inputs(np.full(T.size, 0.07))
@@ -95,9 +96,21 @@ def test_the_motor_loop_saturating_under_load(dt):
     x0 = fb.initial_state(loop, 0.0, 0.0, 0.0)
     ref = ct.input_output_response(loop, T, U, x0, params=params,
                                    solve_ivp_kwargs=REFERENCE)
-    resp, said = _run(loop, T, U, x0, params=params)
-    assert len(said) == 1 and "LSODA" in said[0]
     assert np.abs(ref.outputs["u"]).max() > 11.99        # at the limit
+    with pytest.raises(FloatingPointError) as caught:
+        fb.simulate(loop, T, U, x0, params=params)
+    line = str(caught.value)
+    assert len(line.splitlines()) == 1
+    assert "near t = 0.004" in line and "too stiff for RK4" in line and \
+        "solve_ivp_method='LSODA'" in line
+    part = fb.simulate(loop, T, U, x0, params=params, ignore_errors=True)
+    assert part.success is False and 0 < part.time.size < T.size
+    assert np.abs(part.outputs["x1"] - ref.outputs["x1"][:part.time.size]
+                  ).max() <= 1e-6
+    resp, said = _run(loop, T, U, x0, params=params,
+                      solve_ivp_method="LSODA",
+                      solve_ivp_kwargs={"rtol": 1e-8, "atol": 1e-10})
+    assert said == []
     assert np.abs(resp.outputs["x1"] - ref.outputs["x1"]).max() <= 1e-6
     assert np.abs(resp.outputs["u"] - ref.outputs["u"]).max() <= 1e-3
 

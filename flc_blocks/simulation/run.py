@@ -231,7 +231,9 @@ def integrate(sys, bound, T, U, x0, packed, substeps, max_step, hold, sel,
     by `flc_blocks.simulation.step.Rule`, in chunks
     (`flc_blocks.simulation.programs`); ``(Y, X, samples done, error,
     stats)``, ``stats`` None or the solver's where the rule handed the run
-    (or its rest) to scipy's stiff solver."""
+    to scipy's stiff solver (stiff at its start).  A run that becomes too
+    stiff for RK4 later stops there with a `FloatingPointError` saying
+    so, its outputs up to that sample kept."""
     n, nx = T.size, sys.nstates
     Y = np.empty((sel.size, n))
     X = np.empty((nx, n if keep else 0))
@@ -249,7 +251,11 @@ def integrate(sys, bound, T, U, x0, packed, substeps, max_step, hold, sel,
             retry=rule, span=None if rule is None else rule.span)
         if not isinstance(error, Stiff):
             return Y, X if keep else None, done, error, None
-        start, stiff = done, error.args[0]
+        if done:
+            return Y, X if keep else None, done, FloatingPointError(
+                error.args[0]), None
+        start, stiff = done, rule.choose(T[0], rule.modes(
+            T[0], x, U[:, 0]))[1] or error.args[0]
     else:
         start = 0
     warnings.warn(stiff, FlcBlocksWarning, stacklevel=outside())

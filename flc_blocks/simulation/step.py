@@ -21,16 +21,20 @@ the compiled program's own derivative, `Rule.modes`):
   \\text{FINEST\\_DEFAULT})` (ACCURACY = 0.25: RK4's relative error on that
   mode, :math:`|h\\lambda|^5/120 \\approx 8 \\cdot 10^{-6}` a step); a
   grid of 1 ms or finer whose step fits is stepped on its own points.  It
-  is chosen at the initial point, and chosen again at a sample where the
-  run stops on a non-finite value or a kernel's fault: the samples of that
-  chunk of the run are stepped again one by one, the rule applied at
-  each, so that a mode that becomes fast during the run (an actuator that
-  saturates) gets the step it needs from where it appears;
-* where that step would need more than STIFF = 100 RK4 steps in an
+  is chosen at the initial point, and again where the run stops on a
+  non-finite value or a kernel's fault: the samples of that chunk are
+  stepped again one by one, each interval with the rule's step at its
+  start, halved until one step and two half steps agree (`again`), so
+  that a mode that becomes fast during the run gets the step it needs
+  from where it appears;
+* where the step would need more than STIFF = 100 RK4 steps in an
   interval of ``T``, the system is too stiff for explicit steps on that
-  grid: the run (or its rest) is integrated by scipy's LSODA
+  grid: at the initial point the run is integrated by scipy's LSODA
   (`flc_blocks.simulation.ivp`, ``STIFF_OPTIONS``), with one
-  `flc_blocks.FlcBlocksWarning` naming the mode;
+  `flc_blocks.FlcBlocksWarning` naming the mode; later in the run it
+  stops there with a `FloatingPointError` that says so and what to pass
+  (scipy's stiff solvers on a run that switches, such as a saturating
+  actuator with the learner's smoothed sign, can take millions of steps);
 * **forced**: ``solve_ivp_kwargs={"max_step": h}`` (python-control's way)
   or ``substeps=n``; a forced step outside the stability region, or
   inaccurate (:math:`h \\max |\\lambda_i| > 1`), is reported by a
@@ -200,13 +204,14 @@ class Rule:
         after a fault (module docstring): the rule's step at its start,
         halved until one step of it and two of half of it agree to
         `AGREE` (relative, in each state, and `AGREE_ABS`) at the
-        interval's end; stiff where
-        that would take more than `STIFF` steps.  Where every trial
-        faults, the fault is the system's own (a divergence): the rule's
-        step, for the run to report it.  ``trial(h, x)`` is the state at
-        the interval's end in steps of at most h, or None at a fault."""
-        first, stiff = self.choose(t, self.modes(t, x, u))
-        step, settled = first, False
+        interval's end; ``stiff`` the error's text where that would take
+        more than `STIFF` steps.  Where every trial faults, the fault is
+        the system's own (a divergence): the rule's step, for the run to
+        report it.  ``trial(h, x)`` is the state at the interval's end in
+        steps of at most h, or None at a fault."""
+        lam = self.modes(t, x, u)
+        first, stiff = self.choose(t, lam)
+        step, settled = first, stiff is not None
         while stiff is None:
             h = min(step, self.span)
             one, two = trial(h, x), trial(h / 2, x)
@@ -217,17 +222,18 @@ class Rule:
                     return h, None
             step = h / 2
             if self.span / step > STIFF:
-                if not settled:
-                    return first, None
-                stiff = (f"simulate: '{self.sys.name}': near t = {t:.6g} s "
-                         f"RK4 steps of {h:.3g} s do not settle (the "
-                         "system is too stiff for explicit steps there); "
-                         "integrating the rest with scipy's "
-                         f"{STIFF_OPTIONS['method']} (rtol "
-                         f"{STIFF_OPTIONS['rtol']:g}, atol "
-                         f"{STIFF_OPTIONS['atol']:g}); solve_ivp_method= "
-                         "runs the whole of it with a scipy solver")
-        return step, stiff
+                stiff = True
+        if not settled:
+            return first, None
+        mode = _stable_step(lam, self.span)[1] if lam is not None else None
+        return step, (
+            f"simulate: '{self.sys.name}': near t = {t:.6g} s the system "
+            f"becomes too stiff for RK4 on this grid (it would need more "
+            f"than {STIFF} steps an interval"
+            + (f"; the mode {mode:.4g} of its linearization there"
+               if mode is not None else "")
+            + "); simulate it with solve_ivp_method='LSODA' (or 'Radau'), "
+            "or on a finer grid")
 
     def _check_forced(self, lam):
         """Warn where the forced step is unstable or inaccurate."""
