@@ -263,6 +263,7 @@ def test_ctrl_c_stops_a_long_compiled_run(how):
     assert took <= 0.5 + overhead, (took, overhead)
 
 
+@pytest.mark.slow
 def test_ctrl_c_stops_the_command_line(tmp_path):
     """`flc-blocks reproduce --quick` interrupted during its FLC-SLDO runs
     (warm: the programs loaded from the disk cache): status 130, its one
