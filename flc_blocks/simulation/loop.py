@@ -119,7 +119,7 @@ def advance(sig, outp, upd, rates, data, T, U, x, p, i0, i1, mode, dt,
             fb = (j + 0.5) / max(m, 1)
             fc = (j + 1.0) / max(m, 1)
             for e in range(nu):
-                if held:
+                if held or m == 0:
                     ua[e] = ui[e]
                     ub[e] = ui[e]
                     uc[e] = ui[e]

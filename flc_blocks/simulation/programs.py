@@ -263,11 +263,8 @@ class Bound:
                     continue
                 x[:], info[:], fault = saved, (a, 0, -1), None
                 for s in range(a, b):
-                    step, stiff = retry.again(T[s], x, U[:, s], lambda h, y:
-                                              self._trial(run, T, U, y, p, s,
-                                                          substeps, hold,
-                                                          sel, Y, X, D, info,
-                                                          h))
+                    step, stiff = retry.again(T[s], x, U[:, s], self.trial(
+                        T, U, packed, s, substeps, hold))
                     if stiff is not None:
                         return s, Stiff(stiff)
                     opts[0] = step
@@ -296,19 +293,28 @@ class Bound:
                 f"is not finite at t = {T[info[0]]:.6g} s")
         return int(info[0]), error
 
-    @staticmethod
-    def _trial(run, T, U, x, p, s, substeps, hold, sel, Y, X, D, info, h):
-        """The state after sample s's interval in steps of at most h (a
-        copy; None at a fault)."""
-        y = x.copy()
-        try:
-            run(T, U, y, p, s, s + 1, substeps, hold, sel, Y, X, D, info,
-                np.array([h]))
-        except (FloatingPointError, ZeroDivisionError):
-            return None
-        ok = not info[1] and np.all(np.isfinite(y))
-        info[1] = 0
-        return y if ok else None
+    def trial(self, T, U, packed, s, substeps, hold):
+        """``f(h, x)``: the state after sample s's interval from the state
+        x in steps of at most h (a copy; None at a fault), for the step
+        rule (`flc_blocks.simulation.step.Rule.settle`)."""
+        _, run = self.program.ready(self.tier)
+        nx = self.sys.nstates
+        sel, info = np.zeros(0, dtype=np.int64), np.zeros(3, dtype=np.int64)
+        Y, X, D = np.empty((0, T.size)), np.empty((nx, 0)), np.empty((nx, 0))
+        p, ctx = packed
+
+        def f(h, x):
+            y = x.copy()
+            _cache.FOREIGN.ctx = ctx
+            try:
+                run(T, U, y, p, s, s + 1, substeps, hold, sel, Y, X, D,
+                    info, np.array([h]))
+            except (FloatingPointError, ZeroDivisionError):
+                return None
+            ok = not info[1] and np.all(np.isfinite(y))
+            info[1] = 0
+            return y if ok else None
+        return f
 
     def probe(self, T, X, U, packed, sel):
         """The outputs ``sel`` and the state derivatives at the states

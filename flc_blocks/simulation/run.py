@@ -244,7 +244,8 @@ def integrate(sys, bound, T, U, x0, packed, substeps, max_step, hold, sel,
     substeps, stiff = substeps or 1, None
     opts = np.array([np.inf])
     if rule is not None:
-        substeps, opts[0], stiff = rule.start(T[0], x, U[:, 0])
+        substeps, opts[0], stiff = rule.start(T[0], x, U[:, 0], bound.trial(
+            T, U, packed, 0, substeps or 1, hold))
     if stiff is None:
         done, error = bound.execute(
             T, U, x, packed, 0, n, substeps, hold, sel, Y, X, opts, stop,
@@ -254,8 +255,8 @@ def integrate(sys, bound, T, U, x0, packed, substeps, max_step, hold, sel,
         if done:
             return Y, X if keep else None, done, FloatingPointError(
                 error.args[0]), None
-        start, stiff = done, rule.choose(T[0], rule.modes(
-            T[0], x, U[:, 0]))[1] or error.args[0]
+        lam = rule.modes(T[0], x, U[:, 0])
+        start, stiff = 0, rule.choose(T[0], lam)[1] or error.args[0]
     else:
         start = 0
     warnings.warn(stiff, FlcBlocksWarning, stacklevel=outside())

@@ -165,15 +165,26 @@ class Rule:
             return None
         return np.linalg.eigvals(J)
 
-    def start(self, t, x, u):
+    def start(self, t, x, u, trial):
         """``(substeps, max_step, stiff)`` at the initial point: ``stiff``
-        the warning's text where the run goes to scipy's stiff solver."""
+        the warning's text where the run goes to scipy's stiff solver.
+        Where the linearization says the system is stiff, the first
+        interval decides (`settle`): a mode the linearization of a
+        switching block shows (a projection, a smoothed sign at 0) that
+        RK4 steps settle on is not stiffness.  ``trial`` as for
+        `again`."""
         lam = self.modes(t, x, u)
         if self.forced:
             if lam is not None:
                 self._check_forced(lam)
             return self.substeps, self.max_step, None
-        return (self.substeps,) + self.choose(t, lam)
+        step, stiff = self.choose(t, lam)
+        if stiff is not None:
+            found, too_stiff = self.settle(self.span, x, trial)
+            if not too_stiff:
+                step, stiff = found, None
+            self.max_step = step
+        return self.substeps, step, stiff
 
     def choose(self, t, lam):
         """``(max_step, stiff)`` by the default rule for the modes ``lam``
@@ -199,32 +210,39 @@ class Rule:
                 "solver, solve_ivp_kwargs={'max_step': h} fixed RK4 steps")
         return step, None
 
-    def again(self, t, x, u, trial):
-        """``(max_step, stiff)`` for one interval of a run stepped again
-        after a fault (module docstring): the rule's step at its start,
-        halved until one step of it and two of half of it agree to
-        `AGREE` (relative, in each state, and `AGREE_ABS`) at the
-        interval's end; ``stiff`` the error's text where that would take
-        more than `STIFF` steps.  Where every trial faults, the fault is
-        the system's own (a divergence): the rule's step, for the run to
-        report it.  ``trial(h, x)`` is the state at the interval's end in
+    def settle(self, first, x, trial):
+        """``(step, too_stiff)``: ``first`` halved until one RK4 step of it
+        and two of half of it agree over an interval to `AGREE` (relative,
+        in each state, and `AGREE_ABS`), too stiff where that would take
+        more than `STIFF` steps; where every trial faults, ``(first,
+        False)`` (a divergence of the system's own, for the run to
+        report).  ``trial(h, x)`` is the state at the interval's end in
         steps of at most h, or None at a fault."""
-        lam = self.modes(t, x, u)
-        first, stiff = self.choose(t, lam)
-        step, settled = first, stiff is not None
-        while stiff is None:
+        step, settled = first, False
+        while self.span / step <= STIFF:
             h = min(step, self.span)
             one, two = trial(h, x), trial(h / 2, x)
             if one is not None and two is not None:
                 settled = True
                 if np.all(np.abs(one - two) <= AGREE * np.abs(two)
                           + AGREE_ABS):
-                    return h, None
+                    return h, False
             step = h / 2
-            if self.span / step > STIFF:
-                stiff = True
-        if not settled:
-            return first, None
+        return (step, True) if settled else (first, False)
+
+    def again(self, t, x, u, trial):
+        """``(max_step, stiff)`` for one interval of a run stepped again
+        after a fault (module docstring): the rule's step at its start, as
+        `settle` finds it; where the linearization there says the system
+        is stiff, it is (the fault is the evidence); ``stiff`` the error's
+        text where it is too stiff."""
+        lam = self.modes(t, x, u)
+        step, stiff = self.choose(t, lam)
+        too_stiff = stiff is not None
+        if not too_stiff:
+            step, too_stiff = self.settle(min(step, self.span), x, trial)
+        if not too_stiff:
+            return step, None
         mode = _stable_step(lam, self.span)[1] if lam is not None else None
         return step, (
             f"simulate: '{self.sys.name}': near t = {t:.6g} s the system "
