@@ -245,18 +245,14 @@ def _compiled_module(name, source, ns):
     return module
 
 
-def _functions_source(prefix, functions):
+def _functions_source(prefix, functions, more=""):
     """The module name ``<prefix>_<digest of the source and numba's
-    version>`` and the source of ``functions``, each decorated ``@_jit``."""
+    version>`` and the source of ``functions``, each decorated ``@_jit``,
+    then ``more``."""
     source = "import numpy as np\n\n\n@_jit\n" + "\n\n@_jit\n".join(
-        inspect.getsource(fn) for fn in functions)
+        inspect.getsource(fn) for fn in functions) + more
     key = hashlib.sha256((source + numba.__version__).encode())
     return f"{prefix}_{key.hexdigest()}", source
-
-
-def _functions_module(prefix, functions, ns):
-    """`_functions_source` compiled (`_compiled_module`)."""
-    return _compiled_module(*_functions_source(prefix, functions), ns)
 
 
 def _helpers():
@@ -266,8 +262,8 @@ def _helpers():
     with _LOCK:
         if _HELPERS:
             return _HELPERS
-        module = _functions_module("helpers", (affine_into, first_nonfinite),
-                                   {})
+        module = _compiled_module(*_functions_source(
+            "helpers", (affine_into, first_nonfinite)), {})
         a, i = numba.float64[::1], numba.int64
         with compiling():
             for name, sig in (("affine_into", (a, i, i, i, a, i, i, i, a, i,
@@ -461,11 +457,8 @@ _INTERPRETER = []
 
 
 def _interpreter_source():
-    source = "import numpy as np\n\n\n@_jit\n" + "\n\n@_jit\n".join(
-        inspect.getsource(fn) for fn in _tables.INTERPRETER)
-    source += "\n\n" + loop_source("_inline")
-    key = hashlib.sha256((source + numba.__version__).encode())
-    return f"tables_{key.hexdigest()}", source
+    return _functions_source("tables", _tables.INTERPRETER,
+                             "\n\n" + loop_source("_inline"))
 
 
 def interpreter():

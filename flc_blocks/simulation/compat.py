@@ -2,54 +2,31 @@
 allows, a faster copy in numba's inliner, and a warning below the oldest.
 
 The first two change numba only while the simulator compiles its own
-functions (`compiling`, around each of its compiles): numba's
+functions (`compiling`, around each of its compiles); numba's
 ``InlineWorker.inline_ir`` and its table of statement visitors are numba's
 own again after each, so a user's code is compiled by numba as released.
 
-Inlined kernels with a run-time ``raise`` (numba before 0.67)
--------------------------------------------------------------
-The compiled simulator inlines each kernel's functions into the shared
-function that calls them (``numba.njit(inline="always")``,
-`flc_blocks.simulation.cache`).  Inlining renames every variable of the
-inlined function, but numba before 0.67 does not rename the arguments of a
-``raise`` with run-time values (an ``ir.DynamicRaise``: numba's
-``visit_vars_stmt`` has no case for it), so the lowering looks up the
-callee's own names and fails, e.g. ``KeyError: 'x1'`` in
-``lower_dynamic_raise`` for the guard of the feedback-linearizing laws
-(`flc_blocks.controllers`: ``raise FloatingPointError(..., x1, x2, bx)``).
-numba 0.67 added that case (numba pull request 10702, "Dynamic raise
-collapse"); `compiling` registers the same two lines
-through numba's hook for statement kinds of its own
-(``numba.core.ir_utils.visit_vars_extensions``, where numba's parfors
-register theirs), for older releases only.
-
-One copy of a function's scope in numba's inliner (every release)
-----------------------------------------------------------------
-Inlining a function (``inline="always"``) copies its IR twice
-(``InlineWorker.inline_ir``), block by block, each block with its own
-``copy.deepcopy``.  Every block refers to the function's one ``ir.Scope``,
-which holds all of its variables, so each block's copy copies the whole
-scope again: a function of B blocks and V variables costs B V copies of a
-variable, where one copy of the IR needs V.  `compiling` gives the blocks of each inlining one memo (what ``copy.deepcopy`` of all
-the blocks at once does), so that they share one copy of the scope.  The
-IR inlined is the same (the variables, their names, the statements), and
-so is what numba makes of it: the LLVM IR and the machine code of the
-learner's kernel (`flc_blocks.t2nfs`) are identical, byte for byte, with
-and without it; its compile falls from 2.6 to 2.1 s (numba's
-``inline_inlinables`` pass from 1.1 to 0.2 s; docs/simulation.md, 'Cold
-start').
-
-Exceptions in first-class function calls (numba before 0.61)
-------------------------------------------------------------
-The table interpreter (`flc_blocks.simulation.tables`) calls the kernels
-through numba's first-class function type.  numba 0.60 does not propagate
-an exception raised in such a call: it prints "Exception ignored in" and
-the run goes on with whatever the kernel wrote, so a fault such as the laws'
-vanishing :math:`b(x)` would go unreported (the symptom of numba issue
-8246).  With 0.61.0 the exception reaches the caller; there is no clean
-way round it in 0.60, so the ``fast`` extra asks for numba 0.61 or later,
-and `warn_if_too_old` warns, when `flc_blocks.simulation` is imported,
-where an older numba is installed all the same.
+* **A run-time ``raise`` in an inlined kernel** (numba before 0.67).
+  Inlining renames the inlined function's variables, but before 0.67 not
+  the arguments of a ``raise`` with run-time values (``ir.DynamicRaise``
+  has no case in ``visit_vars_stmt``), so lowering the laws' guard
+  (`flc_blocks.controllers`: ``raise FloatingPointError(..., x1, x2,
+  bx)``) fails with ``KeyError: 'x1'``.  numba 0.67 added the case (pull
+  request 10702); `compiling` registers the same two lines through
+  numba's hook ``numba.core.ir_utils.visit_vars_extensions``.
+* **One copy of a function's scope per inlining** (every release).
+  ``InlineWorker.inline_ir`` deep-copies the inlined IR block by block;
+  every block refers to the function's one ``ir.Scope``, so each block's
+  copy copies all V variables again (B V copies for B blocks).
+  `compiling` gives the blocks of an inlining one memo, as one
+  ``copy.deepcopy`` of them all would: the same IR and the same machine
+  code (tested), and the learner's kernel compiles in 2.1 s instead of
+  2.6 s (``inline_inlinables`` 0.2 s instead of 1.1 s).
+* **Exceptions in first-class function calls** (numba before 0.61).
+  numba 0.60 prints an exception raised in a call through a first-class
+  function (the table interpreter's kernel calls) and goes on (numba issue
+  8246), so a kernel's fault would go unreported; the ``fast`` extra asks
+  for 0.61, and `warn_if_too_old` warns where an older numba is installed.
 """
 
 import copy

@@ -10,8 +10,9 @@ three tiers, all from the same run loop (`flc_blocks.simulation.loop`)
 and giving the same numbers: ``"fused"`` (its generated source compiled),
 ``"tables"`` (the table interpreter, `flc_blocks.simulation.tables`,
 compiled once for every program: a new structure compiles only its new
-kernels) and ``"python"`` (the same source as plain Python).  Which tier
-runs is `Program.tier_for` (the rule of docs/simulation.md, 'Tiers').
+kernels) and ``"python"`` (the same source as plain Python).
+`Program.tier_for` is the rule of docs/simulation.md, 'Tiers', where it is
+stated.
 
 A run goes in chunks of samples, each one call of the compiled loop that
 returns to Python (`CHUNK_WORK`, a fraction of a second): between them a

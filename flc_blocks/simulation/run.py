@@ -93,23 +93,14 @@ def simulate(sys, timepts=None, inputs=0., initial_state=0., params=None,
         interpolated from ``timepts``, as python-control does.
     substeps : int, optional
         At least this many RK4 steps per interval of ``T`` (continuous
-        systems only).  By default the step rule chooses the step from the
-        system's linearization (`flc_blocks.simulation.step`): a grid of
-        1 ms or finer whose step fits RK4's stability region is stepped on
-        its own points; a system too stiff for explicit steps on its grid
-        is integrated by scipy's LSODA, with one
-        `flc_blocks.FlcBlocksWarning`.  A forced step (``substeps``, or
-        ``solve_ivp_kwargs={"max_step": h}``) that is unstable or
-        inaccurate for the fastest mode is reported by a warning before
-        the run.
+        systems only); by default the step rule chooses the step
+        (docs/simulation.md, 'The step rule').
     compile : bool or {"tables", "fused"}, optional
         Compile with numba (True), run the same program as plain Python
         (False), or compile when numba is installed (None, the default),
-        the tier by the rule of docs/simulation.md, 'Tiers'; "tables" or
-        "fused" asks for one tier (numba needed).  All give the same
-        numbers (plain Python to rounding).  A block numba cannot compile
-        runs as plain Python, with one `flc_blocks.FlcBlocksWarning` naming
-        it and numba's reason.
+        the tier by docs/simulation.md, 'Tiers'; "tables" or "fused" asks
+        for one (numba needed).  All give the same numbers (plain Python to
+        rounding).
     input_hold : {"linear", "zoh"}, optional
         A continuous system's input between samples: interpolated linearly
         (default, as python-control) or held at the sample (zero-order
@@ -353,7 +344,6 @@ def _evaluation(sys, T, U, t_eval, hold):
             + 1e-12:
         raise ValueError(f"evaluation_times: must lie within [T[0], T[-1]] "
                          f"= [{T[0]:g}, {T[-1]:g}]")
-    grid = np.union1d(T, te)
     # times within rounding of a sample are that sample
     near = np.searchsorted(T, te)
     for i, t in enumerate(te):

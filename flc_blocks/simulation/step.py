@@ -1,44 +1,15 @@
-"""The internal step of a continuous run: the step rule.
+"""The internal step of a continuous run: the step rule of
+docs/simulation.md ('The step rule'), where it is stated.
 
-A continuous system is integrated by classical RK4 in equal steps within
-each interval of the time points ``T``: ``substeps`` of them, or more
-where the interval is longer than the maximum step.  The rule
-(docs/simulation.md, 'The step rule'), from the eigenvalues
-:math:`\\lambda_i` of the system's linearization (central differences of
-the compiled program's own derivative, `Rule.modes`):
-
-* **by default** the maximum step is
-
-  .. math:: h_{max} = \\min\\Big(h_{acc},\\ \\text{MARGIN} \\min_i
-            \\frac{r(\\arg \\lambda_i)}{|\\lambda_i|}\\Big),
-
-  with :math:`r(\\theta)` the distance from 0 to the boundary of RK4's
-  stability region, :math:`|R(z)| \\le 1`, :math:`R(z) = 1 + z + z^2/2 +
-  z^3/6 + z^4/24`, in the direction of each decaying or undamped mode
-  (2.785 on the negative real axis, 2.828 on the imaginary one), MARGIN =
-  0.5, and, on grids coarser than FINEST_DEFAULT = 1 ms only,
-  :math:`h_{acc} = \\max(\\text{ACCURACY} / \\max_i |\\lambda_i|,\\
-  \\text{FINEST\\_DEFAULT})` (ACCURACY = 0.25: RK4's relative error on that
-  mode, :math:`|h\\lambda|^5/120 \\approx 8 \\cdot 10^{-6}` a step); a
-  grid of 1 ms or finer whose step fits is stepped on its own points.  It
-  is chosen at the initial point, and again where the run stops on a
-  non-finite value or a kernel's fault: the samples of that chunk are
-  stepped again one by one, each interval with the rule's step at its
-  start, halved until one step and two half steps agree (`again`), so
-  that a mode that becomes fast during the run gets the step it needs
-  from where it appears;
-* where the step would need more than STIFF = 100 RK4 steps in an
-  interval of ``T``, the system is too stiff for explicit steps on that
-  grid: at the initial point the run is integrated by scipy's LSODA
-  (`flc_blocks.simulation.ivp`, ``STIFF_OPTIONS``), with one
-  `flc_blocks.FlcBlocksWarning` naming the mode; later in the run it
-  stops there with a `FloatingPointError` that says so and what to pass
-  (scipy's stiff solvers on a run that switches, such as a saturating
-  actuator with the learner's smoothed sign, can take millions of steps);
-* **forced**: ``solve_ivp_kwargs={"max_step": h}`` (python-control's way)
-  or ``substeps=n``; a forced step outside the stability region, or
-  inaccurate (:math:`h \\max |\\lambda_i| > 1`), is reported by a
-  `flc_blocks.FlcBlocksWarning` before the run.
+`Rule` chooses the maximum RK4 step of a run from the eigenvalues of the
+system's linearization (`Rule.modes`: central differences of the compiled
+derivative) so that every decaying or undamped mode lies within `MARGIN`
+of RK4's stability region (`stability_radius`), with the accuracy limit
+`ACCURACY` on grids coarser than `FINEST_DEFAULT`; finds a system too
+stiff for explicit steps where that takes more than `STIFF` steps an
+interval (`STIFF_OPTIONS`: scipy's solver then); confirms a stiff start,
+and chooses the step again after a fault, by one step against two half
+steps (`Rule.settle`); and warns of a forced step that does not fit.
 """
 
 import warnings
