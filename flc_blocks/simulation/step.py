@@ -38,6 +38,9 @@ STIFF_OPTIONS = {"method": "LSODA", "rtol": 1e-8, "atol": 1e-10}
 #: relative and absolute agreement of one RK4 step and two half steps in
 #: each state, when a run is stepped again after a fault
 AGREE, AGREE_ABS = 1e-6, 1e-9
+#: the same at the start, where the linearization says the system is stiff:
+#: a step beyond the stability region misses it by orders of magnitude
+START_AGREE = 1e-2
 #: relative finite-difference step of the linearization
 _EPS = 1e-6
 
@@ -151,7 +154,7 @@ class Rule:
             return self.substeps, self.max_step, None
         step, stiff = self.choose(t, lam)
         if stiff is not None:
-            found, too_stiff = self.settle(self.span, x, trial)
+            found, too_stiff = self.settle(self.span, x, trial, START_AGREE)
             if not too_stiff:
                 step, stiff = found, None
             self.max_step = step
@@ -181,21 +184,23 @@ class Rule:
                 "solver, solve_ivp_kwargs={'max_step': h} fixed RK4 steps")
         return step, None
 
-    def settle(self, first, x, trial):
+    def settle(self, first, x, trial, agree=None):
         """``(step, too_stiff)``: ``first`` halved until one RK4 step of it
-        and two of half of it agree over an interval to `AGREE` (relative,
-        in each state, and `AGREE_ABS`), too stiff where that would take
+        and two of half of it agree over an interval to ``agree`` (default
+        `AGREE`; relative, in each state, and `AGREE_ABS`), too stiff where
+        that would take
         more than `STIFF` steps; where every trial faults, ``(first,
         False)`` (a divergence of the system's own, for the run to
         report).  ``trial(h, x)`` is the state at the interval's end in
         steps of at most h, or None at a fault."""
+        agree = AGREE if agree is None else agree
         step, settled = first, False
         while self.span / step <= STIFF:
             h = min(step, self.span)
             one, two = trial(h, x), trial(h / 2, x)
             if one is not None and two is not None:
                 settled = True
-                if np.all(np.abs(one - two) <= AGREE * np.abs(two)
+                if np.all(np.abs(one - two) <= agree * np.abs(two)
                           + AGREE_ABS):
                     return h, False
             step = h / 2
