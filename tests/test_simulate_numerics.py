@@ -46,9 +46,10 @@ def _motor_plant():
 @pytest.mark.parametrize("dt, t_end", [(1e-3, 0.05), (1e-5, 0.003)])
 def test_the_motor_plant_on_a_coarse_and_a_fine_grid(dt, t_end):
     """12 V from rest.  On 1 ms the pole needs 1,045 RK4 steps an interval:
-    too stiff, scipy's LSODA, one warning naming the mode (measured error
-    8e-9 of each state's peak); on 10 us, 11 RK4 steps an interval, no
-    warning (9e-7 in x3, the fast state).  Tolerance 1e-5 of the peak."""
+    refused before the run with one line naming the mode and what to pass,
+    and with that (LSODA at rtol 1e-8) within 1e-5 of each state's peak
+    (measured 8e-9); on 10 us, 11 RK4 steps an interval, no warning, within
+    1e-5 of the peak (measured 9e-7 in x3, the fast state)."""
     plant = _motor_plant()
     T = np.arange(0.0, t_end + dt / 2, dt)
     U = np.vstack([np.full(T.size, 12.0 if name == "u" else 0.0)
@@ -56,12 +57,17 @@ def test_the_motor_plant_on_a_coarse_and_a_fine_grid(dt, t_end):
     x0 = np.zeros(plant.nstates)
     ref = ct.input_output_response(plant, T, U, x0,
                                    solve_ivp_kwargs=REFERENCE)
-    resp, said = _run(plant, T, U, x0)
     if dt == 1e-3:
-        assert len(said) == 1 and "-1.454e+06" in said[0] and \
-            "LSODA" in said[0]
+        with pytest.raises(FloatingPointError) as caught:
+            fb.simulate(plant, T, U, x0)
+        line = str(caught.value)
+        assert len(line.splitlines()) == 1 and "-1.454e+06" in line and \
+            "solve_ivp_method='LSODA'" in line
+        resp, said = _run(plant, T, U, x0, solve_ivp_method="LSODA",
+                          solve_ivp_kwargs={"rtol": 1e-8, "atol": 1e-10})
     else:
-        assert said == []
+        resp, said = _run(plant, T, U, x0)
+    assert said == []
     peak = np.abs(ref.outputs).max(axis=1, keepdims=True)
     assert np.all(np.abs(resp.outputs - ref.outputs) <= 1e-5 * peak)
 

@@ -11,8 +11,8 @@ import control as ct
 from ..validation import FlcBlocksWarning, check_params, check_positive
 from .ivp import check_options, solve
 from .loop import ODE
-from .programs import Stiff, outside, program
-from .step import Rule, STIFF_OPTIONS
+from .programs import Stiff, program
+from .step import Rule
 
 __all__ = ["simulate", "integrate"]
 
@@ -196,9 +196,9 @@ def simulate(sys, timepts=None, inputs=0., initial_state=0., params=None,
         Y, X, steps, error, stats = solve(prog, T, U, x0, packed, hold, sel,
                                           keep, method, options)
     else:
-        Y, X, steps, error, stats = integrate(
-            sys, prog, T, U, x0, packed, substeps, max_step, hold, sel,
-            keep)
+        stats = None
+        Y, X, steps, error = integrate(sys, prog, T, U, x0, packed, substeps,
+                                       max_step, hold, sel, keep)
     if error is not None and not ignore_errors:
         raise error
     if pick is not None:
@@ -220,45 +220,28 @@ def integrate(sys, bound, T, U, x0, packed, substeps, max_step, hold, sel,
               keep, stop=None):
     """One run by fixed-step RK4 (or a discrete system's steps), the step
     by `flc_blocks.simulation.step.Rule`, in chunks
-    (`flc_blocks.simulation.programs`); ``(Y, X, samples done, error,
-    stats)``, ``stats`` None or the solver's where the rule handed the run
-    to scipy's stiff solver (stiff at its start).  A run that becomes too
-    stiff for RK4 later stops there with a `FloatingPointError` saying
-    so, its outputs up to that sample kept."""
+    (`flc_blocks.simulation.programs`); ``(Y, X, samples done, error)``.
+    Raises `FloatingPointError` before the run where the system is too
+    stiff for RK4 on its grid (the rule's one line); a run that becomes so
+    later stops there with that error, its outputs up to there kept."""
     n, nx = T.size, sys.nstates
     Y = np.empty((sel.size, n))
     X = np.empty((nx, n if keep else 0))
     x = x0.copy()
-    continuous = bound.program.mode == ODE
-    rule = Rule(sys, bound, T, packed, substeps, max_step) if continuous \
-        else None
-    substeps, stiff = substeps or 1, None
-    opts = np.array([np.inf])
+    rule = Rule(sys, bound, T, packed, substeps, max_step) \
+        if bound.program.mode == ODE else None
+    substeps, opts = substeps or 1, np.array([np.inf])
     if rule is not None:
         substeps, opts[0], stiff = rule.start(T[0], x, U[:, 0], bound.trial(
-            T, U, packed, 0, substeps or 1, hold))
-    if stiff is None:
-        done, error = bound.execute(
-            T, U, x, packed, 0, n, substeps, hold, sel, Y, X, opts, stop,
-            retry=rule, span=None if rule is None else rule.span)
-        if not isinstance(error, Stiff):
-            return Y, X if keep else None, done, error, None
-        if done:
-            return Y, X if keep else None, done, FloatingPointError(
-                error.args[0]), None
-        lam = rule.modes(T[0], x, U[:, 0])
-        start, stiff = 0, rule.choose(T[0], lam)[1] or error.args[0]
-    else:
-        start = 0
-    warnings.warn(stiff, FlcBlocksWarning, stacklevel=outside())
-    options = {k: v for k, v in STIFF_OPTIONS.items() if k != "method"}
-    Ys, Xs, done, error, stats = solve(
-        bound, T[start:], np.ascontiguousarray(U[:, start:]), x, packed,
-        hold, sel, True, STIFF_OPTIONS["method"], options)
-    Y[:, start:start + done] = Ys[:, :done]
-    if keep:
-        X[:, start:start + done] = Xs[:, :done]
-    return Y, X if keep else None, start + done, error, stats
+            T, U, packed, 0, substeps, hold))
+        if stiff is not None:
+            raise FloatingPointError(stiff)
+    done, error = bound.execute(
+        T, U, x, packed, 0, n, substeps, hold, sel, Y, X, opts, stop,
+        retry=rule, span=None if rule is None else rule.span)
+    if isinstance(error, Stiff):
+        error = FloatingPointError(error.args[0])
+    return Y, X if keep else None, done, error
 
 
 class Response(ct.TimeResponseData):

@@ -7,7 +7,8 @@ derivative) so that every decaying or undamped mode lies within `MARGIN`
 of RK4's stability region (`stability_radius`), with the accuracy limit
 `ACCURACY` on grids coarser than `FINEST_DEFAULT`; finds a system too
 stiff for explicit steps where that takes more than `STIFF` steps an
-interval (`STIFF_OPTIONS`: scipy's solver then); confirms a stiff start,
+interval (the run is refused, or stopped, with one line); confirms a
+stiff start,
 and chooses the step again after a fault, by one step against two half
 steps (`Rule.settle`); and warns of a forced step that does not fit.
 """
@@ -20,8 +21,7 @@ from ..validation import FlcBlocksWarning
 from .programs import outside
 
 __all__ = ["Rule", "rk4_growth", "stability_radius", "ACCURACY",
-           "FINEST_DEFAULT", "MARGIN", "STIFF", "INACCURATE",
-           "STIFF_OPTIONS"]
+           "FINEST_DEFAULT", "MARGIN", "STIFF", "INACCURATE"]
 
 #: h * max |lambda| of the default step on grids coarser than 1 ms
 ACCURACY = 0.25
@@ -33,8 +33,6 @@ MARGIN = 0.5
 STIFF = 100
 #: h * max |lambda| above which a forced step is reported inaccurate
 INACCURATE = 1.0
-#: scipy's method and tolerances for a system too stiff for RK4
-STIFF_OPTIONS = {"method": "LSODA", "rtol": 1e-8, "atol": 1e-10}
 #: relative and absolute agreement of one RK4 step and two half steps in
 #: each state, when a run is stepped again after a fault
 AGREE, AGREE_ABS = 1e-6, 1e-9
@@ -141,7 +139,7 @@ class Rule:
 
     def start(self, t, x, u, trial):
         """``(substeps, max_step, stiff)`` at the initial point: ``stiff``
-        the warning's text where the run goes to scipy's stiff solver.
+        the one line refusing the run where it is too stiff for RK4.
         Where the linearization says the system is stiff, the first
         interval decides (`settle`): a mode the linearization of a
         switching block shows (a projection, a smoothed sign at 0) that
@@ -177,11 +175,9 @@ class Rule:
                 f"simulate: '{self.sys.name}': the mode {mode:.4g} of its "
                 f"linearization at t = {t:.6g} s needs RK4 steps under "
                 f"{stable:.3g} s ({int(np.ceil(self.span / step))} in an "
-                f"interval of T): too stiff for explicit steps; integrating "
-                f"with scipy's {STIFF_OPTIONS['method']} (rtol "
-                f"{STIFF_OPTIONS['rtol']:g}, atol {STIFF_OPTIONS['atol']:g})"
-                "; solve_ivp_method= and solve_ivp_kwargs= choose another "
-                "solver, solve_ivp_kwargs={'max_step': h} fixed RK4 steps")
+                "interval of T): too stiff for explicit steps on this grid; "
+                "simulate it with solve_ivp_method='LSODA' (or 'Radau'), or "
+                "force the steps with solve_ivp_kwargs={'max_step': h}")
         return step, None
 
     def settle(self, first, x, trial, agree=None):
