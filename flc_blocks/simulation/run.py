@@ -8,12 +8,13 @@ import warnings
 import numpy as np
 import control as ct
 
-from ..validation import (FlcBlocksWarning, check_finite, check_params,
-                          check_positive)
-from .cache import program
-from .step import rk4_steps
+from ..validation import FlcBlocksWarning, check_params, check_positive
+from .ivp import check_options, solve
+from .loop import ODE
+from .programs import Stiff, program
+from .step import Rule
 
-__all__ = ["simulate"]
+__all__ = ["simulate", "integrate"]
 
 #: python-control's names and aliases of the time-response arguments
 _ALIASES = {"timepts": "T", "inputs": "U", "initial_state": "X0",
@@ -28,11 +29,12 @@ def simulate(sys, timepts=None, inputs=0., initial_state=0., params=None,
              **kwargs):
     """Simulate a diagram of blocks like `control.input_output_response`.
 
-    The system is fused into one program (`flc_blocks.simulation`),
-    compiled with numba when it is installed, and stepped on the time
-    points: a discrete system as python-control steps it (the two agree to
-    rounding), a continuous one by classical RK4 in steps chosen from the
-    system (or by the compiled RK45 when tolerances are given).
+    The system runs as one program (`flc_blocks.simulation`), compiled
+    with numba when it is installed: a discrete system stepped as
+    python-control steps it (the two agree to rounding), a continuous one
+    by classical RK4 in steps the step rule chooses from the system
+    (docs/simulation.md, 'The step rule'), or by scipy's ``solve_ivp`` on
+    the compiled program when a method or tolerances are given.
 
     Parameters
     ----------
@@ -46,16 +48,17 @@ def simulate(sys, timepts=None, inputs=0., initial_state=0., params=None,
         a `control.TimeResponseList` of their responses, as
         python-control does.
     timepts : array_like
-        Increasing time points (alias ``T``); evenly spaced with step ``sys.dt`` for a
-        discrete system.
+        Increasing time points (alias ``T``); evenly spaced with step
+        ``sys.dt`` for a discrete system.
     inputs : array_like, list or number, optional
-        Inputs at the time points (alias ``U``), as for `control.input_output_response`:
-        shape ``(ninputs, len(T))``, a 1-D array for a single input, a
-        number, or a list of per-input rows or numbers.
+        Inputs at the time points (alias ``U``), as for
+        `control.input_output_response`: shape ``(ninputs, len(T))``, a 1-D
+        array for a single input, a number, or a list of per-input rows or
+        numbers.
     initial_state : array_like, list or number, optional
-        Initial state (alias ``X0``).  A list is flattened and concatenated (``[[1, 1],
-        -5]``); a shorter state is padded with zeros, with a warning when
-        its last value is not zero, as python-control does.
+        Initial state (alias ``X0``).  A list is flattened and concatenated
+        (``[[1, 1], -5]``); a shorter state is padded with zeros, with a
+        warning when its last value is not zero, as python-control does.
     params : dict, optional
         Parameter values, merged into every block's parameters exactly as
         python-control merges them, and checked by each kernel's rules.
@@ -72,43 +75,32 @@ def simulate(sys, timepts=None, inputs=0., initial_state=0., params=None,
         False: a memory-lean run that keeps only the outputs
         (``resp.states`` raises `AttributeError`, ``resp.x`` is None).
     solve_ivp_kwargs : dict, optional
-        python-control's solver options, honoured on continuous systems
-        (`flc_blocks.simulation.step`): ``{"max_step": h}`` alone sets the
-        internal step of fixed-step RK4; ``rtol``, ``atol`` (numbers),
-        ``max_step``, ``first_step``, with ``solve_ivp_method`` "RK45" or
-        none, run the compiled Dormand-Prince 5(4) pair with scipy's step
-        control and dense output at ``T`` (the response's
-        ``solver_stats``: accepted and rejected steps, evaluations).
-        Another method (``solve_ivp_method`` "RK23", "DOP853", "Radau",
-        "BDF", "LSODA") or option is handed to
-        `control.input_output_response`, with one
-        `flc_blocks.FlcBlocksWarning`; an unknown method raises
-        `ValueError` naming these.  Discrete systems ignore them, as
-        python-control does.
+        python-control's solver options, for continuous systems:
+        ``{"max_step": h}`` alone bounds fixed-step RK4's step; any other
+        option of `scipy.integrate.solve_ivp`'s methods (``rtol``,
+        ``atol``, ``first_step``, ``min_step``, ``jac``, ...) or a
+        ``solve_ivp_method`` ("RK45", "RK23", "DOP853", "Radau", "BDF",
+        "LSODA"; "RK45" where only options are given, as python-control)
+        runs ``solve_ivp`` on the compiled program, with python-control's
+        input interpolation and its outputs at ``T`` (the response's
+        ``solver_stats``: ``nfev``, ``njev``, ``nlu``).  An unknown method
+        or option raises `ValueError` naming it.  Discrete systems ignore
+        them, as python-control does.
     evaluation_times : array_like, optional
-        Times of the response (alias ``t_eval``) (default: ``timepts``).  Continuous: within
-        ``[T[0], T[-1]]``, integrated on the union of both grids.  Discrete:
-        the grid the system is stepped on, inputs interpolated from
-        ``timepts``, as python-control does.
+        Times of the response (alias ``t_eval``) (default: ``timepts``).
+        Continuous: within ``[T[0], T[-1]]``, integrated on the union of
+        both grids.  Discrete: the grid the system is stepped on, inputs
+        interpolated from ``timepts``, as python-control does.
     substeps : int, optional
-        RK4 steps per interval of ``T`` (continuous systems only).  By
-        default the internal step is chosen from the system, not from
-        ``T``: the fastest mode of its linearization at the initial point
-        sets a maximum step, no finer than 1 ms, so that a grid of 1 ms or
-        finer is stepped on its own points (`flc_blocks.simulation.step`);
-        a forced step (``substeps``, or ``solve_ivp_kwargs={"max_step":
-        h}``) longer than 1 ms that is unstable or inaccurate for that mode
-        is reported by a `flc_blocks.FlcBlocksWarning` before the run.
+        At least this many RK4 steps per interval of ``T`` (continuous
+        systems only); by default the step rule chooses the step
+        (docs/simulation.md, 'The step rule').
     compile : bool or {"tables", "fused"}, optional
         Compile with numba (True), run the same program as plain Python
-        (False), or compile when numba is installed (None, the default).
-        Compiled, a structure met for the first time runs from tables (no
-        compile beyond its new kernels; on an empty cache, until the table
-        interpreter is compiled, its fused program directly) and is
-        promoted to its fused program after 2 s of runs, never in a
-        process's first run (`flc_blocks.simulation`); "tables" or
-        "fused" asks for one tier (numba needed).  Both give the same
-        numbers.
+        (False), or compile when numba is installed (None, the default),
+        the tier by docs/simulation.md, 'Tiers'; "tables" or "fused" asks
+        for one (numba needed).  All give the same numbers (plain Python to
+        rounding).
     input_hold : {"linear", "zoh"}, optional
         A continuous system's input between samples: interpolated linearly
         (default, as python-control) or held at the sample (zero-order
@@ -134,6 +126,9 @@ def simulate(sys, timepts=None, inputs=0., initial_state=0., params=None,
     FloatingPointError
         If a kernel raises it, or a state or output becomes non-finite
         (with the time and the signal), unless ``ignore_errors``.
+    KeyboardInterrupt
+        On Ctrl-C, within a fraction of a second (the run returns to Python
+        between chunks of a few thousand steps).
     ValueError, TypeError
         For bad arguments (named in the message), bad parameter values,
         unsupported blocks or algebraic loops.
@@ -171,19 +166,23 @@ def simulate(sys, timepts=None, inputs=0., initial_state=0., params=None,
     if kwargs:
         raise TypeError(f"simulate: unrecognized keyword(s) "
                         f"{sorted(kwargs)}")
+    if not isinstance(sys, ct.NonlinearIOSystem):
+        raise TypeError(f"sys: expected a control.NonlinearIOSystem, got "
+                        f"{type(sys).__name__}")
     check_params(sys, params)
-    how, max_step, opts = "rk4", None, None
-    if not sys.isdtime(strict=True) and sys.nstates:
-        how, max_step, opts = solver(method, solve_ivp_kwargs)
-    if how == "fallback":
-        return _fallback(sys, T, U, X0, params, ignore_errors, transpose,
-                         return_states, squeeze, opts, t_eval, substeps,
-                         outputs)
-    if how == "rk45" and substeps is not None:
-        raise ValueError("substeps: fixed-step RK4's; solve_ivp_method "
-                         "'RK45' chooses its own steps (max_step bounds "
-                         "them)")
-    prog = program(sys, compile, how)
+    method, options = check_options(method, solve_ivp_kwargs)
+    continuous = not sys.isdtime(strict=True) and sys.nstates > 0
+    max_step = None
+    if continuous and method is None and set(options) <= {"max_step"}:
+        max_step = options.pop("max_step", None)     # RK4's maximum step
+        if max_step is not None:
+            max_step = check_positive("solve_ivp_kwargs['max_step']",
+                                      max_step)
+    solver = continuous and (method is not None or bool(options))
+    if solver and substeps is not None:
+        raise ValueError("substeps: fixed-step RK4's; scipy's solvers "
+                         "choose their own steps (max_step bounds them)")
+    prog = program(sys, compile)
     hold = check_hold(input_hold)
     T = check_times(sys, T)
     U = check_inputs(sys, T, U)
@@ -191,15 +190,15 @@ def simulate(sys, timepts=None, inputs=0., initial_state=0., params=None,
     packed = prog.pack(params)
     substeps = check_substeps(sys, substeps)
     T, U, pick = _evaluation(sys, T, U, t_eval, hold)
-    if how == "rk4" and not sys.isdtime(strict=True) and sys.nstates:
-        substeps, max_step = rk4_steps(sys, prog, T, U, x0, packed,
-                                       substeps, max_step)
-        opts = [max_step]
-    substeps = substeps or 1
     sel, labels = check_outputs(sys, outputs)
     keep = return_states or (return_states is None and outputs is None)
-    Y, X, error, steps, stats = prog.run(T, U, x0, packed, substeps, hold,
-                                         sel, keep, opts)
+    if solver:
+        Y, X, steps, error, stats = solve(prog, T, U, x0, packed, hold, sel,
+                                          keep, method, options)
+    else:
+        stats = None
+        Y, X, steps, error = integrate(sys, prog, T, U, x0, packed, substeps,
+                                       max_step, hold, sel, keep)
     if error is not None and not ignore_errors:
         raise error
     if pick is not None:
@@ -212,9 +211,37 @@ def simulate(sys, timepts=None, inputs=0., initial_state=0., params=None,
     resp = response(sys, T, Y, X, U, params, labels,
                     transpose=transpose, return_x=bool(return_states),
                     squeeze=squeeze, error=error)
-    if how == "rk45":
+    if stats is not None:
         resp.solver_stats = stats
     return resp
+
+
+def integrate(sys, bound, T, U, x0, packed, substeps, max_step, hold, sel,
+              keep, stop=None):
+    """One run by fixed-step RK4 (or a discrete system's steps), the step
+    by `flc_blocks.simulation.step.Rule`, in chunks
+    (`flc_blocks.simulation.programs`); ``(Y, X, samples done, error)``.
+    Raises `FloatingPointError` before the run where the system is too
+    stiff for RK4 on its grid (the rule's one line); a run that becomes so
+    later stops there with that error, its outputs up to there kept."""
+    n, nx = T.size, sys.nstates
+    Y = np.empty((sel.size, n))
+    X = np.empty((nx, n if keep else 0))
+    x = x0.copy()
+    rule = Rule(sys, bound, T, packed, substeps, max_step) \
+        if bound.program.mode == ODE else None
+    substeps, opts = substeps or 1, np.array([np.inf])
+    if rule is not None:
+        substeps, opts[0], stiff = rule.start(T[0], x, U[:, 0], bound.trial(
+            T, U, packed, 0, substeps, hold))
+        if stiff is not None:
+            raise FloatingPointError(stiff)
+    done, error = bound.execute(
+        T, U, x, packed, 0, n, substeps, hold, sel, Y, X, opts, stop,
+        retry=rule, span=None if rule is None else rule.span)
+    if isinstance(error, Stiff):
+        error = FloatingPointError(error.args[0])
+    return Y, X if keep else None, done, error
 
 
 class Response(ct.TimeResponseData):
@@ -300,7 +327,6 @@ def _evaluation(sys, T, U, t_eval, hold):
             + 1e-12:
         raise ValueError(f"evaluation_times: must lie within [T[0], T[-1]] "
                          f"= [{T[0]:g}, {T[-1]:g}]")
-    grid = np.union1d(T, te)
     # times within rounding of a sample are that sample
     near = np.searchsorted(T, te)
     for i, t in enumerate(te):
@@ -408,80 +434,6 @@ def check_state(sys, X0, name="X0"):
                           UserWarning, stacklevel=3)
         x0 = np.concatenate([x0, np.zeros(n - x0.size)])
     return np.ascontiguousarray(x0)
-
-
-#: scipy's solve_ivp methods; "RK45" is compiled, the others fall back
-SOLVE_IVP_METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
-#: the solve_ivp options the compiled RK45 takes
-_RK45_OPTIONS = {"rtol", "atol", "max_step", "first_step"}
-
-
-def solver(method, solve_ivp_kwargs):
-    """How a continuous system is integrated, from python-control's
-    solver arguments: ``("rk4", max_step, None)`` (no method, at most a
-    ``max_step``), ``("rk45", None, opts)`` (RK45, or its tolerances
-    given; ``opts`` the run's, `flc_blocks.simulation.codegen`) or
-    ``("fallback", None, solve_ivp_kwargs)`` (another method or option,
-    for `control.input_output_response`)."""
-    kw = dict(solve_ivp_kwargs or {})
-    if "method" in kw:
-        if method is not None:
-            raise ValueError("solve_ivp_method: given twice (and in "
-                             "solve_ivp_kwargs)")
-        method = kw.pop("method")
-    if isinstance(method, str) and method not in SOLVE_IVP_METHODS:
-        raise ValueError(
-            f"solve_ivp_method: {method!r} is not a solve_ivp method; "
-            "fb.simulate runs 'RK45' compiled (fixed-step RK4 without a "
-            f"method) and hands {list(SOLVE_IVP_METHODS[1:])} to "
-            "control.input_output_response")
-    if method is None and set(kw) <= {"max_step"}:
-        max_step = kw.get("max_step")
-        if max_step is not None:
-            max_step = check_positive("solve_ivp_kwargs['max_step']",
-                                      max_step)
-        return "rk4", max_step, None
-    if method in (None, "RK45") and set(kw) <= _RK45_OPTIONS and all(
-            np.ndim(kw.get(k, 0)) == 0 for k in ("rtol", "atol")):
-        return "rk45", None, [
-            check_positive("solve_ivp_kwargs['max_step']",
-                           kw.get("max_step", np.inf)) if np.isfinite(
-                kw.get("max_step", np.inf)) else np.inf,
-            check_positive("solve_ivp_kwargs['rtol']", kw.get("rtol", 1e-3)),
-            _non_negative("solve_ivp_kwargs['atol']", kw.get("atol", 1e-6)),
-            check_positive("solve_ivp_kwargs['first_step']",
-                           kw["first_step"]) if kw.get("first_step")
-            is not None else 0.0]
-    return "fallback", None, dict(kw, method=method or "RK45")
-
-
-def _non_negative(name, value):
-    value = check_finite(name, value)
-    if value < 0:
-        raise ValueError(f"{name}: must be >= 0, got {value}")
-    return value
-
-
-def _fallback(sys, T, U, X0, params, ignore_errors, transpose,
-              return_states, squeeze, kw, t_eval, substeps, outputs):
-    """A method or option fb.simulate does not compile: the run of
-    `control.input_output_response`, with one warning."""
-    for name, value in (("substeps", substeps), ("outputs", outputs)):
-        if value is not None:
-            raise ValueError(f"{name}: not with solve_ivp_method "
-                             f"{kw['method']!r} (control."
-                             "input_output_response runs it)")
-    given = sorted(set(kw) - _RK45_OPTIONS - {"method"})
-    warnings.warn(
-        f"simulate: '{sys.name}': solve_ivp_method {kw['method']!r}"
-        + (f" with {given}" if given else "") + " is not compiled "
-        "(fb.simulate compiles fixed-step RK4 and RK45 with rtol, atol, "
-        "max_step, first_step); running control.input_output_response",
-        FlcBlocksWarning, stacklevel=3)
-    return ct.input_output_response(
-        sys, T, U, X0, params=params, ignore_errors=ignore_errors,
-        transpose=transpose, return_states=bool(return_states),
-        squeeze=squeeze, solve_ivp_kwargs=kw, evaluation_times=t_eval)
 
 
 def check_outputs(sys, outputs):
