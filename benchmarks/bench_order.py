@@ -77,7 +77,7 @@ def timed(fn, repeat=5):
 def row(kind, n, T, d):
     """Timings of one loop: (min, median, first-with-new-c seconds,
     compiled again?)."""
-    loop = fb.closed_loop(kind, model=model(n), dt=0.001)
+    loop = fb.sample(fb.closed_loop(kind, model(n)), 0.001)
     x0 = fb.initial_state(loop, 0.5)
 
     def run(params=None):

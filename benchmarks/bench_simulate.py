@@ -6,8 +6,8 @@ Run:  python benchmarks/bench_simulate.py            # the full table
       python benchmarks/bench_simulate.py --dropin   # the drop-in rows
       python benchmarks/bench_simulate.py --cold     # cold starts (~3 min)
 
-FLC-SLDO here is the BNDO with the linear filter (``derivative="filter"``,
-`SLDO`): the realization whose equations the floor, the hand-fused
+FLC-SLDO here is the BNDO with the linear filter (``front=
+differentiator()``, `sldo_loop`): the realization whose equations the floor, the hand-fused
 reference and the numpy right-hand side write out (the default observer
 has the same learner, the larger part of the work).
 
@@ -17,8 +17,8 @@ Rows, each checked for agreement before it is timed:
   here (``floor_run``), RK4 of the whole loop per 1 ms sample, d held;
 - the hand-fused reference (``hand_run``: the same equations, with the
   small per-step arrays a straightforward numba port allocates);
-- ``fb.simulate`` on ``closed_loop("flc-sldo", derivative="filter",
-  dt=0.001)``, 60 s: min and median of 5 runs (a median far above the min
+- ``fb.simulate`` on ``sample(closed_loop(controller("flc-sldo",
+  front=differentiator())), 0.001)``, 60 s: min and median of 5 runs (a median far above the min
   means page-fault spikes), its fused program and its tables (the two
   tiers, `flc_blocks.simulation.programs.Program`; equal outputs checked);
 - 60 s FLC-BNDO (the small loop; the JAX ``lax.scan`` RK4 port of the issue
@@ -99,7 +99,12 @@ from floors import (a_model, bndo_floor_run, floor_run,    # noqa: E402
 
 DT = 1e-3
 #: The FLC-SLDO realization the floor's equations are written for.
-SLDO = {"derivative": "filter"}
+def sldo_loop(noise=False):
+    """FLC-SLDO with the paper's filter front (the realization the floor
+    writes out), discretized at DT, with measurement noise if asked."""
+    return fb.sample(fb.closed_loop(fb.controller(
+        "flc-sldo", front=fb.differentiator()), sensor=fb.measurement_noise(2)
+        if noise else None), DT)
 I = J = 3                       # membership functions (the paper: 3, 3)
 
 
@@ -453,9 +458,9 @@ def child_cold():
     out = {}
     for key, noise in (("first", False), ("second", True)):
         wall, cpu = time.perf_counter(), time.process_time()
-        loop = fb.closed_loop("flc-sldo", **SLDO, dt=DT, noise=noise)
+        loop = sldo_loop(noise)
         U = np.vstack([d, np.zeros((2, T.size))]) if noise else d
-        fb.simulate(loop, T, U, fb.initial_state(loop))
+        fb.simulate(loop, T, U, fb.initial_state(loop, 1.0, 1.0))
         info = fb.program_info(loop)
         out[key] = {"wall": time.perf_counter() - wall,
                     "cpu": time.process_time() - cpu,
@@ -490,8 +495,8 @@ def child_memory(seconds, states):
     """Peak memory above the warmed interpreter's for one long run."""
     T = fb.paper_time(seconds, DT)
     d = fb.paper_disturbance(T % 60.0)
-    loop = fb.closed_loop("flc-sldo", **SLDO, dt=DT)
-    X0 = fb.initial_state(loop)
+    loop = sldo_loop()
+    X0 = fb.initial_state(loop, 1.0, 1.0)
     fb.simulate(loop, T[:1000], d[:1000], X0, return_states=states)
     # the compile's own peak hides the run's in ru_maxrss: trace instead
     tracemalloc.start()
@@ -509,12 +514,12 @@ def child_monte_carlo(runs):
     """A Monte Carlo reduced to a table: memory and throughput."""
     T = fb.paper_time(60.0, DT)
     d = fb.paper_disturbance(T)
-    clean = fb.simulate(fb.closed_loop("flc-sldo", **SLDO, dt=DT), T, d,
-                        fb.initial_state(fb.closed_loop("flc-sldo", **SLDO, dt=DT)))
+    clean = fb.simulate(sldo_loop(), T, d,
+                        fb.initial_state(sldo_loop()))
     power = np.array([np.mean(clean.outputs["x1"] ** 2),
                       np.mean(clean.outputs["x2"] ** 2)])
-    loop = fb.closed_loop("flc-sldo", **SLDO, noise=True, dt=DT)
-    X0 = fb.initial_state(loop)
+    loop = sldo_loop(True)
+    X0 = fb.initial_state(loop, 1.0, 1.0)
     make = MonteCarloInput(d, power)
     # the fused program for both (a batch of runs promotes it after 2 s)
     one, one_median, _ = timed(lambda: fb.simulate(loop, T, make(0), X0,
@@ -726,7 +731,7 @@ def dropin_rows(rows, notes, long_run, loop, T, d, X0, t_floor, m_floor,
     cont = fb.closed_loop("flc-sldo", **SLDO)
     cbndo = fb.closed_loop("flc-bndo")
     for name, sys_ in (("FLC-SLDO", cont), ("FLC-BNDO", cbndo)):
-        x0 = fb.initial_state(sys_)
+        x0 = fb.initial_state(sys_, 1.0, 1.0)
         ref = fb.simulate(sys_, T, d, x0, substeps=8).outputs["x1"]
         fixed = fb.simulate(sys_, T, d, x0, compile="fused")
         t_rk4, m_rk4, _ = timed(lambda: fb.simulate(sys_, T, d, x0,
@@ -818,8 +823,8 @@ def main():
 
     T = fb.paper_time(60.0, DT)
     d = fb.paper_disturbance(T)
-    loop = fb.closed_loop("flc-sldo", **SLDO, dt=DT)
-    X0 = fb.initial_state(loop)
+    loop = sldo_loop()
+    X0 = fb.initial_state(loop, 1.0, 1.0)
     P = loop.params
     hargs = (T, d, X0, P["k1"], P["k2"], P["l1"], P["eta"], P["wf"],
              P["zeta"], P["alpha"], P["sgn_delta"])
@@ -878,8 +883,8 @@ def main():
     rows.append(("60 s FLC-SLDO, fb.simulate, states kept (the default)",
                  t_st, m_st, f"{t_st / t_sim:.2f} x without"))
 
-    bndo = fb.closed_loop("flc-bndo", dt=DT)
-    Xb = fb.initial_state(bndo)
+    bndo = fb.sample(fb.closed_loop("flc-bndo"), DT)
+    Xb = fb.initial_state(bndo, 1.0, 1.0)
     for tier in ("fused", "tables"):
         fb.simulate(bndo, T, d, Xb, compile=tier)
         t_b, m_b, _ = timed(lambda: fb.simulate(bndo, T, d, Xb,
@@ -902,8 +907,8 @@ def main():
     # the plant (1) and the law (12) both evaluate a(x) (the compiled run
     # computes it once a stage, docs/simulation.md): with a cheap a(x),
     # what the rest of the program costs
-    cheap = fb.closed_loop("flc-bndo", dt=DT,
-                           model=fb.Model(a=cheap_a, b=unit_b))
+    cheap = fb.sample(fb.closed_loop(
+        "flc-bndo", fb.Model(a=cheap_a, b=unit_b)), DT)
     fb.simulate(cheap, T, d, Xb, compile="fused")
     t_bc, m_bc, _ = timed(lambda: fb.simulate(cheap, T, d, Xb,
                                               compile="fused"))

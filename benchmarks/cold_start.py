@@ -9,7 +9,7 @@ Run:  python benchmarks/cold_start.py simulate flc-sldo   # fb.simulate
       python benchmarks/cold_start.py aot-run KIND DIR    # its first run
 
 ``simulate KIND``: the first ``fb.simulate`` of 60 s
-``closed_loop(KIND, dt=0.001)`` (FLC-SLDO with ``derivative="filter"``,
+``sample(closed_loop(KIND), 0.001)`` (FLC-SLDO with its filter front,
 the realization the floor writes out), from the process's first line:
 imports (python-control's measured apart), build, compile, run.
 ``floor KIND``: the hand-written single numba function of the same
@@ -101,11 +101,11 @@ def simulate(kind):
     import flc_blocks as fb
     out["flc_blocks_import"] = time.perf_counter() - start
     start = time.perf_counter()
-    extra = {"derivative": "filter"} if kind == "flc-sldo" else {}
-    loop = fb.closed_loop(kind, **extra, dt=DT)
+    extra = {"front": fb.differentiator()} if kind == "flc-sldo" else {}
+    loop = fb.sample(fb.closed_loop(fb.controller(kind, **extra)), DT)
     T = fb.paper_time(60.0, DT)
     d = fb.paper_disturbance(T)
-    X0 = fb.initial_state(loop)
+    X0 = fb.initial_state(loop, 1.0, 1.0)
     out["build"] = time.perf_counter() - start
     start = time.perf_counter()
     r = fb.simulate(loop, T, d, X0)

@@ -42,7 +42,7 @@ if how == "continuous":
 elif hasattr(fb, "sample"):
     loop = fb.sample(fb.closed_loop(kind), 1e-3)
 else:
-    loop = fb.closed_loop(kind, dt=1e-3)
+    loop = fb.sample(fb.closed_loop(kind), 1e-3)
 x0 = fb.initial_state(loop, 1.0, 1.0)
 first = time.perf_counter()
 fb.simulate(loop, T, d, x0, compile="fused")

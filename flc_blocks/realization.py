@@ -69,7 +69,7 @@ from .parameters import check
 from .validation import check_dt, check_finite, check_params_dict, \
     deprecated
 
-__all__ = ["Kernel", "Block", "block", "as_block", "discretize",
+__all__ = ["Kernel", "Block", "Discrete", "block", "as_block", "discretize",
            "initial_state", "naming", "naming_keywords", "moved_to_params",
            "moved_to",
            "NAMING", "no_jit",
@@ -871,7 +871,7 @@ def discretize(sys, dt):
     -------
     control.NonlinearIOSystem
         With the names of inputs, outputs, states and parameters of ``sys``,
-        which it keeps as ``.continuous``.
+        which it keeps as ``.continuous`` (a `Discrete`).
 
     Examples
     --------
@@ -891,8 +891,28 @@ def discretize(sys, dt):
                     inputs=sys.input_labels, outputs=sys.output_labels,
                     states=sys.state_labels if sys.nstates else None,
                     name=sys.name, params=dict(sys.params), dt=dt)
+    dsys.__class__ = Discrete
     dsys.continuous = sys
     return picklable(dsys)
+
+
+class Discrete(ct.NonlinearIOSystem):
+    """The discrete realization `discretize` makes of a continuous system
+    (``continuous``): a `control.NonlinearIOSystem` stepping it by RK4.
+    Made by `discretize`, not by calling the class.
+
+    Examples
+    --------
+    >>> from flc_blocks import paper_model, plant
+    >>> p = discretize(plant(paper_model()), 0.01)
+    >>> isinstance(p, Discrete), p.continuous.name
+    (True, 'plant')
+    """
+
+    continuous = None
+
+    def __init__(self):
+        raise TypeError("Discrete: made by flc_blocks.discretize(sys, dt)")
 
 
 class _Rhs:

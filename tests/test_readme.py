@@ -25,7 +25,7 @@ def _blocks(path):
 
 #: pages whose examples still spell the 0.1 API, for the lead (each runs,
 #: then fails on the deprecated calls it made)
-OLD = {"simulation.md"}
+OLD = set()
 _OLD = pytest.mark.xfail(strict=True, raises=AssertionError,
                          reason="the page's examples use 0.1 spellings")
 

@@ -25,13 +25,19 @@ T_Q, D_Q = T[:2501], D[:2501]
 T_CALL, D_CALL = T[:501], D[:501]
 
 
+def _loop(kind, noisy):
+    """The paper's loop of ``kind``, with measurement noise if ``noisy``."""
+    return fb.closed_loop(kind, sensor=fb.measurement_noise(2)
+                          if noisy else None)
+
+
 @pytest.mark.parametrize("horizon", [
     "2.5 s", pytest.param("6 s", marks=pytest.mark.slow)])
 @pytest.mark.parametrize("kind, noisy", CONVENTIONAL)
 def test_discrete_loops_match_ct(kind, noisy, horizon):
     Th, Dh = (T_Q, D_Q) if horizon == "2.5 s" else (T, D)
-    loop = fb.closed_loop(kind, noise=noisy, dt=DT)
-    U, X0 = inputs(loop, Th, Dh, seed=1), fb.initial_state(loop)
+    loop = fb.sample(_loop(kind, noisy), DT)
+    U, X0 = inputs(loop, Th, Dh, seed=1), fb.initial_state(loop, 1.0, 1.0)
     ref = ct_simulate(loop, Th, U, x0=(1.0, 1.0))
     assert_discrete_equal(simulate(loop, Th, U, X0, return_x=True), ref)
     assert_discrete_equal(simulate(loop, Th, U, X0, compile=False), ref)
@@ -44,9 +50,9 @@ def test_continuous_loops_match_ct(kind, noisy):
     every sample make ct's RK45 step at each (minutes for 6 s), the first
     0.5 s: 500 noise samples, the scenario's other parts being checked
     without noise here and with it on the discrete loops."""
-    loop = fb.closed_loop(kind, noise=noisy)
+    loop = _loop(kind, noisy)
     T_, D_ = (T_CALL, D_CALL) if noisy else (T, D)
-    U, X0 = inputs(loop, T_, D_, seed=2), fb.initial_state(loop)
+    U, X0 = inputs(loop, T_, D_, seed=2), fb.initial_state(loop, 1.0, 1.0)
     ref = ct_simulate(loop, T_, U)
     fast = simulate(loop, T_, U, X0)
     # noise, interpolated linearly, has a kink at every sample: RK45 steps
@@ -63,8 +69,8 @@ def test_continuous_loops_match_ct(kind, noisy):
 def test_discrete_flc_sldo_matches_ct(noisy):
     """The SLDO is an interconnect discretized as one block, nested in the
     loop: one RK4 step of the whole observer per sample."""
-    loop = fb.closed_loop("flc-sldo", noise=noisy, dt=DT)
-    U, X0 = inputs(loop, T_SLD, D_SLD, seed=3), fb.initial_state(loop)
+    loop = fb.sample(_loop("flc-sldo", noisy), DT)
+    U, X0 = inputs(loop, T_SLD, D_SLD, seed=3), fb.initial_state(loop, 1.0, 1.0)
     ref = ct_simulate(loop, T_SLD, U)
     assert_discrete_equal(simulate(loop, T_SLD, U, X0, return_x=True), ref)
 
@@ -74,17 +80,18 @@ def test_continuous_flc_sldo_matches_ct():
     """The SLDO's fast loop (poles near -35 +- 357j, u peaks near 150 after
     the step) needs RK4 substeps: 4 per 1 ms sample."""
     loop = fb.closed_loop("flc-sldo")
-    X0 = fb.initial_state(loop)
+    X0 = fb.initial_state(loop, 1.0, 1.0)
     ref = ct_simulate(loop, T_SL, D_SL)
     assert_continuous_close(simulate(loop, T_SL, D_SL, X0, substeps=4),
                             ref)
 
 
 def test_type1_learner_discrete_matches_ct():
-    loop = fb.closed_loop("flc-sldo", type2=False, dt=DT)
+    loop = fb.sample(fb.closed_loop(fb.controller(
+        "flc-sldo", learner=fb.t2nfs(type2=False))), DT)
     ref = ct_simulate(loop, T_SLD, D_SLD)
     assert_discrete_equal(
-        simulate(loop, T_SLD, D_SLD, fb.initial_state(loop),
+        simulate(loop, T_SLD, D_SLD, fb.initial_state(loop, 1.0, 1.0),
                  return_states=True), ref)
 
 
@@ -93,7 +100,7 @@ def test_rk4_beats_the_reference_tolerance():
     """Against solve_ivp at rtol 1e-11, atol 1e-13, max_step 1e-3, RK4 at
     1 ms is within 1e-8 on FLC-BNDO: the 2e-5 bound above is ct's error."""
     loop = fb.closed_loop("flc-bndo")
-    X0 = fb.initial_state(loop)
+    X0 = fb.initial_state(loop, 1.0, 1.0)
     ref = ct.input_output_response(
         loop, T, D, X0, solve_ivp_kwargs={"rtol": 1e-11, "atol": 1e-13,
                                           "max_step": 1e-3})
@@ -154,14 +161,14 @@ def test_nested_interconnect_discretized_as_one_block():
                      ["oc.x2", "plant.x2"]],
         inplist=["plant.d"], inputs="d", outlist=["plant.x1", "oc.dhat"],
         outputs=["x1", "dhat"], name="nested")
-    X0 = fb.initial_state(loop)
+    X0 = fb.initial_state(loop, 1.0, 1.0)
     ref = ct.input_output_response(loop, T_Q, D_Q, X0)
     assert_discrete_equal(simulate(loop, T_Q, D_Q, X0, return_x=True), ref)
 
 
 def test_response_has_ct_names_and_shapes():
-    loop = fb.closed_loop("flc-bndo", noise=True, dt=DT)
-    U, X0 = inputs(loop, T_CALL, D_CALL), fb.initial_state(loop)
+    loop = fb.sample(fb.closed_loop("flc-bndo", sensor=fb.measurement_noise(2)), DT)
+    U, X0 = inputs(loop, T_CALL, D_CALL), fb.initial_state(loop, 1.0, 1.0)
     ref = ct.input_output_response(loop, T_CALL, U, X0)
     r = simulate(loop, T_CALL, U, X0, return_states=True)
     assert isinstance(r, ct.TimeResponseData)
@@ -194,8 +201,8 @@ def test_response_has_ct_names_and_shapes():
 @pytest.mark.parametrize("kind, options", [
     ("flc-bndo", dict),
     ("flc-sldo", dict),                                 # T2NFS, hodo
-    ("flc-sldo", lambda: {"derivative": fb.levant_differentiator()}),
-    ("flc-sldo", lambda: {"learner": fb.consequent_learner(0.03)})],
+    ("flc-sldo", lambda: {"front": fb.levant_differentiator()}),
+    ("flc-sldo", lambda: {"learner": fb.consequent_learner()})],
     ids=["flc-bndo", "flc-sldo", "levant", "consequent"])
 def test_steps_allocate_nothing(kind, options, tier):
     """A compiled step allocates nothing: numba's own count of heap
@@ -204,8 +211,8 @@ def test_steps_allocate_nothing(kind, options, tier):
     with the number of steps (the learners' memberships live on the stack,
     `flc_blocks.realization.scratch`)."""
     nrt = pytest.importorskip("numba.core.runtime._nrt_python")
-    loop = fb.closed_loop(kind, dt=DT, **options())
-    X0 = fb.initial_state(loop)
+    loop = fb.sample(fb.closed_loop(fb.controller(kind, **options())), DT)
+    X0 = fb.initial_state(loop, 1.0, 1.0)
 
     def allocations(n):
         simulate(loop, T[:n], D[:n], X0, compile=tier)          # compiled
@@ -250,11 +257,11 @@ def test_run_arrays_on_the_stack_or_the_heap(monkeypatch):
     runs = {}
     for where, limit in (("stack", codegen.STACK_FLOATS), ("heap", 0)):
         monkeypatch.setattr(codegen, "STACK_FLOATS", limit)
-        loop = fb.closed_loop("flc-bndo", dt=DT)   # its program generated
+        loop = fb.sample(fb.closed_loop("flc-bndo"), DT)   # its program generated
         source = fb.program_info(loop, compile="fused")["source"]
         assert ("_scratch(" in source) == (where == "stack")
         assert ("np.empty(" in source) == (where == "heap")
-        runs[where] = simulate(loop, T_Q, D_Q, fb.initial_state(loop),
+        runs[where] = simulate(loop, T_Q, D_Q, fb.initial_state(loop, 1.0, 1.0),
                                compile="fused").outputs
     np.testing.assert_array_equal(runs["stack"], runs["heap"])
 
@@ -272,14 +279,14 @@ def test_non_finite_state_raises_with_time_and_name(compile):
 def test_kernel_fault_raises_with_time(compile):
     """The FLC law raises where b(x) vanishes (here at x1 = 0.5)."""
     model = fb.Model(a=lambda x1, x2: -x1, b=lambda x1, x2: x1 - 0.5)
-    loop = fb.closed_loop("flc", model=model, dt=DT)
+    loop = fb.sample(fb.closed_loop("flc", model), DT)
     with pytest.raises(FloatingPointError, match=r"t = 0 s.*b\(x\) vanishes"):
         simulate(loop, T, 0.0, [0.5, 0.0], compile=compile)
 
 
 def test_bad_arguments_are_named():
-    loop = fb.closed_loop("flc", dt=DT)
-    X0 = fb.initial_state(loop)
+    loop = fb.sample(fb.closed_loop("flc"), DT)
+    X0 = fb.initial_state(loop, 1.0, 1.0)
     with pytest.raises(ValueError, match="substeps"):
         simulate(loop, T, 0.0, X0, substeps=2)
     with pytest.raises(ValueError, match="substeps"):
@@ -327,8 +334,8 @@ def test_called_as_input_output_response():
     """Positional and keyword calls of ct.input_output_response give ct's
     answer (discrete loop: to 1e-12): timepts/inputs/initial_state by
     name, T/U/X0 and return_x aliases, params by position."""
-    loop = fb.closed_loop("flc-bndo", dt=DT)
-    X0 = fb.initial_state(loop)
+    loop = fb.sample(fb.closed_loop("flc-bndo"), DT)
+    X0 = fb.initial_state(loop, 1.0, 1.0)
     p = {"k1": 4.0}
     ref = ct.input_output_response(loop, T_CALL, D_CALL, X0, p, return_x=True)
     calls = [
@@ -350,7 +357,7 @@ def test_called_as_input_output_response():
 def test_list_initial_state_and_short_state_warning():
     """[[1, 1], -5] is flattened and padded as ct does, and a short state
     whose last value is not zero warns as ct warns."""
-    loop = fb.closed_loop("flc-i", dt=DT)           # states x1, x2, z
+    loop = fb.sample(fb.closed_loop("flc-i"), DT)           # states x1, x2, z
     with pytest.warns(UserWarning, match="X0 too short"):
         ref = ct.input_output_response(loop, T_CALL, D_CALL, [[1, 1]],
                                        return_x=True)
@@ -374,7 +381,7 @@ def test_evaluation_times():
     grid or between samples, where the integration grid is refined);
     discrete, the grid ct steps on."""
     loop = fb.closed_loop("flc")
-    X0 = fb.initial_state(loop)
+    X0 = fb.initial_state(loop, 1.0, 1.0)
     full = simulate(loop, T, D, X0)
     te = T[::500]
     r = simulate(loop, T, D, X0, t_eval=te)
@@ -389,7 +396,7 @@ def test_evaluation_times():
     np.testing.assert_allclose(r.outputs, ref.outputs, rtol=0, atol=1e-7)
     np.testing.assert_allclose(r.inputs, ref.inputs, rtol=0, atol=1e-15)
     # discrete: stepped on t_eval, inputs read from (T, U)
-    dloop = fb.closed_loop("flc", dt=DT)
+    dloop = fb.sample(fb.closed_loop("flc"), DT)
     te = T[:2000]
     ref = ct.input_output_response(dloop, T, D, X0, t_eval=te)
     r = simulate(dloop, T, D, X0, t_eval=te)

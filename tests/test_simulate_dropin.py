@@ -33,8 +33,8 @@ def both(loop, T, U, X0, **kw):
 
 
 def test_states_kept_as_python_control_keeps_them():
-    loop = fb.closed_loop("flc-bndo", dt=DT)
-    X0 = fb.initial_state(loop)
+    loop = fb.sample(fb.closed_loop("flc-bndo"), DT)
+    X0 = fb.initial_state(loop, 1.0, 1.0)
     ref, r = both(loop, T_S, D_S, X0)
     assert r.nstates == ref.nstates == loop.nstates
     assert r.state_labels == ref.state_labels
@@ -63,8 +63,8 @@ def test_a_system_without_states_has_none():
 
 
 def test_combined_responses_keep_states():
-    loop = fb.closed_loop("flc", dt=DT)
-    X0 = fb.initial_state(loop)
+    loop = fb.sample(fb.closed_loop("flc"), DT)
+    X0 = fb.initial_state(loop, 1.0, 1.0)
     refs = [ct.input_output_response(loop, T_S, s * D_S, X0)
             for s in (1.0, 2.0)]
     mine = [simulate(loop, T_S, s * D_S, X0) for s in (1.0, 2.0)]
@@ -74,8 +74,8 @@ def test_combined_responses_keep_states():
 
 
 def test_lean_runs_ask_for_it():
-    loop = fb.closed_loop("flc-bndo", dt=DT)
-    X0 = fb.initial_state(loop)
+    loop = fb.sample(fb.closed_loop("flc-bndo"), DT)
+    X0 = fb.initial_state(loop, 1.0, 1.0)
     full = simulate(loop, T_S, D_S, X0)
     lean = simulate(loop, T_S, D_S, X0, return_states=False)
     assert lean.x is None and lean.nstates == 0
@@ -139,7 +139,7 @@ def test_the_toolboxs_own_diagrams_do_not_warn(kind):
 
 
 def test_a_list_of_systems_gives_a_response_list():
-    loops = [fb.closed_loop("flc", dt=DT), fb.closed_loop("flc-bndo", dt=DT)]
+    loops = [fb.sample(fb.closed_loop("flc"), DT), fb.sample(fb.closed_loop("flc-bndo"), DT)]
     X0 = 0.5                # every state of each loop, as ct reads it
     refs = ct.input_output_response(loops, T_S, D_S, X0)
     mine = simulate(loops, T_S, D_S, X0)
@@ -167,7 +167,7 @@ def test_coarse_grid_matches_a_tight_python_control_run(T):
     acceptance asks for 1e-3; measured 1.7e-6 and 8.6e-7 (the step chosen
     from the fastest mode, |lambda| = 5: h = 0.05 s)."""
     loop = fb.closed_loop("flc-bndo")
-    X0 = fb.initial_state(loop)
+    X0 = fb.initial_state(loop, 1.0, 1.0)
     d = np.full(T.size, 0.5)
     ref = ct.input_output_response(loop, T, d, X0, solve_ivp_kwargs=TIGHT)
     with warnings.catch_warnings():
@@ -188,7 +188,7 @@ def test_coarse_grid_matches_a_tight_python_control_run(T):
 
 def test_batch_runs_choose_the_step_as_simulate_does():
     loop = fb.closed_loop("flc-bndo")
-    X0 = fb.initial_state(loop)
+    X0 = fb.initial_state(loop, 1.0, 1.0)
     T = np.linspace(0, 10, 21)
     Us = [np.full(T.size, 0.5), np.full(T.size, 0.25)]
     runs = fb.simulate_batch(loop, T, Us, X0, compile=False)
@@ -203,7 +203,7 @@ def test_batch_runs_choose_the_step_as_simulate_does():
 
 def test_a_forced_step_that_is_wrong_says_so():
     loop = fb.closed_loop("flc-bndo")
-    X0 = fb.initial_state(loop)
+    X0 = fb.initial_state(loop, 1.0, 1.0)
     T = np.linspace(0, 10, 21)
     d = np.full(T.size, 0.5)
     with pytest.warns(fb.FlcBlocksWarning, match=r"inaccurate.*\|lambda\| "
@@ -222,10 +222,10 @@ def test_the_paper_grid_is_stepped_on_its_own_points():
     """At 1 ms the default step is the grid's, bit for bit, and no
     linearization is made (nothing warns, even a loop whose filter modes
     would ask for a finer step on a coarse grid)."""
-    loop = fb.closed_loop("flc-sldo", derivative="filter")
+    loop = fb.closed_loop("flc-sldo")
     T = fb.paper_time(0.3, DT)
     d = fb.step(T, 0.1, 0.5)
-    X0 = fb.initial_state(loop)
+    X0 = fb.initial_state(loop, 1.0, 1.0)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         default = simulate(loop, T, d, X0, compile=False)
@@ -252,7 +252,7 @@ def test_scipys_methods_as_python_control_runs_them():
     solver on the same equations, against python-control with the same
     options on the paper's FLC-BNDO loop, within `bound`."""
     loop = fb.closed_loop("flc-bndo")
-    X0 = fb.initial_state(loop)
+    X0 = fb.initial_state(loop, 1.0, 1.0)
     T = fb.paper_time(6.0, 0.01)
     d = fb.step(T, 2.0, 0.5)
     for method, kw in (("RK45", {"rtol": 1e-6, "atol": 1e-9}),
@@ -294,8 +294,8 @@ def test_rk45_on_the_sldo_against_solve_ivp():
     10 % (the learner's switching makes the step sequences part where a
     rounding difference turns a decision)."""
     from scipy.integrate import solve_ivp
-    loop = fb.closed_loop("flc-sldo", derivative="filter")
-    X0 = fb.initial_state(loop)
+    loop = fb.closed_loop("flc-sldo")
+    X0 = fb.initial_state(loop, 1.0, 1.0)
     T = fb.paper_time(1.0, 0.01)
     d = fb.step(T, 0.5, 0.5)
     kw = {"rtol": 1e-6, "atol": 1e-9}

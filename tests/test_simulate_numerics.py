@@ -40,7 +40,7 @@ def _run(sys_, T, U, x0, **kw):
 
 
 def _motor_plant():
-    return fb.plant(fb.dc_motor().model())
+    return fb.plant(fb.dc_motor())
 
 
 @pytest.mark.parametrize("dt, t_end", [(1e-3, 0.05), (1e-5, 0.003)])
@@ -76,12 +76,13 @@ def _motor_loop(kind):
     """The plants study's loop (flc_blocks/reproduce/plants.py): the
     design at bandwidth 250 rad/s, the actuator limit in the loop, the
     designs fed the applied input."""
-    from flc_blocks.reproduce.plants import design, _scales, _setups
+    from flc_blocks.reproduce.plants import design, plant_loop, scales, \
+        setups
     motor = fb.dc_motor()
-    model, setup = motor.model(), _setups()["dc_motor"]
+    setup = setups()["dc_motor"]
     real = {"actuator": motor.u_max, "applied_u": True}
-    loop = fb.closed_loop(kind, model=model, **real)
-    params = design(kind, model, setup.bandwidth, _scales(motor, setup),
+    loop = plant_loop(kind, motor, **real)
+    params = design(kind, motor, setup.bandwidth, scales(motor, setup),
                     **real)
     return motor, loop, params
 
@@ -165,7 +166,7 @@ def test_a_plant_numba_cannot_compile_runs_as_python(name, names):
     the function, then the plain-Python run, equal to compile=False."""
     a = globals()[name]
     model = fb.Model(a=a, b=lambda x1, x2: 1.0)
-    loop = fb.closed_loop("flc-bndo", model=model)
+    loop = fb.closed_loop("flc-bndo", model)
     T = fb.paper_time(0.5, 0.001)
     x0 = fb.initial_state(loop, 1.0, 1.0)
     resp, said = _run(loop, T, 0.5, x0)

@@ -13,8 +13,8 @@ from flc_blocks.simulation import simulate, simulate_batch
 from conftest import DT, T, D, inputs
 
 def test_batch_equals_single_runs():
-    loop = fb.closed_loop("flc-bndo", noise=True, dt=DT)
-    X0 = fb.initial_state(loop)
+    loop = fb.sample(fb.closed_loop("flc-bndo", sensor=fb.measurement_noise(2)), DT)
+    X0 = fb.initial_state(loop, 1.0, 1.0)
     Us = [inputs(loop, T, D, seed) for seed in range(3)]
     params = [{"k1": 3.0}, {"k1": 4.0}, {"l1": 7.0}]
     runs = simulate_batch(loop, T, Us, X0, params, keep_states=True)
@@ -44,8 +44,8 @@ def test_batch_equals_single_runs():
 def test_batch_with_an_executor():
     """Any concurrent.futures executor takes the chunks (a Dask Client
     works the same way); the Python fallback gives the same numbers."""
-    loop = fb.closed_loop("flc", noise=True, dt=DT)
-    X0 = fb.initial_state(loop)
+    loop = fb.sample(fb.closed_loop("flc", sensor=fb.measurement_noise(2)), DT)
+    X0 = fb.initial_state(loop, 1.0, 1.0)
     Us = [inputs(loop, T, D, seed) for seed in range(5)]
     inline = simulate_batch(loop, T, Us, X0)
     with ThreadPoolExecutor(2) as pool:
@@ -88,8 +88,8 @@ def expected_row(r, d):
 
 
 def test_outputs_selection_and_reduction_table():
-    loop = fb.closed_loop("flc-bndo", noise=True, dt=DT)
-    X0 = fb.initial_state(loop)
+    loop = fb.sample(fb.closed_loop("flc-bndo", sensor=fb.measurement_noise(2)), DT)
+    X0 = fb.initial_state(loop, 1.0, 1.0)
     n = 5
     full = simulate_batch(loop, T, noisy_input, X0, nruns=n)
     kept = simulate_batch(loop, T, noisy_input, X0, nruns=n,
@@ -118,8 +118,8 @@ def test_outputs_selection_and_reduction_table():
 
 
 def test_streaming_yields_every_run_once():
-    loop = fb.closed_loop("flc", noise=True, dt=DT)
-    X0 = fb.initial_state(loop)
+    loop = fb.sample(fb.closed_loop("flc", sensor=fb.measurement_noise(2)), DT)
+    X0 = fb.initial_state(loop, 1.0, 1.0)
     ref = simulate_batch(loop, T, noisy_input, X0, nruns=6,
                          reduce={"p": ("peak", "x1")})
     seen = {}
@@ -152,8 +152,8 @@ def test_failed_runs_in_a_table():
 
 
 def test_bad_batch_arguments_are_named():
-    loop = fb.closed_loop("flc", dt=DT)
-    X0 = fb.initial_state(loop)
+    loop = fb.sample(fb.closed_loop("flc"), DT)
+    X0 = fb.initial_state(loop, 1.0, 1.0)
     with pytest.raises(ValueError, match="Us"):
         simulate_batch(loop, T, [], X0)
     with pytest.raises(ValueError, match="params: 2 runs"):
@@ -177,8 +177,8 @@ def test_process_pool_equals_in_process():
     summaries are pickled to the workers, which compile their program (or
     load it from the disk cache); the numbers are identical.  Needs
     picklable blocks (kernels whose make is a module-level function)."""
-    loop = fb.closed_loop("flc-bndo", noise=True, dt=DT)
-    X0 = fb.initial_state(loop)
+    loop = fb.sample(fb.closed_loop("flc-bndo", sensor=fb.measurement_noise(2)), DT)
+    X0 = fb.initial_state(loop, 1.0, 1.0)
     inline = simulate_batch(loop, T, noisy_input, X0, nruns=4,
                             reduce=SUMMARY)
     runs = simulate_batch(loop, T, noisy_input, X0, nruns=4)

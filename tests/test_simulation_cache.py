@@ -19,8 +19,8 @@ from flc_blocks.simulation.codegen import generate
 from conftest import DT, T, D, assert_discrete_equal
 
 def test_params_merged_as_ct_and_not_compiled_in():
-    loop = fb.closed_loop("flc-bndo", dt=DT)
-    X0 = fb.initial_state(loop)
+    loop = fb.sample(fb.closed_loop("flc-bndo"), DT)
+    X0 = fb.initial_state(loop, 1.0, 1.0)
     simulate(loop, T, D, X0)
     known = len(programs.PROGRAMS)
     params = {"k1": 4.0, "k2": 6.0, "l1": 8.0}
@@ -31,7 +31,7 @@ def test_params_merged_as_ct_and_not_compiled_in():
     assert_discrete_equal(r, ref)
     assert r.params == params
     # a rebuilt loop with the same structure reuses the program
-    again = fb.closed_loop("flc-bndo", dt=DT, k1=2.0)
+    again = fb.sample(fb.closed_loop("flc-bndo", params={"k1": 2.0}), DT)
     simulate(again, T, D, X0)
     assert len(programs.PROGRAMS) == known
     assert program_info(again)["fingerprint"] == \
@@ -44,7 +44,7 @@ def test_disk_cache_loads_instead_of_compiling(tmp_path, monkeypatch):
     """The fused program; the table tier's kernels and interpreter are
     shared by every program (test_simulation_tables)."""
     monkeypatch.setenv("FLC_BLOCKS_CACHE", str(tmp_path))
-    loop = fb.closed_loop("flc", dt=DT)
+    loop = fb.sample(fb.closed_loop("flc"), DT)
     monkeypatch.setattr(programs, "PROGRAMS", {}); programs.forget(loop)
     first = program_info(loop, compile="fused")
     assert first["origin"] == "compiled"
@@ -91,9 +91,9 @@ def test_a_damaged_source_in_the_cache_is_replaced(tmp_path, monkeypatch):
     (cut short, overwritten) is written again before it is imported."""
     monkeypatch.setenv("FLC_BLOCKS_CACHE", str(tmp_path))
     monkeypatch.setattr(programs, "PROGRAMS", {})
-    loop = fb.closed_loop("flc", dt=DT)
+    loop = fb.sample(fb.closed_loop("flc"), DT)
     programs.forget(loop)
-    X0 = fb.initial_state(loop)
+    X0 = fb.initial_state(loop, 1.0, 1.0)
     first = simulate(loop, T, D, X0, compile="fused").outputs
     path, = tmp_path.glob("fused_*.py")
     source = path.read_text()
@@ -109,8 +109,8 @@ def test_unwritable_cache_compiles_in_memory(tmp_path, monkeypatch):
     """Where the cache folder cannot be made (here under a file), the
     helpers, kernels and program are compiled in memory, nothing is
     written, and the numbers are those of the program kept on disk."""
-    loop = fb.closed_loop("flc-bndo", dt=DT)
-    X0 = fb.initial_state(loop)
+    loop = fb.sample(fb.closed_loop("flc-bndo"), DT)
+    X0 = fb.initial_state(loop, 1.0, 1.0)
     kept = simulate(loop, T, D, X0, compile="fused").outputs
     (tmp_path / "file").write_text("")
     monkeypatch.setenv("FLC_BLOCKS_CACHE", str(tmp_path / "file" / "cache"))
@@ -133,8 +133,8 @@ def test_programs_share_compiled_kernels(tmp_path, monkeypatch):
     monkeypatch.setenv("FLC_BLOCKS_CACHE", str(tmp_path))
     monkeypatch.setattr(cache, "_KERNELS", {})
     monkeypatch.setattr(programs, "PROGRAMS", {})
-    clean = fb.closed_loop("flc-bndo", dt=DT)
-    noisy = fb.closed_loop("flc-bndo", dt=DT, noise=True)
+    clean = fb.sample(fb.closed_loop("flc-bndo"), DT)
+    noisy = fb.sample(fb.closed_loop("flc-bndo", sensor=fb.measurement_noise(2)), DT)
     for loop in (clean, noisy):
         programs.forget(loop)
         program_info(loop)
@@ -170,7 +170,7 @@ def test_kernel_raising_run_time_values_is_inlined(tier, tmp_path,
     monkeypatch.setattr(cache, "_KERNELS", {})
     monkeypatch.setattr(programs, "PROGRAMS", {})
     model = fb.Model(a=lambda x1, x2: -x1, b=lambda x1, x2: x1 - 0.5)
-    loop = fb.closed_loop("flc", model=model, dt=DT)
+    loop = fb.sample(fb.closed_loop("flc", model), DT)
     with pytest.raises(FloatingPointError, match=r"t = 0 s.*b\(x\) vanishes"
                        r".*x1, x2, b =', 0\.5, 0\.0, 0\.0\)"):
         simulate(loop, T[:10], 0.0, [0.5, 0.0], compile=tier)
@@ -249,7 +249,7 @@ def test_numba_is_its_own_after_import_and_runs(tmp_path):
         "own, table = InlineWorker.inline_ir, dict(ir_utils."
         "visit_vars_extensions)\n"
         "import flc_blocks as fb\n"
-        "loop = fb.closed_loop('flc-bndo', dt=0.001)\n"
+        "loop = fb.sample(fb.closed_loop('flc-bndo'), 0.001)\n"
         "T = fb.paper_time(0.1, 0.001)\n"
         "for tier in ('fused', 'tables'):\n"
         "    fb.simulate(loop, T, 0.0, fb.initial_state(loop, 1.0, 1.0),\n"
@@ -348,8 +348,8 @@ def test_generated_loop_allocates_only_before_the_first_step():
     loop; the passes, the loop and its steps allocate nothing (nested
     discretizations use scratch space), so no per-step allocation remains
     in the generated source."""
-    for loop in (fb.closed_loop("flc-sldo", dt=DT),
-                 fb.closed_loop("flc-sldo", dt=DT, sampled=True),
+    for loop in (fb.sample(fb.closed_loop("flc-sldo"), DT),
+                 fb.sample(fb.closed_loop("flc-sldo"), DT, per_block=True),
                  fb.closed_loop("flc-bndo")):
         source = program_info(loop, compile=False)["source"]
         glue, entry = source.split("def run(")
@@ -363,7 +363,7 @@ def test_generated_loop_allocates_only_before_the_first_step():
 def test_cold_process_compiles_then_loads(tmp_path):
     """A fresh process with an empty cache compiles; the next loads."""
     code = ("import flc_blocks as fb; "
-            "print(fb.program_info(fb.closed_loop('flc', dt=0.001))"
+            "print(fb.program_info(fb.sample(fb.closed_loop('flc'), 0.001))"
             "['origin'])")
     env = dict(os.environ, FLC_BLOCKS_CACHE=str(tmp_path))
     out = [subprocess.run([sys.executable, "-c", code], env=env,

@@ -51,7 +51,7 @@ def test_fused_pass_calls_both_only_with_known_inputs():
     """The learner (inputs all before it) is evaluated by `both`, once per
     pass, and has no separate update; a kernel without `both` keeps
     output and update."""
-    source = program_info(fb.closed_loop("flc-sldo", dt=DT),
+    source = program_info(fb.sample(fb.closed_loop("flc-sldo"), DT),
                               compile=False)["source"]
     calls = [line for line in source.splitlines() if "_both(" in line]
     assert len(calls) == 1

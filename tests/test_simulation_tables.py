@@ -47,7 +47,7 @@ def discrete_loop():
 
 def cases():
     """(system, inputs, options): every mode of the run loop."""
-    noisy = fb.closed_loop("flc-i", noise=True)
+    noisy = fb.closed_loop("flc-i", sensor=fb.measurement_noise(2))
     U = np.vstack([D, 0.01 * np.sin(40 * T), 0.02 * np.cos(30 * T)])
     static = ct.interconnect(
         [fb.flc(fb.paper_model(), name="ctrl")], inplist=["ctrl.x1",
@@ -59,9 +59,9 @@ def cases():
         ("ode-substeps-zoh", fb.closed_loop("flc-bndo"), D,
          {"substeps": 2, "input_hold": "zoh"}),
         ("ode-noise", noisy, U, {}),
-        ("rk4-sldo", fb.closed_loop("flc-sldo", dt=DT), D, {}),
-        ("rk4-sldo-filter", fb.closed_loop("flc-sldo", dt=DT,
-                                           derivative="filter"), D, {}),
+        ("rk4-sldo", fb.sample(fb.closed_loop("flc-sldo"), DT), D, {}),
+        ("rk4-sldo-filter", fb.sample(fb.closed_loop(fb.controller(
+            "flc-sldo", front=fb.differentiator())), DT), D, {}),
         ("ode-affine", lag_loop(), D, {}),
         ("map-affine", discrete_loop(), D, {}),
         ("static", static, np.vstack([np.sin(T), np.cos(T)]), {}),
@@ -72,7 +72,7 @@ def cases():
                          ids=[c[0] for c in cases()])
 def test_tables_equal_the_fused_program_bit_for_bit(name, sys, U, options):
     X0 = [1.0, 1.0, 0.0] if name == "ode-affine" else [0.3, -0.2, 0.1] \
-        if name == "map-affine" else fb.initial_state(sys) if sys.nstates \
+        if name == "map-affine" else fb.initial_state(sys, 1.0, 1.0) if sys.nstates \
         else 0.0
     assert programs.program(sys, True).program.table is not None
     runs = {tier: simulate(sys, T, U, X0, return_states=True,
@@ -88,7 +88,7 @@ def test_tables_equal_the_fused_program_bit_for_bit(name, sys, U, options):
 
 
 def test_nested_discretization_and_foreign_leaves_run_fused():
-    sampled = fb.closed_loop("flc", dt=DT, sampled=True)
+    sampled = fb.sample(fb.closed_loop("flc"), DT, per_block=True)
     assert programs.program(sampled, True).program.table is None
     assert program_info(sampled, compile="tables")["tier"] == "fused"
 
@@ -97,7 +97,7 @@ def test_kernel_fault_raises_from_tables():
     """The FLC law raises where b(x) vanishes (at x1 = 0.5), through the
     interpreter's call of the kernel."""
     model = fb.Model(a=lambda x1, x2: -x1, b=lambda x1, x2: x1 - 0.5)
-    loop = fb.closed_loop("flc", model=model, dt=DT)
+    loop = fb.sample(fb.closed_loop("flc", model), DT)
     with pytest.raises(FloatingPointError, match=r"t = 0 s.*b\(x\) vanishes"):
         simulate(loop, T, 0.0, [0.5, 0.0], compile="tables")
     unstable = ct.ss(800.0, 1.0, 1.0, 0.0, inputs="w", outputs="y",
@@ -126,13 +126,13 @@ def test_the_tier_rule(tmp_path, monkeypatch):
     and then runs fused in this process and, from the disk cache, in the
     next."""
     monkeypatch.setenv("FLC_BLOCKS_CACHE", str(tmp_path))
-    loop = fb.closed_loop("flc-bndo", dt=DT)
-    X0 = fb.initial_state(loop)
+    loop = fb.sample(fb.closed_loop("flc-bndo"), DT)
+    X0 = fb.initial_state(loop, 1.0, 1.0)
     _new_process(monkeypatch, loop)
     assert not cache.interpreter_ready()
     assert program_info(loop)["tier"] == "fused"
     assert programs.COMPILED == [1]
-    other = fb.closed_loop("flc-i", dt=DT)                # not on disk
+    other = fb.sample(fb.closed_loop("flc-i"), DT)                # not on disk
     assert program_info(other)["tier"] == "tables"
     assert list(tmp_path.glob("tables_*.ready"))
     _new_process(monkeypatch, other)
@@ -153,7 +153,7 @@ def test_tables_cover_the_schedule():
     operation; the sums' coefficients are the wiring's non-zeros."""
     from flc_blocks.simulation.codegen import generate
     from flc_blocks.simulation.flatten import schedule
-    loop = fb.closed_loop("flc-sldo", dt=DT)
+    loop = fb.sample(fb.closed_loop("flc-sldo"), DT)
     _, _, flat, _ = generate(loop)
     plan, _ = schedule(flat)
     tab = tables.tables(flat, plan)
@@ -166,7 +166,7 @@ def test_tables_cover_the_schedule():
 
 
 def test_bad_compile_argument_is_named():
-    loop = fb.closed_loop("flc", dt=DT)
+    loop = fb.sample(fb.closed_loop("flc"), DT)
     with pytest.raises(TypeError, match="compile: expected True, False, "
                                         "None, 'tables' or 'fused'"):
         simulate(loop, T, 0.0, [1, 1], compile="fast")

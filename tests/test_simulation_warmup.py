@@ -18,7 +18,7 @@ def test_warmup_puts_the_fused_program_on_disk(tmp_path, monkeypatch):
     before and after its compile."""
     monkeypatch.setenv("FLC_BLOCKS_CACHE", str(tmp_path))
     monkeypatch.setattr(programs, "PROGRAMS", {})
-    loop = fb.closed_loop("flc", dt=DT)
+    loop = fb.sample(fb.closed_loop("flc"), DT)
     programs.forget(loop)
     lines = []
     done = warmup([loop, loop], tables=False, report=lines.append)

@@ -114,9 +114,9 @@ def simulate_batch(sys, T, Us, X0s=0., params=None, *, substeps=None,
     A sweep of k1 on the discrete FLC loop:
 
     >>> import numpy as np, flc_blocks as fb
-    >>> loop = fb.closed_loop("flc", dt=0.001)
+    >>> loop = fb.sample(fb.closed_loop("flc"), 0.001)
     >>> T = fb.paper_time(1.0, 0.001)
-    >>> runs = simulate_batch(loop, T, [0.0] * 3, fb.initial_state(loop),
+    >>> runs = simulate_batch(loop, T, [0.0] * 3, fb.initial_state(loop, 1.0, 1.0),
     ...                       [{"k1": k} for k in (2.0, 3.0, 4.0)],
     ...                       compile=False)
     >>> [round(float(r.outputs["x1"][-1]), 4) for r in runs]
@@ -125,7 +125,7 @@ def simulate_batch(sys, T, Us, X0s=0., params=None, *, substeps=None,
     The same sweep as a table of summaries:
 
     >>> table = simulate_batch(
-    ...     loop, T, [0.0] * 3, fb.initial_state(loop),
+    ...     loop, T, [0.0] * 3, fb.initial_state(loop, 1.0, 1.0),
     ...     [{"k1": k} for k in (2.0, 3.0, 4.0)], compile=False,
     ...     reduce={"x1_end": ("final", "x1"), "u_peak": ("peak", "u")})
     >>> table["x1_end"].round(4).tolist()

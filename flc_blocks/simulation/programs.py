@@ -435,7 +435,7 @@ def program_info(sys, compile=None):
     Examples
     --------
     >>> import flc_blocks as fb
-    >>> info = fb.program_info(fb.closed_loop("flc", dt=0.001),
+    >>> info = fb.program_info(fb.sample(fb.closed_loop("flc"), 0.001),
     ...                        compile=False)
     >>> info["tier"], "def run(" in info["source"]
     ('python', True)

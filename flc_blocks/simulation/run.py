@@ -136,9 +136,9 @@ def simulate(sys, timepts=None, inputs=0., initial_state=0., params=None,
     Examples
     --------
     >>> import flc_blocks as fb
-    >>> loop = fb.closed_loop("flc", dt=0.001)
+    >>> loop = fb.sample(fb.closed_loop("flc"), 0.001)
     >>> T = fb.paper_time(1.0, 0.001)
-    >>> resp = simulate(loop, T, 0.0, fb.initial_state(loop), compile=False)
+    >>> resp = simulate(loop, T, 0.0, fb.initial_state(loop, 1.0, 1.0), compile=False)
     >>> round(float(resp.outputs["x1"][-1]), 6)
     0.726001
 

@@ -44,7 +44,7 @@ def warmup(systems, tables=True, report=None):
     --------
     >>> import flc_blocks as fb
     >>> from flc_blocks.simulation.warmup import warmup
-    >>> done = warmup([fb.closed_loop("flc", dt=0.001)], tables=False)
+    >>> done = warmup([fb.sample(fb.closed_loop("flc"), 0.001)], tables=False)
     >>> [(name, origin in ("compiled", "disk cache")) for name, origin, _
     ...  in done]
     [('flc', True)]
