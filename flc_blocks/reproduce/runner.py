@@ -169,8 +169,11 @@ def run_cases(study, cases, progress=None, loops=None):
         loop, sc, res = loops[case.loop], case.scenario or paper, Result(case)
         fixed = _inputs(loop, sc)
         if case.free:
-            res.free, r = _batch(loop, sc, [fixed], case.params, case, [{}],
-                                 progress, keep=True)[0]
+            try:
+                res.free, r = _batch(loop, sc, [fixed], case.params, case,
+                                     [{}], progress, keep=True)[0]
+            except FloatingPointError as err:
+                raise FloatingPointError(f"{case.labels}: {err}") from err
             if r is not None and "n1" in loop.input_labels:
                 res.power = (m.mse(r.outputs["x1"]), m.mse(r.outputs["x2"]))
         if case.sweep:

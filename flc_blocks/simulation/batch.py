@@ -333,14 +333,8 @@ def _local(sys, T, runs, substeps, compile, input_hold, keep_states,
         U = check_inputs(sys, T, U, f"Us[{i}]")
         x0 = check_state(sys, X0, f"X0s[{i}]")
         packed = prog.pack(p)
-        try:
-            Y, X, steps, error = integrate(sys, prog, T, U, x0, packed,
-                                           substeps, None, hold, sel, keep,
-                                           stop)
-        except FloatingPointError as err:       # too stiff, before the run
-            if ignore_errors and row is not None:
-                return {"__failed__": str(err)}
-            raise FloatingPointError(f"run {i}: {err}") from err
+        Y, X, steps, error = integrate(sys, prog, T, U, x0, packed, substeps,
+                                       None, hold, sel, keep, stop)
         if error is not None:
             if not ignore_errors:
                 raise FloatingPointError(f"run {i}: {error}") from error

@@ -221,9 +221,10 @@ def integrate(sys, bound, T, U, x0, packed, substeps, max_step, hold, sel,
     """One run by fixed-step RK4 (or a discrete system's steps), the step
     by `flc_blocks.simulation.step.Rule`, in chunks
     (`flc_blocks.simulation.programs`); ``(Y, X, samples done, error)``.
-    Raises `FloatingPointError` before the run where the system is too
-    stiff for RK4 on its grid (the rule's one line); a run that becomes so
-    later stops there with that error, its outputs up to there kept."""
+    Where the system is too stiff for RK4 on its grid at the start, no
+    sample is done and the error is the rule's one line; a run that
+    becomes so later stops there with that error, its outputs up to there
+    kept (the caller raises it, or with ``ignore_errors`` returns them)."""
     n, nx = T.size, sys.nstates
     Y = np.empty((sel.size, n))
     X = np.empty((nx, n if keep else 0))
@@ -235,7 +236,8 @@ def integrate(sys, bound, T, U, x0, packed, substeps, max_step, hold, sel,
         substeps, opts[0], stiff = rule.start(T[0], x, U[:, 0], bound.trial(
             T, U, packed, 0, substeps, hold))
         if stiff is not None:
-            raise FloatingPointError(stiff)
+            return Y[:, :0], X[:, :0] if keep else None, 0, \
+                FloatingPointError(stiff)
     done, error = bound.execute(
         T, U, x, packed, 0, n, substeps, hold, sel, Y, X, opts, stop,
         retry=rule, span=None if rule is None else rule.span)
