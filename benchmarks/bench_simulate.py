@@ -728,7 +728,7 @@ def dropin_rows(rows, notes, long_run, loop, T, d, X0, t_floor, m_floor,
                  f"{t_def / t_floor:.2f} x floor"))
     memory_rows(rows, long_run)
     # the adaptive integrator, 60 s of the paper's scenario, outputs at 1 ms
-    cont = fb.closed_loop("flc-sldo", **SLDO)
+    cont = fb.closed_loop(fb.controller("flc-sldo", front=fb.differentiator()))
     cbndo = fb.closed_loop("flc-bndo")
     for name, sys_ in (("FLC-SLDO", cont), ("FLC-BNDO", cbndo)):
         x0 = fb.initial_state(sys_, 1.0, 1.0)
@@ -983,7 +983,7 @@ def main():
     horizon = 10.0 if args.quick else 60.0
     Tp = fb.paper_time(horizon, DT)
     dp = fb.paper_disturbance(Tp)
-    cont = fb.closed_loop("flc-sldo", **SLDO)
+    cont = fb.closed_loop(fb.controller("flc-sldo", front=fb.differentiator()))
     rhs = numpy_rhs(Tp, dp, cont.params)
     rng = np.random.default_rng(1)
     dx = np.empty(X0.size)

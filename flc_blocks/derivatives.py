@@ -86,7 +86,7 @@ import numpy as np
 from .parameters import defaults
 from .plant import _check_model, _model_functions, _model_params, _start
 from .realization import Kernel, block, moved_to_params, naming, scratch
-from .validation import check_positive, check_vector
+from .validation import check_positive
 
 __all__ = ["levant_differentiator", "hodo", "check_hodo", "LEVANT_LAMBDAS",
            "LAMBDA_NAMES", "levant_layer_polynomial", "hodo_polynomial",

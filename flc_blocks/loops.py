@@ -75,7 +75,7 @@ from .parameters import PARAMETERS, check, lookup
 from .plant import _check_model, measurement_noise, plant as plant_block
 from .realization import discretize, initial_state as _initial_state, \
     naming_keywords, picklable, rename
-from .smc import smc_do, surface_gain_names
+from .smc import smc_do
 from .validation import check_dt, check_pair, check_params_dict, \
     check_positive, deprecated
 

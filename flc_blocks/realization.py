@@ -57,7 +57,7 @@ functions (or partials of them), not lambdas or closures.
 
 from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
-from functools import partial, wraps
+from functools import partial
 import re
 import threading
 from typing import Callable
@@ -73,8 +73,8 @@ __all__ = ["Kernel", "Block", "Discrete", "block", "as_block", "discretize",
            "initial_state", "naming", "naming_keywords", "moved_to_params",
            "moved_to",
            "NAMING", "no_jit",
-           "rk4_step", "rename", "rename_params", "picklable",
-           "rules_suspended", "scratch", "singular_names"]
+           "rename", "rename_params", "picklable",
+           "rules_suspended", "scratch"]
 
 
 def no_jit(fn):
@@ -423,37 +423,6 @@ def rename(what, own, given, name):
     if len(set(names)) != n:
         raise ValueError(f"{what}: names must be distinct, got {names}")
     return names
-
-
-def singular_names(factory):
-    """A block factory that also takes python-control's singular naming
-    keywords: ``input=``, ``output=``, ``state=`` for ``inputs=``,
-    ``outputs=``, ``states=``, as `control.nlsys` takes them (its
-    ``_process_iosys_keywords``); both spellings of one is an error.
-
-    Examples
-    --------
-    >>> @singular_names
-    ... def gain(*, inputs=None, outputs=None):
-    ...     return inputs, outputs
-    >>> gain(input="w", outputs="y")
-    ('w', 'y')
-    >>> gain(input="w", inputs="v")
-    Traceback (most recent call last):
-    ...
-    TypeError: gain: conflicting keywords 'input' and 'inputs'
-    """
-    @wraps(factory)
-    def with_singular_names(*args, **kwargs):
-        for singular in ("input", "output", "state"):
-            if singular in kwargs:
-                if singular + "s" in kwargs:
-                    raise TypeError(f"{factory.__name__}: conflicting "
-                                    f"keywords '{singular}' and "
-                                    f"'{singular}s'")
-                kwargs[singular + "s"] = kwargs.pop(singular)
-        return factory(*args, **kwargs)
-    return with_singular_names
 
 
 #: python-control's naming keywords and time base, which every factory of

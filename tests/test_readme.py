@@ -38,11 +38,13 @@ def _marks(p):
 @pytest.mark.parametrize("path", [pytest.param(p, marks=_marks(p))
                                   for p in DOCS if _blocks(p)],
                          ids=lambda p: p.name)
-def test_examples_run(path, capsys):
+def test_examples_run(path, capsys, tmp_path, monkeypatch):
     """Each file's ```python blocks, in order, in one namespace (a later
-    block may use an earlier one's names, as a reader would), in the 0.2
+    block may use an earlier one's names, as a reader would), in a folder
+    of their own (what they write stays out of the checkout), in the 0.2
     API: the toolbox's DeprecationWarnings they raise are collected and
     none is allowed."""
+    monkeypatch.chdir(tmp_path)
     namespace = {"__name__": f"doc_{path.stem}"}
     with warnings.catch_warnings(record=True) as caught:
         warnings.filterwarnings("always", ".*goes in flc_blocks 0.3",

@@ -24,7 +24,7 @@ from ..signals import paper_time, step
 from .ablation import OFF
 from .figures import small_multiples
 from .report import markdown_table
-from .runner import Case, Part, Scenario, find, run_part
+from .runner import Case, Part, Scenario, run_part
 from .study import build_loop
 
 __all__ = ["PART", "NAME", "TITLE", "COLUMNS", "DESIGNS", "design",

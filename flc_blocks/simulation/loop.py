@@ -42,7 +42,7 @@ import numpy as np
 
 from ..realization import rk4_step
 
-__all__ = ["advance", "affine_into", "first_nonfinite", "STATIC", "MAP",
+__all__ = ["first_nonfinite", "STATIC", "MAP",
            "RK4", "ODE", "FUNCTIONS"]
 
 #: the modes of `advance`

@@ -14,7 +14,7 @@ from .loop import ODE
 from .programs import Stiff, program
 from .step import Rule
 
-__all__ = ["simulate", "integrate"]
+__all__ = ["simulate"]
 
 #: python-control's names and aliases of the time-response arguments
 _ALIASES = {"timepts": "T", "inputs": "U", "initial_state": "X0",
@@ -432,8 +432,9 @@ def check_state(sys, X0, name="X0"):
         raise ValueError(f"{name}: initial state must be finite, got {x0}")
     if x0.size < n:
         if x0.size and x0[-1] != 0:
-            warnings.warn(f"{name} too short; padding with zeros",
-                          UserWarning, stacklevel=3)
+            warnings.warn(f"{name} too short; padding with zeros "
+                          f"(python-control's warning, a UserWarning)",
+                          FlcBlocksWarning, stacklevel=3)
         x0 = np.concatenate([x0, np.zeros(n - x0.size)])
     return np.ascontiguousarray(x0)
 
