@@ -152,9 +152,11 @@ def test_clean_paths_and_permissions(tmp_path):
     os.umask(umask)
     assert (out.stat().st_mode & 0o777) == 0o777 & ~umask
     first = done.stderr.splitlines()[0]      # before the runs: how many
-    assert first.startswith("flc-blocks reproduce: up to ") and \
-        "runs of 3 s" in first
-    assert "] Table 1, type-1 learner, 20 dB" in done.stderr  # not a tty
+    from flc_blocks.reproduce import Study
+    from flc_blocks.reproduce.pipeline import planned_runs
+    planned = planned_runs(Study.quick(input_hold="linear"))
+    assert first.startswith(f"flc-blocks reproduce: {planned} runs of 3 s")
+    assert "] Table 1, type-1 learner\n" in done.stderr  # not a tty
     assert not [p for p in out.parent.iterdir() if p.name.startswith(".")]
 
 

@@ -455,7 +455,7 @@ def test_motor_inertia_is_a_run_time_parameter():
     computed for it) compiles nothing new and moves FLC's offset under
     0.02 N m to (k3 d2 + d3) / k1 of the new d2 = -T_L / J, d3 = b T_L / J^2
     (1e-9 relative), the holding voltage staying R T_L / K."""
-    from flc_blocks.simulation import cache
+    from flc_blocks.simulation import programs
     p = dc_motor()
     loop = fb.sample(fb.closed_loop("flc", p), 1e-5)
     T = fb.paper_time(0.2, 1e-5)
@@ -468,8 +468,8 @@ def test_motor_inertia_is_a_run_time_parameter():
         U = [signals[s] for s in loop.input_labels]
         runs[J] = fb.simulate(loop, T, U, x0, params=params).outputs
         if J == CTMS["J"]:
-            compiled = dict(cache.PROGRAMS)
-    assert cache.PROGRAMS.keys() == compiled.keys()
+            compiled = dict(programs.PROGRAMS)
+    assert programs.PROGRAMS.keys() == compiled.keys()
     for J, y in runs.items():
         d2, d3 = -0.02 / J, CTMS["b"] * 0.02 / J ** 2
         assert y[0, -1] == pytest.approx((k["k3"] * d2 + d3) / k["k1"],
