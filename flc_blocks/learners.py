@@ -322,9 +322,11 @@ def _consequent_make(layout, jit):
         (`flc_blocks.t2nfs.normalize_memberships`, shared with the T2NFS)."""
         for k in range(nset):
             for i in range(I):
-                m[k * (I + J) + i] = ((xi1 - C1[k, i]) / S1[k, i]) ** 2
+                N = (xi1 - C1[k, i]) / S1[k, i]
+                m[k * (I + J) + i] = N * N
             for j in range(J):
-                m[k * (I + J) + I + j] = ((xi2 - C2[k, j]) / S2[k, j]) ** 2
+                N = (xi2 - C2[k, j]) / S2[k, j]
+                m[k * (I + J) + I + j] = N * N
         normalize(m, nset, I, J)
 
     @jit

@@ -10,11 +10,13 @@ d_2 = 0.  A `Model` holds ``a(x1, ..., xn)`` and ``b(x1, ..., xn)``, the
 order n and the disturbed channels, each by name.  The plant takes one; the
 controllers and observers take one too, which may differ from the plant's
 (model-mismatch studies).  Keep ``a`` and ``b`` to plain arithmetic and
-numpy ufuncs on floats so that the fast simulator can compile them.
+`math` functions or numpy ufuncs on floats so that the fast simulator can
+compile them (`math`'s round as the compiled code does).
 """
 
 from dataclasses import dataclass, field
 import inspect
+import math
 from typing import Callable
 
 import numpy as np
@@ -244,7 +246,7 @@ class Model:
 
 
 def _paper_a(x1, x2):
-    return -x1 - x2 + 0.3 * np.cos(x1) + np.exp(x1)
+    return -x1 - x2 + 0.3 * math.cos(x1) + math.exp(x1)
 
 
 def _paper_b(x1, x2):

@@ -66,6 +66,7 @@ for inputs that start at 0, as they do in the SLDO.
 """
 
 from functools import partial
+import math
 
 import numpy as np
 
@@ -283,7 +284,7 @@ def normalize_memberships(m, nset, I, J):
                 low = min(low, m[o + i])
             total = 0.0
             for i in range(n):
-                m[o + i] = np.exp(low - m[o + i])
+                m[o + i] = math.exp(low - m[o + i])
                 total += m[o + i]
             for i in range(n):
                 m[o + i] /= total
@@ -312,10 +313,12 @@ def _t2nfs_make(layout, jit):
         for k in range(nset):
             for i in range(I):
                 s = min(max(x[o_s1 + k * I + i], s_min), s_max)
-                m[k * (I + J) + i] = (x[o_r1 + k * I + i] / s) ** 2
+                N = x[o_r1 + k * I + i] / s
+                m[k * (I + J) + i] = N * N
             for j in range(J):
                 s = min(max(x[o_s2 + k * J + j], s_min), s_max)
-                m[k * (I + J) + I + j] = (x[o_r2 + k * J + j] / s) ** 2
+                N = x[o_r2 + k * J + j] / s
+                m[k * (I + J) + I + j] = N * N
         normalize(m, nset, I, J)
 
     @jit
@@ -356,7 +359,8 @@ def _t2nfs_make(layout, jit):
             norm = 0.0
             for i in range(I):
                 for j in range(J):
-                    norm += mix(W, q, i, j) ** 2
+                    M = mix(W, q, i, j)
+                    norm += M * M
             for i in range(I):
                 for j in range(J):
                     dx[o_f + i * J + j] = -mix(W, q, i, j) / norm \

@@ -3,8 +3,9 @@ the toolbox gives the Python kernel's values at random points.
 
 Independent answer: the kernel's own Python functions (built with
 `no_jit`, as python-control runs them), called on the same arrays.
-Tolerance: 1e-13 relative per entry (floor 1e-300); what differs is only
-the rounding of libm's exp/cos against numpy's (3e-15 at most seen).
+Tolerance: 1e-13 relative per entry (floor 1e-300); what may differ is
+the rounding of numpy's scalar functions, where a test's model uses them,
+against libm's (3e-15 at most seen).
 The C is compiled with the strict flags into a shared library in a
 temporary folder and called through ctypes.
 """

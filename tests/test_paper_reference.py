@@ -22,10 +22,11 @@ same order, on the same fixed RK4 steps, so the outputs are the same
 numbers, not close ones; a difference of one ulp means an operation
 changed, which is what this test is for.  A failure reports each output's
 largest difference at the fixture's samples (every 1000th point), so it
-can be told whether it is rounding or a changed design.  The compiled
-tiers (fused program, table interpreter) share one digest; plain Python
-rounds the SLDO kinds differently from numba (by 1e-28 to 5e-12, in the
-old code as now) and has its own.
+can be told whether it is rounding or a changed design.  Every tier
+(fused program, table interpreter, plain Python) gives the same digest:
+the kernels use `math`'s functions and products for squares, which numba
+compiles to the same operations (numpy's scalar exp and ``** 2`` round
+differently from those on some machines).
 
 The default selection runs the default simulator (about 3 s warm); each
 tier on its own, the plain-Python program among them (``compile=False``,
@@ -56,11 +57,6 @@ def test_every_kind_has_a_reference():
     assert set(REFERENCE["cases"]) == set(make.CASES)
 
 
-#: The digest each tier is checked against (module notes).
-_DIGEST = {"default": "compiled", "fused": "compiled",
-           "tables": "compiled", "plain": "plain"}
-
-
 def _check(case, tier):
     expected = REFERENCE["cases"][case]
     got = make.simulate_case(case, "main", tier)
@@ -69,7 +65,7 @@ def _check(case, tier):
     for name, ref in expected["outputs"].items():
         a = got[name]
         if a.size == ref["size"] and \
-                make.digest(a) == ref["sha256"][_DIGEST[tier]]:
+                make.digest(a) == ref["sha256"]:
             continue
         sample = np.asarray(ref["sample"])
         a = a[::REFERENCE["decimate"]]
@@ -92,6 +88,6 @@ def test_paper_scenario_bit_for_bit(case):
 @pytest.mark.parametrize("tier", ["fused", "tables", "plain"])
 @pytest.mark.parametrize("case", sorted(make.CASES))
 def test_paper_scenario_bit_for_bit_each_tier(case, tier):
-    """The fused program and the table interpreter (compiled, one digest)
-    and the same program as plain Python (``compile=False``)."""
+    """The fused program, the table interpreter and the same program as
+    plain Python (``compile=False``): one digest."""
     _check(case, tier)

@@ -99,8 +99,8 @@ def simulate(sys, timepts=None, inputs=0., initial_state=0., params=None,
         Compile with numba (True), run the same program as plain Python
         (False), or compile when numba is installed (None, the default),
         the tier by docs/simulation.md, 'Tiers'; "tables" or "fused" asks
-        for one (numba needed).  All give the same numbers (plain Python to
-        rounding).
+        for one (numba needed).  All give the same numbers (bit for bit where
+        a model's functions round as numba's: docs/simulation.md).
     input_hold : {"linear", "zoh"}, optional
         A continuous system's input between samples: interpolated linearly
         (default, as python-control) or held at the sample (zero-order

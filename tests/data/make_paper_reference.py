@@ -45,9 +45,12 @@ Measured (2026-12-18, main at 0149cbb): every output of every case
 ``array_equal`` to 76d5b94's (140 arrays: 7 cases on two tiers; flc-hodo
 is not in 76d5b94) and to b47d84b's (150 arrays; the two old commits agree
 on all 140 they share); on main the table interpreter equals the fused
-program everywhere.  The plain-Python tier differs from the compiled one
-in the SLDO cases by rounding (1e-28 to 5e-12, the same in the old code),
-so the fixture keeps a digest for each.
+program everywhere.  Measured (2026-12-25): on main the plain-Python
+tier equals the compiled one in every output of every case; in the old
+code it differed in the SLDO cases by rounding (1e-28 to 5e-12: numpy's
+scalar exp and ``** 2`` where the kernels now use `math.exp` and a
+product, as numba's code does), so the fixture keeps the compiled
+digest only.
 """
 
 import argparse
@@ -172,10 +175,9 @@ def compare(new, old):
 
 
 def fixture(out, sources):
-    """The JSON fixture: per case its commit, and per output the digests
-    of the compiled run (fused) and of the plain-Python one, and every
-    DECIMATE-th value of the compiled run; the first source having a case
-    gives it."""
+    """The JSON fixture: per case its commit, and per output the digest
+    of the compiled run (fused) and its every DECIMATE-th value; the first
+    source having a case gives it."""
     cases = {}
     for path in sources:
         code = path.rsplit("/", 1)[-1].split(".")[0]
@@ -185,7 +187,7 @@ def fixture(out, sources):
             if tier != "fused" or cases.get(case, {}).get("commit",
                                                           code) != code:
                 continue
-            a, plain = data[key], data[f"{case}/plain/{name}"]
+            a = data[key]
             kind, kw = CASES[case][code]
             entry = cases.setdefault(case, {
                 "commit": code, "closed_loop": f"closed_loop({kind!r}"
@@ -193,7 +195,7 @@ def fixture(out, sources):
                 "outputs": {}} | ({"renamed": RENAMED[code][case]}
                                   if case in RENAMED.get(code, {}) else {}))
             entry["outputs"][name] = {
-                "sha256": {"compiled": digest(a), "plain": digest(plain)},
+                "sha256": digest(a),
                 "size": a.size, "sample": a[::DECIMATE].tolist()}
     doc = {"about": "outputs of closed_loop(kind) on the paper's scenario "
                     "(60 s at 1 ms, initial_state(loop, 1, 1)), from the "
