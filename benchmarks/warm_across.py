@@ -41,8 +41,8 @@ if how == "continuous":
     loop = fb.closed_loop(kind)
 elif hasattr(fb, "sample"):
     loop = fb.sample(fb.closed_loop(kind), 1e-3)
-else:
-    loop = fb.sample(fb.closed_loop(kind), 1e-3)
+else:                               # a tree before 0.2 (8154b54, b016caf)
+    loop = fb.closed_loop(kind, dt=1e-3)
 x0 = fb.initial_state(loop, 1.0, 1.0)
 first = time.perf_counter()
 fb.simulate(loop, T, d, x0, compile="fused")

@@ -117,3 +117,34 @@ def test_no_reference_outside_the_repository():
             for i, line in enumerate(f.read_text().splitlines())
             if bad.search(line) and f.name != "test_readme.py"]
     assert not hits
+
+
+#: phrases that tell the code's history rather than what it is (history
+#: goes to CHANGELOG.md and to the dated files of benchmarks/results/)
+HISTORY = re.compile(r"this stop|the (last|previous) stop|previous "
+                     r"benchmark|what changed on moving", re.I)
+
+
+def test_docs_in_the_present_tense():
+    """No page of docs/, the README, an example or a module of the package
+    narrates the code's history."""
+    files = [ROOT / "README.md"] + [
+        f for d in ("docs", "examples", "flc_blocks")
+        for f in sorted((ROOT / d).rglob("*")) if f.suffix in (".md", ".py")]
+    hits = [f"{f.relative_to(ROOT)}:{i + 1}" for f in files
+            for i, line in enumerate(f.read_text().splitlines())
+            if HISTORY.search(line)]
+    assert not hits
+
+
+def test_files_named_in_the_docs_exist():
+    """Every path of the repository a page or the changelog names (a
+    ``docs/``, ``benchmarks/``, ``examples/``, ``tests/`` or
+    ``flc_blocks/`` file) is there."""
+    path = re.compile(r"\b(?:docs|benchmarks|examples|tests|flc_blocks)/"
+                      r"[\w./-]+\.(?:md|py|png|csv|json|ipynb)")
+    pages = DOCS + [ROOT / "CHANGELOG.md"]
+    missing = sorted({(p.name, ref) for p in pages
+                      for ref in path.findall(p.read_text())
+                      if not (ROOT / ref).exists()})
+    assert not missing
