@@ -344,6 +344,11 @@ class _KernelCall:
         u = np.atleast_1d(u)
         try:
             self._fn(t, x, u, self._p, value)
+        except OverflowError as err:        # math.exp beyond 1.8e308
+            raise FloatingPointError(
+                f"block '{self.name}' at t = {t:.6g} s: non-finite "
+                f"{self.what} ({err}) from state {list(x)} and input "
+                f"{list(u)}") from err
         except FloatingPointError as err:
             raise FloatingPointError(
                 f"block '{self.name}' at t = {t:.6g} s: {err.args[0]}"

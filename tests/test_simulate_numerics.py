@@ -122,6 +122,31 @@ def test_the_motor_loop_saturating_under_load(dt):
     assert np.abs(resp.outputs["u"] - ref.outputs["u"]).max() <= 1e-3
 
 
+def test_a_stopped_run_is_the_same_on_every_tier():
+    """A run that stops on a fault is stepped again from its chunk's first
+    sample; the chunks are the same ranges on every tier, so the run stops
+    at the same sample with the same line from tables as fused.  The case:
+    the actuation study's FLC-SLDO with its limit at 2, on the quick
+    scenario (fused: too stiff near t = 1.008 s; from tables with chunks
+    of their own it ran on to a non-finite state at 1.908 s)."""
+    from flc_blocks.reproduce import Study
+    from flc_blocks.reproduce.simulation import scenario
+    T, d = scenario(Study.quick())
+    loop = fb.closed_loop(fb.controller("flc-sldo", applied_u=True),
+                          fb.perturbed_plant(fb.paper_model()),
+                          actuator=fb.actuator(1e12))
+    x0 = fb.initial_state(loop, 1.0, 1.0)
+    got = {}
+    for tier in ("fused", "tables"):
+        r = fb.simulate(loop, T, d, x0, params={"u_max": 2.0},
+                        compile=tier, ignore_errors=True)
+        got[tier] = r.message, r.time, r.outputs
+    assert "near t = 1.008 s" in got["fused"][0]
+    assert got["fused"][0] == got["tables"][0]
+    assert np.array_equal(got["fused"][1], got["tables"][1])
+    assert np.array_equal(got["fused"][2], got["tables"][2])
+
+
 def test_the_paper_loop_keeps_its_grid():
     """The paper's modes are slow (the filter's poles near -35 +- 357j,
     h |lambda| = 0.36 at 1 ms): no warning, and the run is the grid's own

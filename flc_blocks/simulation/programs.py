@@ -18,7 +18,9 @@ A run goes in chunks of samples, each one call of the compiled loop that
 returns to Python (`CHUNK_WORK`, a fraction of a second): between them a
 pending Ctrl-C raises `KeyboardInterrupt` and a batch's stop event ends
 the run.  The state carries over exactly, so the chunks do not change a
-number.
+number; a chunk that stops on a fault is stepped again from its first
+sample (the step rule's retry), and the chunks are the same ranges on
+every tier, so neither does which tier runs.
 """
 
 import sys
@@ -56,10 +58,14 @@ PROMOTE_AFTER = 2.0
 #: new structure on, the table interpreter is worth its compile
 COMPILED = [0]
 #: floats of work between two returns to Python: steps times (states +
-#: work vector), eight times fewer from tables and a thousand times fewer
-#: with Python callbacks; about 0.005-0.015 s of a run on an idle core, far
-#: less than the 0.5 s a Ctrl-C may wait
+#: work vector), a thousand times fewer with Python callbacks; about
+#: 0.005-0.015 s of a fused run on an idle core, eight times that from
+#: tables, far less than the 0.5 s a Ctrl-C may wait
 CHUNK_WORK = 2 ** 19
+#: what a run raises at a numerical fault: a block's guard
+#: (FloatingPointError), a division by zero, and in plain Python `math`'s
+#: overflow (compiled, math.exp gives inf, which the run loop's check finds)
+FAULTS = (FloatingPointError, ZeroDivisionError, OverflowError)
 
 
 class Interrupted(Exception):
@@ -170,13 +176,12 @@ class Program:
                       tab.nwork, ny, *lists)
         return run
 
-    def chunks(self, tier, x, i0, i1, steps, stop):
-        """Sample ranges of at most `CHUNK_WORK` floats of work."""
+    def chunks(self, x, i0, i1, steps, stop):
+        """Sample ranges of at most `CHUNK_WORK` floats of work, the same
+        on every tier."""
         width = max(1, int(x.size) + self.nwork)
         if self._builder.foreign:
             width *= 1000           # Python callbacks at every evaluation
-        elif tier == "tables":
-            width *= 8
         per = max(1, CHUNK_WORK // (width * max(1, steps)))
         for a in range(i0, i1, per):
             if stop is not None and stop.is_set():
@@ -250,12 +255,12 @@ class Bound:
         start = time.perf_counter()
         fault = None
         try:
-            for a, b in prog.chunks(tier, x, i0, i1, steps, stop):
+            for a, b in prog.chunks(x, i0, i1, steps, stop):
                 saved = x.copy() if retry is not None else None
                 try:
                     run(T, U, x, p, a, b, substeps, hold, sel, Y, X, D, info,
                         opts)
-                except (FloatingPointError, ZeroDivisionError) as err:
+                except FAULTS as err:
                     fault = err
                 if (fault is None and not info[1]) or retry is None \
                         or retry.forced:
@@ -272,7 +277,7 @@ class Bound:
                     try:
                         run(T, U, x, p, s, s + 1, substeps, hold, sel, Y, X,
                             D, info, opts)
-                    except (FloatingPointError, ZeroDivisionError) as err:
+                    except FAULTS as err:
                         fault = err
                     if fault is not None or info[1]:
                         break
@@ -282,9 +287,11 @@ class Bound:
                 prog.table_seconds += time.perf_counter() - start
         error = None
         if fault is not None:
+            what = f"a value is not finite ({fault})" if isinstance(
+                fault, OverflowError) else fault
             error = FloatingPointError(
                 f"'{self.sys.name}' at t = "
-                f"{T[min(info[0], T.size - 1)]:.6g} s: {fault}")
+                f"{T[min(info[0], T.size - 1)]:.6g} s: {what}")
             error.__cause__ = fault
         elif info[1]:
             kind, labels = (("state", self.sys.state_labels) if info[1] == 1
@@ -310,7 +317,7 @@ class Bound:
             try:
                 run(T, U, y, p, s, s + 1, substeps, hold, sel, Y, X, D,
                     info, np.array([h]))
-            except (FloatingPointError, ZeroDivisionError):
+            except FAULTS:
                 return None
             ok = not info[1] and np.all(np.isfinite(y))
             info[1] = 0
