@@ -1,14 +1,14 @@
 """Each claim of the paper, judged where the paper's statement applies.
 
 A claim is a function of the `Evidence` returning a row (`claim_row`), a
-list of rows, or None when a loop it needs was not run.  The windows
-follow the statements: the nominal response over [0, t1); the step's
-steady state at the last sample before t2; the step response over [t1,
-t2); the multi-sine and the learner's takeover over the late window, after
-the switching transients.  `CLAIMS` lists them in the report's order.
+list of rows, or None when a loop it needs was not run (`needs`).  The
+windows follow the statements (docs/reproduction.md, "How it reads the
+paper").
+`CLAIMS` lists them in the report's order.
 """
 
 from dataclasses import dataclass, field
+from functools import wraps
 
 import numpy as np
 
@@ -17,7 +17,7 @@ from .runner import run_controllers
 from .simulation import scenario
 from .grid import GRID_DERIVATIVE
 from .report import claim_row, tuning_text
-from .segments import find_row, segment_mask, segment_metrics
+from .segments import segment_mask, segment_metrics
 from .study import D2_BOUND, LABEL, PAPER_TABLE1, STEP
 
 __all__ = ["Evidence", "evidence", "judge", "CLAIMS", "band_settling",
@@ -47,8 +47,9 @@ class Evidence:
 
     def row(self, kind, segment):
         """The metrics row of a loop and a segment (0, 1, 2)."""
-        return find_row(self.metrics, controller=LABEL[kind],
-                        segment=self.segs[segment])
+        return next((r for r in self.metrics if r["controller"] ==
+                     LABEL[kind] and r["segment"] == self.segs[segment]),
+                    None)
 
     def y(self, kind, signal):
         """A signal of a loop's response."""
@@ -74,6 +75,10 @@ class Evidence:
         """FLC's steady-state error under the step, k2 d / k1 (3)."""
         return self.study.value("k2") * STEP / self.study.value("k1")
 
+    def step_end(self, kind):
+        """A loop's x1 at the step segment's last sample, and that time."""
+        return self.row(kind, 1)["x1_end"], self.T[self.mask(1)][-1]
+
 
 def evidence(study, progress=None, table1=(), grid=()):
     """Run the study's controllers and build the `Evidence` of the claims."""
@@ -82,35 +87,48 @@ def evidence(study, progress=None, table1=(), grid=()):
                     list(table1), list(grid))
 
 
+def needs(*kinds, name=None, doc=None):
+    """A claim judged only when every loop of ``kinds`` was run (else
+    None), named ``name`` with docstring ``doc`` when a factory makes it.
+    """
+    def wrap(fn):
+        @wraps(fn)
+        def claim(ev):
+            return fn(ev) if ev.has(*kinds) else None
+        if name:
+            claim.__name__ = claim.__qualname__ = name
+            claim.__doc__ = doc
+        return claim
+    return wrap
+
+
 # ------------------------------------------------------------ the claims
 
 
+@needs("flc")
 def flc_steady_state_error(ev):
     """Remark 1: FLC keeps the error k2 d / k1 under the step."""
-    if not ev.has("flc"):
-        return None
-    e, t = ev.row("flc", 1)["x1_end"], ev.T[ev.mask(1)][-1]
-    return claim_row("FLC keeps a steady-state error k2 d / k1 under a "
-                "mismatched step", "Remark 1, eq (3); Fig. (a)",
-                f"x1 at the step segment's last sample ({t:g} s) within 2 % "
-                "of k2 d / k1",
-                f"x1 = {e:.4f}, k2 d / k1 = {ev.ess:.4f}",
-                abs(e - ev.ess) < 0.02 * ev.ess, False)
+    e, t = ev.step_end("flc")
+    return claim_row(
+        "FLC keeps a steady-state error k2 d / k1 under a mismatched step",
+        "Remark 1, eq (3); Fig. (a)",
+        f"x1 at the step segment's last sample ({t:g} s) within 2 % of "
+        "k2 d / k1", f"x1 = {e:.4f}, k2 d / k1 = {ev.ess:.4f}",
+        abs(e - ev.ess) < 0.02 * ev.ess, False)
 
 
 def _removes_step_error(kind, evidence_text, learner):
+    @needs(kind, name=f"{kind.replace('-', '_')}_removes_step_error",
+           doc=f"{evidence_text.split(';')[0]}: {LABEL[kind]} removes the "
+               "step's error.")
     def claim(ev):
-        if not ev.has(kind):
-            return None
-        e, t = ev.row(kind, 1)["x1_end"], ev.T[ev.mask(1)][-1]
-        return claim_row(f"{LABEL[kind]} removes the step's steady-state error",
-                    evidence_text,
-                    f"|x1| at the step segment's last sample ({t:g} s) < 2 % "
-                    f"of FLC's error k2 d / k1 ({0.02 * ev.ess:.3g})",
-                    f"|x1| = {abs(e):.2e}", abs(e) < 0.02 * ev.ess, learner)
-    claim.__name__ = f"{kind.replace('-', '_')}_removes_step_error"
-    claim.__doc__ = f"{evidence_text.split(';')[0]}: {LABEL[kind]} removes " \
-                    f"the step's error."
+        e, t = ev.step_end(kind)
+        return claim_row(
+            f"{LABEL[kind]} removes the step's steady-state error",
+            evidence_text, f"|x1| at the step segment's last sample "
+            f"({t:g} s) < 2 % of FLC's error k2 d / k1 "
+            f"({0.02 * ev.ess:.3g})", f"|x1| = {abs(e):.2e}",
+            abs(e) < 0.02 * ev.ess, learner)
     return claim
 
 
@@ -123,17 +141,16 @@ flc_sldo_removes_step_error = _removes_step_error(
 
 
 def _flc_i_larger(name, key, what, unit):
+    @needs("flc", "flc-i", name=name, doc=f"Remark 2: FLC-I's nominal "
+           f"{what} is larger than FLC's.")
     def claim(ev):
-        if not ev.has("flc", "flc-i"):
-            return None
         a, b = ev.row("flc-i", 0)[key], ev.row("flc", 0)[key]
-        return claim_row(f"FLC-I's nominal response has a larger {what} than "
-                    f"FLC's", "Remark 2; Section 4 text; Fig. (a)",
-                    f"{what} of x1 over {ev.segs[0]} (no disturbance): "
-                    "FLC-I's > FLC's",
-                    f"FLC-I {a:.3g} {unit}, FLC {b:.3g} {unit}", a > b, False)
-    claim.__name__ = name
-    claim.__doc__ = f"Remark 2: FLC-I's nominal {what} is larger than FLC's."
+        return claim_row(
+            f"FLC-I's nominal response has a larger {what} than FLC's",
+            "Remark 2; Section 4 text; Fig. (a)",
+            f"{what} of x1 over {ev.segs[0]} (no disturbance): FLC-I's > "
+            "FLC's", f"FLC-I {a:.3g} {unit}, FLC {b:.3g} {unit}", a > b,
+            False)
     return claim
 
 
@@ -147,17 +164,15 @@ flc_i_larger_settling = _flc_i_larger("flc_i_larger_settling",
 
 
 def _keeps_nominal(kind, remark, learner):
+    @needs("flc", kind, name=f"{kind.replace('-', '_')}_keeps_nominal",
+           doc=f"{remark}: {LABEL[kind]} keeps FLC's nominal response.")
     def claim(ev):
-        if not ev.has("flc", kind):
-            return None
         on = ev.mask(0)
         dev = m.peak(ev.y(kind, "x1")[on] - ev.y("flc", "x1")[on])
-        return claim_row(f"{LABEL[kind]} keeps FLC's nominal response",
-                    f"{remark}; Fig. (a)",
-                    f"max |x1 - x1_FLC| over {ev.segs[0]} (no disturbance) "
-                    "< 1e-3", f"{dev:.2e}", dev < 1e-3, learner)
-    claim.__name__ = f"{kind.replace('-', '_')}_keeps_nominal"
-    claim.__doc__ = f"{remark}: {LABEL[kind]} keeps FLC's nominal response."
+        return claim_row(
+            f"{LABEL[kind]} keeps FLC's nominal response",
+            f"{remark}; Fig. (a)", f"max |x1 - x1_FLC| over {ev.segs[0]} "
+            "(no disturbance) < 1e-3", f"{dev:.2e}", dev < 1e-3, learner)
     return claim
 
 
@@ -165,32 +180,31 @@ flc_bndo_keeps_nominal = _keeps_nominal("flc-bndo", "Remark 3", False)
 flc_sldo_keeps_nominal = _keeps_nominal("flc-sldo", "Remark 5", True)
 
 
+@needs("flc-bndo")
 def flc_bndo_not_multisine(ev):
     """Remark 4: FLC-BNDO does not reject the time-varying disturbance."""
-    if not ev.has("flc-bndo"):
-        return None
     lm = m.peak(ev.y("flc-bndo", "x1")[ev.late])
-    return claim_row("FLC-BNDO does not reject the time-varying disturbance",
-                "Remark 4; Fig. (a)",
-                f"max |x1| over {ev.late_text} (the multi-sine, after its "
-                "transient) > 0.01", f"{lm:.4f}", lm > 0.01, False)
+    return claim_row(
+        "FLC-BNDO does not reject the time-varying disturbance",
+        "Remark 4; Fig. (a)", f"max |x1| over {ev.late_text} (the "
+        "multi-sine, after its transient) > 0.01", f"{lm:.4f}", lm > 0.01,
+        False)
 
 
 def _sldo_less(name, key, what, unit):
+    @needs("flc-sldo", "flc-i", "flc-bndo", name=name, doc=f"Section 4: "
+           f"under the step FLC-SLDO has the least {what}.")
     def claim(ev):
-        if not ev.has("flc-sldo", "flc-i", "flc-bndo"):
-            return None
         a = ev.row("flc-sldo", 1)[key]
         others = {k: ev.row(k, 1)[key] for k in ("flc-i", "flc-bndo")}
-        return claim_row(f"Under the step FLC-SLDO has less {what} than FLC-I "
-                    "and FLC-BNDO", "Section 4 text, Conclusion; Fig. (a)",
-                    f"{what} of x1 over {ev.segs[1]} (the step): FLC-SLDO's "
-                    "the smallest",
-                    f"FLC-SLDO {a:.3g}{unit}, FLC-I {others['flc-i']:.3g}"
-                    f"{unit}, FLC-BNDO {others['flc-bndo']:.3g}{unit}",
-                    all(a < v for v in others.values()), True)
-    claim.__name__ = name
-    claim.__doc__ = f"Section 4: under the step FLC-SLDO has the least {what}."
+        return claim_row(
+            f"Under the step FLC-SLDO has less {what} than FLC-I and "
+            "FLC-BNDO", "Section 4 text, Conclusion; Fig. (a)",
+            f"{what} of x1 over {ev.segs[1]} (the step): FLC-SLDO's the "
+            "smallest", f"FLC-SLDO {a:.3g}{unit}, FLC-I "
+            f"{others['flc-i']:.3g}{unit}, FLC-BNDO "
+            f"{others['flc-bndo']:.3g}{unit}",
+            all(a < v for v in others.values()), True)
     return claim
 
 
@@ -237,20 +251,14 @@ def settling_verdicts(own, common, first="flc-sldo"):
             for name, v in (("common band", common), ("own peak", own))}
 
 
+@needs("flc-sldo", "flc-i", "flc-bndo")
 def flc_sldo_less_settling(ev):
-    """Section 4: under the step FLC-SLDO settles first, judged both ways.
-
-    Two fair readings of "settling time": within 2 % of each loop's own
-    peak (which punishes the smallest response: FLC-SLDO's peak is 40x
-    below FLC-I's), and inside one band for every loop, 2 % of FLC's
-    steady-state error k2 d / k1 (the tolerance of the step-error claims).
-    Both verdicts are shown; the common band is counted
-    (`COUNTED_SETTLING`): the same tolerance for loops that answer the
-    same disturbance.
+    """Section 4: under the step FLC-SLDO settles first, judged both ways:
+    within 2 % of each loop's own peak, and inside one band for every
+    loop, 2 % of k2 d / k1, the one counted (`COUNTED_SETTLING`;
+    docs/reproduction.md, "How it reads the paper").
     """
     kinds = ("flc-sldo", "flc-i", "flc-bndo")
-    if not ev.has(*kinds):
-        return None
     on, band = ev.mask(1), 0.02 * ev.ess
     own = {k: ev.row(k, 1)["settling_time_s"] for k in kinds}
     common = {k: band_settling(ev.T[on], ev.y(k, "x1")[on], band)
@@ -272,73 +280,69 @@ def flc_sldo_less_settling(ev):
         verdict[COUNTED_SETTLING], True)
 
 
+@needs("flc-sldo", "flc-bndo")
 def sldo_estimates_faster(ev):
     """Section 4: the SLDO's estimate reaches the step faster than the
     BNDO's."""
-    if not ev.has("flc-sldo", "flc-bndo"):
-        return None
     on = ev.mask(1)
     ts = {k: m.settling_time(ev.T[on], (ev.y(k, "dhat") - ev.d)[on], 0.0,
                              response="step")
           for k in ("flc-bndo", "flc-sldo")}
-    return claim_row("The SLDO reaches the step's value faster than the BNDO",
-                "Section 4 text; Fig. (d)",
-                f"over {ev.segs[1]}: time for |dhat - d| to stay below 2 % "
-                "of the step; the SLDO's shorter",
-                f"SLDO {ts['flc-sldo']:.2f} s, BNDO {ts['flc-bndo']:.2f} s",
-                ts["flc-sldo"] < ts["flc-bndo"], True)
+    return claim_row(
+        "The SLDO reaches the step's value faster than the BNDO",
+        "Section 4 text; Fig. (d)", f"over {ev.segs[1]}: time for |dhat - "
+        "d| to stay below 2 % of the step; the SLDO's shorter",
+        f"SLDO {ts['flc-sldo']:.2f} s, BNDO {ts['flc-bndo']:.2f} s",
+        ts["flc-sldo"] < ts["flc-bndo"], True)
 
 
+@needs("flc-sldo")
 def only_sldo_rejects(ev):
     """Section 4, Remark 5: only FLC-SLDO rejects the multi-sine."""
-    if not ev.has("flc-sldo") or len(ev.responses) < 2:
+    if len(ev.responses) < 2:
         return None
     lm = {k: m.peak(ev.y(k, "x1")[ev.late]) for k in ev.responses}
     others = ", ".join(f"{LABEL[k]} {v:.4f}" for k, v in lm.items()
                        if k != "flc-sldo")
-    return claim_row("Only FLC-SLDO rejects the time-varying disturbance",
-                "Section 4 text, Remark 5; Fig. (a), phase portrait (c)",
-                f"max |x1| over {ev.late_text}: FLC-SLDO's the smallest, by "
-                "a factor > 5",
-                f"FLC-SLDO {lm['flc-sldo']:.4f}; {others}",
-                all(5 * lm["flc-sldo"] < v for k, v in lm.items()
-                    if k != "flc-sldo"), True)
+    return claim_row(
+        "Only FLC-SLDO rejects the time-varying disturbance",
+        "Section 4 text, Remark 5; Fig. (a), phase portrait (c)",
+        f"max |x1| over {ev.late_text}: FLC-SLDO's the smallest, by a "
+        "factor > 5", f"FLC-SLDO {lm['flc-sldo']:.4f}; {others}",
+        all(5 * lm["flc-sldo"] < v for k, v in lm.items()
+            if k != "flc-sldo"), True)
 
 
+@needs("flc-sldo")
 def learner_takes_over(ev):
-    """Section 4, Fig. (e): tau_c goes to zero while the T2NFS takes over.
-
-    Judged over the late window: tau_c spikes at every switch (it is
-    dhat_BN' + eta dhat_BN''), so a window that holds a switch measures the
-    spikes, whatever the learner does.
+    """Section 4, Fig. (e): tau_c goes to zero while the T2NFS takes over,
+    judged over the late window (tau_c = dhat_BN' + eta dhat_BN'' spikes
+    at every switch, whatever the learner does).
     """
-    if not ev.has("flc-sldo"):
-        return None
-    late = ev.late
-    tc = m.rms(ev.y("flc-sldo", "tau_c")[late])
-    tn = m.rms(ev.y("flc-sldo", "tau_n")[late])
-    return claim_row("tau_c goes to zero while the T2NFS takes over the "
-                "estimation signal", "Section 4 text; Fig. (e)",
-                f"over {ev.late_text} (after the switching transients): "
-                "RMS tau_n > RMS tau_c",
-                f"RMS tau_c = {tc:.3g}, RMS tau_n = {tn:.3g}", tn > tc, True)
+    tc = m.rms(ev.y("flc-sldo", "tau_c")[ev.late])
+    tn = m.rms(ev.y("flc-sldo", "tau_n")[ev.late])
+    return claim_row(
+        "tau_c goes to zero while the T2NFS takes over the estimation "
+        "signal", "Section 4 text; Fig. (e)", f"over {ev.late_text} (after "
+        "the switching transients): RMS tau_n > RMS tau_c",
+        f"RMS tau_c = {tc:.3g}, RMS tau_n = {tn:.3g}", tn > tc, True)
 
 
+@needs("flc-sldo")
 def q_adapts(ev):
     """Section 4, Fig. (f): q adapts throughout the run."""
-    if not ev.has("flc-sldo"):
-        return None
     y = ev.responses["flc-sldo"].outputs
     q = y["q"]
     at_bound = float(np.mean((q <= 1e-6) | (q >= 1 - 1e-6)))
     moving = float(np.mean(np.abs(np.diff(q)) > 1e-9))
-    return claim_row("q adapts throughout the run", "Section 4 text; Fig. (f)",
-                "over the run: q changes in > 50 % of the steps",
-                f"q changes in {100 * moving:.1f} % of the steps, is in "
-                f"[{q.min():.3f}, {q.max():.3f}], at a bound (0 or 1) "
-                f"{100 * at_bound:.0f} % of the run; learner guards acting "
-                f"{y['guard_time'][-1]:.1f} s of {ev.study.t_end:g} s",
-                moving > 0.5, True)
+    return claim_row(
+        "q adapts throughout the run", "Section 4 text; Fig. (f)",
+        "over the run: q changes in > 50 % of the steps",
+        f"q changes in {100 * moving:.1f} % of the steps, is in "
+        f"[{q.min():.3f}, {q.max():.3f}], at a bound (0 or 1) "
+        f"{100 * at_bound:.0f} % of the run; learner guards acting "
+        f"{y['guard_time'][-1]:.1f} s of {ev.study.t_end:g} s",
+        moving > 0.5, True)
 
 
 def table1_type2_better(ev):
@@ -380,33 +384,33 @@ def table1_magnitude(ev):
     out = []
     for row in ev.table1:
         paper = PAPER_TABLE1.get(float(row["snr_db"]))
-        if not paper:
-            continue
-        b = row["type2_mse_mean"]
-        out.append(claim_row(f"Table 1's MSE at {row['snr_db']:g} dB (type-2)",
-                        f"Table 1: {paper[1]}",
-                        "mean MSE within a factor 2 of the paper's",
-                        f"{b:.4g}", bool(0.5 < b / paper[1] < 2), True))
+        if paper:
+            b = row["type2_mse_mean"]
+            out.append(claim_row(
+                f"Table 1's MSE at {row['snr_db']:g} dB (type-2)",
+                f"Table 1: {paper[1]}", "mean MSE within a factor 2 of the "
+                "paper's", f"{b:.4g}", bool(0.5 < b / paper[1] < 2), True))
     return out
 
 
 def theorem2_alpha(ev):
     """Theorem 2: above alpha > d''* the SLDO does better."""
+    first = GRID_DERIVATIVE[0]
     base = [g for g in ev.grid if g["realization"] == ev.grid[0][
-        "realization"] and g["tuning"] == tuning_text(GRID_DERIVATIVE[0])
-        and g["derivative"] == GRID_DERIVATIVE[0]["derivative"]
-        and not g["diverged"]] if ev.grid else []
+        "realization"] and g["tuning"] == tuning_text(first)
+        and g["derivative"] == first["derivative"] and not g["diverged"]]
     if len(base) != 2:
         return None
     lo_a, hi_a = sorted(base, key=lambda g: g["alpha"])
-    return claim_row(f"Theorem 2: stability of the SLDO needs alpha > d''* "
-                f"({D2_BOUND:g} for the multi-sine); the paper uses "
-                f"alpha = 0.03", "Theorem 2, eq (52); Section 4",
-                f"max |x1| over {ev.late_text}: smaller above the bound "
-                f"(alpha = {hi_a['alpha']:g}) than at {lo_a['alpha']:g}",
-                f"{lo_a['max_x1_late']:.4f} at alpha = {lo_a['alpha']:g}, "
-                f"{hi_a['max_x1_late']:.4f} at alpha = {hi_a['alpha']:g}",
-                hi_a["max_x1_late"] < lo_a["max_x1_late"], False, "project")
+    return claim_row(
+        f"Theorem 2: stability of the SLDO needs alpha > d''* ({D2_BOUND:g} "
+        "for the multi-sine); the paper uses alpha = 0.03",
+        "Theorem 2, eq (52); Section 4", f"max |x1| over {ev.late_text}: "
+        f"smaller above the bound (alpha = {hi_a['alpha']:g}) than at "
+        f"{lo_a['alpha']:g}", f"{lo_a['max_x1_late']:.4f} at alpha = "
+        f"{lo_a['alpha']:g}, {hi_a['max_x1_late']:.4f} at alpha = "
+        f"{hi_a['alpha']:g}", hi_a["max_x1_late"] < lo_a["max_x1_late"],
+        False, "project")
 
 
 #: The claims, in the report's order.
@@ -421,16 +425,16 @@ CLAIMS = [flc_steady_state_error, flc_i_removes_step_error,
           table1_magnitude, theorem2_alpha]
 
 
+def judged(fn, got):
+    """A claim's result (a row, a list of rows or None) as rows, each with
+    ``name`` the claim's function's."""
+    rows = [] if got is None else got if isinstance(got, list) else [got]
+    return [r | {"name": fn.__name__} for r in rows]
+
+
 def judge(ev, claims=None):
     """Judge ``claims`` (`CLAIMS` by default) on the evidence: a row per
     judged claim with ``name`` its function's; a claim whose loops were not
     run is left out.
     """
-    out = []
-    for fn in claims or CLAIMS:
-        rows = fn(ev)
-        if rows is None:
-            continue
-        for r in rows if isinstance(rows, list) else [rows]:
-            out.append(r | {"name": fn.__name__})
-    return out
+    return [r for fn in claims or CLAIMS for r in judged(fn, fn(ev))]

@@ -9,7 +9,7 @@ import time
 
 from . import ablation, actuation, bandwidth, derivatives, \
     grid as sldo_grid, learner, peers, plants, table1
-from .claims import CLAIMS, Evidence, judge
+from .claims import CLAIMS, Evidence, judge, judged
 from .figures import draw_figures, save_figures
 from .folder import check_out, staged
 from .manifest import MANIFEST, provenance, write_manifest
@@ -63,24 +63,32 @@ def planned_runs(study):
     return sum(count(cases) for cases in plan(study).values())
 
 
+def _again(study, ev, names, responses, table1=(), grid=()):
+    """The claims ``names`` judged again on ``study`` with ``responses``
+    (kind -> response) in place of the run's: (name, claim) -> "holds" or
+    "does not hold", with the numbers.
+    """
+    if not (names and responses):
+        return {}
+    both = dict(ev.responses) | responses
+    again = Evidence(study, both, segment_metrics(both, study), list(table1),
+                     list(grid))
+    return {(r["name"], r["claim"]): ("holds" if r["holds"] == "yes" else
+                                      "does not hold") + f": {r['measured']}"
+            for r in judge(again, [f for f in CLAIMS if f.__name__ in names])}
+
+
 def theory_check(study, ev, rows, responses, table1_rows):
-    """The claims ``rows`` with ``at_theory_alpha``: each failing claim that
-    involves the learner judged again on FLC-SLDO (``responses``) and Table 1
-    (``table1_rows``) at alpha = `THEORY_ALPHA`, above Theorem 2's bound
-    d''* = 0.375 ("holds" or "does not hold" with the numbers); "no learner
-    involved", a study's own note, or empty where the claim holds.
+    """The claims ``rows`` with ``at_theory_alpha``: each failing claim on
+    the learner judged again on FLC-SLDO (``responses``) and Table 1
+    (``table1_rows``) at alpha = `THEORY_ALPHA`, above Theorem 2's bound;
+    else why not, a study's own note, or empty where the claim holds.
     """
     alpha = study.value("alpha")
     names = {r["name"] for r in rows if r["holds"] == "no" and r["learner"]
              and "at_theory_alpha" not in r}
-    again = {}
-    if names and responses:
-        s2 = study.with_params(alpha=THEORY_ALPHA)
-        both = dict(ev.responses) | responses
-        ev2 = Evidence(s2, both, segment_metrics(both, s2), table1_rows,
-                       ev.grid)
-        for r in judge(ev2, [f for f in CLAIMS if f.__name__ in names]):
-            again[r["name"], r["claim"]] = r
+    again = _again(study.with_params(alpha=THEORY_ALPHA), ev, names,
+                   responses, table1_rows, ev.grid)
     out = []
     for r in rows:
         note = ""
@@ -91,10 +99,8 @@ def theory_check(study, ev, rows, responses, table1_rows):
                 note = "no learner involved: alpha does not change it"
             elif alpha > D2_BOUND:
                 note = f"alpha = {alpha:g} is already above the bound"
-            elif (r["name"], r["claim"]) in again:
-                a = again[r["name"], r["claim"]]
-                note = ("holds" if a["holds"] == "yes" else
-                        "does not hold") + f": {a['measured']}"
+            else:
+                note = again.get((r["name"], r["claim"]), "")
         out.append(r | {"at_theory_alpha": note})
     return out
 
@@ -105,61 +111,46 @@ _OWN_LEARNER_CLAIMS = ("table1_type2_better", "table1_magnitude")
 
 
 def learner_off_check(study, ev, rows, responses):
-    """The claims ``rows`` with ``learner_off``: the verdict and numbers
-    of the paper's claims on FLC-SLDO judged again with its learner off
-    (``responses``, alpha = `flc_blocks.reproduce.ablation.OFF`); empty for
-    the others (Table 1's compare the learners themselves).
+    """The claims ``rows`` with ``learner_off``: the paper's claims on
+    FLC-SLDO judged again with its learner off (``responses``, alpha =
+    `flc_blocks.reproduce.ablation.OFF`); empty for the others.
     """
     wanted = {r["name"] for r in rows if r["learner"]
               and r["source"] == "paper"
               and r["name"] not in _OWN_LEARNER_CLAIMS}
-    again = {}
-    if wanted and responses:
-        s3 = study.with_params(alpha=ablation.OFF)
-        both = dict(ev.responses) | responses
-        for r in judge(Evidence(s3, both, segment_metrics(both, s3)),
-                       [f for f in CLAIMS if f.__name__ in wanted]):
-            again[r["name"], r["claim"]] = r
-    out = []
-    for r in rows:
-        a = again.get((r["name"], r["claim"]))
-        note = "" if a is None else (
-            ("holds" if a["holds"] == "yes" else "does not hold")
-            + f": {a['measured']}")
-        out.append(r | {"learner_off": note})
-    return out
+    again = _again(study.with_params(alpha=ablation.OFF), ev, wanted,
+                   responses)
+    return [r | {"learner_off": again.get((r["name"], r["claim"]), "")}
+            for r in rows]
 
 
 def reproduce(out, study=None, progress=None, command=None, full_run=None):
-    """Run the whole study and write its files into the folder ``out``.
-
-    Everything is written into a hidden folder beside ``out`` and moved into
-    place at the end, so a failed or interrupted run leaves ``out`` as it was;
-    an existing ``out`` is replaced only if it is empty or holds only files an
-    earlier reproduction's manifest.json lists (`flc_blocks.reproduce.folder`).
+    """Run the whole study and write its files into the folder ``out``,
+    staged beside it and moved into place at the end (`folder.staged`).
 
     Parameters
     ----------
     out : path-like
-        The folder to write.
+        The folder to write: missing, empty, or an earlier reproduction's
+        (`check_out`).
     study : Study, optional
         The paper's by default.
     progress : {"bar", "lines", "off"} or bool, optional
-        How to show progress on stderr (True "bar", False "off"); by default a
-        bar on a terminal, a line per stage otherwise.
+        Progress on stderr (True "bar", False "off"); by default a bar on
+        a terminal, a line per stage otherwise.
     command : list of str, optional
         The command line that asked for the run, for the manifest.
     full_run : path-like, optional
-        A full run's folder whose verdicts a shorter run's REPORT.md compares
-        with; the committed full run's (package data) by default.
+        A full run's folder, whose verdicts a shorter run's REPORT.md
+        compares with; the committed full run's by default.
 
     Returns
     -------
     dict
         ``files`` (names written), ``claims``, each table's rows under its
-        name (``metrics``, ``extremes``, each study's), ``folder``,
-        ``seconds`` (wall time) and ``runs`` (``planned``, ``made``,
-        ``skipped``: those a diverged noise-free run left unmade).
+        name, ``folder``, ``seconds`` (wall time) and ``runs``
+        (``planned``, ``made``, ``skipped``: left unmade by a diverged
+        noise-free run).
 
     Raises
     ------
@@ -168,9 +159,8 @@ def reproduce(out, study=None, progress=None, command=None, full_run=None):
 
     Examples
     --------
-    ``fb.reproduce("results", fb.Study(seeds=50))`` reruns the paper with
-    50 seeds for Table 1; ``fb.reproduce("/tmp/q", fb.Study.quick())`` is a
-    pipeline check on a 3 s horizon.
+    ``fb.reproduce("/tmp/q", fb.Study.quick())`` checks the pipeline on a
+    3 s horizon.
     """
     start = time.time()
     study = study or Study()
@@ -198,10 +188,7 @@ def reproduce(out, study=None, progress=None, command=None, full_run=None):
     claim_rows = judge(ev)
     for part in PARTS:
         for fn in part.claims:
-            got = fn(results[part.name], study)
-            for r in [] if got is None else (
-                    got if isinstance(got, list) else [got]):
-                claim_rows.append(r | {"name": fn.__name__})
+            claim_rows += judged(fn, fn(results[part.name], study))
     theory = res["theory"][:1]
     claim_rows = theory_check(
         study, ev, claim_rows, {"flc-sldo": theory[0].free} if theory else {},
@@ -216,7 +203,6 @@ def reproduce(out, study=None, progress=None, command=None, full_run=None):
     bar.close()
 
     with staged(out) as tmp:
-        # each part's figures saved (and closed) as soon as drawn
         figures, sections = save_figures(
             tmp, draw_figures(study, ev.responses)), {}
         for part in PARTS:

@@ -1,11 +1,8 @@
 """Segment metrics and signal extremes.
 
-The paper's three segments (no disturbance, the step, the multi-sine) are
-half-open, [a, b): the sample at b, where d has switched, belongs to the
-next one; the last keeps the run's last sample.  The problem is
-regulation: the final value is 0 everywhere (FLC under the step goes to k2
-d / k1 instead).  The first segment is read as a step from x1(0), the
-others as disturbances rejected (`flc_blocks.metrics`).
+The paper's three segments are half-open, [a, b), the last one closed at
+the horizon; the final value is 0 everywhere (docs/reproduction.md, "How
+it reads the paper").
 """
 
 import numpy as np
@@ -15,7 +12,7 @@ from .simulation import scenario
 from .study import LABEL
 
 __all__ = ["segment_mask", "segment_metrics", "signal_extremes",
-           "METRIC_NOTES", "EXTREME_SIGNALS", "find_row"]
+           "METRIC_NOTES", "EXTREME_SIGNALS"]
 
 #: Columns of the metrics table, with their meaning (written as notes).
 METRIC_NOTES = {
@@ -57,12 +54,6 @@ def segment_mask(T, a, b, last=False):
     return on & ((T <= b + tol) if last else (T < b - tol))
 
 
-def _masks(study, T):
-    segs = study.segments
-    return [(a, b, segment_mask(T, a, b, last=k == len(segs) - 1))
-            for k, (a, b) in enumerate(segs)]
-
-
 def segment_metrics(responses, study):
     """The metrics table of ``responses`` (kind -> response): a row per
     controller and segment, the columns of `METRIC_NOTES`.
@@ -70,7 +61,8 @@ def segment_metrics(responses, study):
     T, d = scenario(study)
     rows = []
     for kind, r in responses.items():
-        for k, (a, b, on) in enumerate(_masks(study, T)):
+        for k, (a, b) in enumerate(study.segments):
+            on = segment_mask(T, a, b, last=k == 2)
             t, x1, u = T[on], r.outputs["x1"][on], r.outputs["u"][on]
             how = "step" if k == 0 else "return"
             i = int(np.argmax(np.abs(u)))
@@ -90,9 +82,7 @@ def segment_metrics(responses, study):
 
 def signal_extremes(responses, study):
     """Smallest and largest value, with their times, of every plotted
-    signal (`EXTREME_SIGNALS`) and of d itself (controller "-"): the figures,
-    drawn from every sample, reach exactly these.
-    """
+    signal (`EXTREME_SIGNALS`) and of d (controller "-")."""
     T, d = scenario(study)
     rows = []
 
@@ -109,10 +99,3 @@ def signal_extremes(responses, study):
                 add(LABEL[kind], signal, r.outputs[signal])
     return rows
 
-
-def find_row(rows, **match):
-    """The first row whose entries equal ``match``, or None."""
-    for r in rows:
-        if all(r.get(k) == v for k, v in match.items()):
-            return r
-    return None
