@@ -1,9 +1,7 @@
 """Writing: CSV and Markdown tables, and the rows every study shares.
 
-`markdown_table` and `write_csv` write any list of rows (dicts), every
-value through `cell` (a missing value one way: "–" in Markdown, an empty
-CSV cell); `claim_row` is a judged claim's row, `configuration` the line
-that names what a table or figure shows.  This module imports no study.
+Every value goes through `cell`, so a missing value is rendered one way:
+"–" in Markdown, an empty CSV cell.  This module imports no study.
 """
 
 import csv
@@ -17,18 +15,15 @@ __all__ = ["markdown_table", "table", "write_csv", "cell", "ci_text",
 
 DEVIATIONS = "docs/deviations.md"
 
-#: Who makes a claim: one of the paper's sentences, or this project's
-#: inference or finding.
+#: Who makes a claim: the paper (its sentence) or this project.
 SOURCES = ("paper", "project")
 
 
 def claim_row(claim, evidence, criterion, measured, holds, learner,
               source="paper"):
-    """A judged claim's row: ``claim`` (the statement), ``evidence`` (where
-    it is made), ``criterion`` (what is measured, where, the threshold),
-    ``measured`` (the numbers), ``holds`` ("yes" or "no"), ``learner``
-    (whether the SLDO's learner is involved), ``source`` ("paper", its own
-    sentence, or "project", this project's finding).
+    """A judged claim's row: the statement, where it is made, what is
+    measured where against which threshold, the numbers, whether it holds
+    ("yes"/"no"), whether the SLDO's learner is involved, its `SOURCES`.
     """
     if source not in SOURCES:
         raise ValueError(f"source: must be one of {SOURCES}, got {source!r}")
@@ -47,9 +42,8 @@ def tuning_text(entry):
 
 def configuration(study, kinds=("flc-sldo",)):
     """The line that names what a table or figure shows: the loops'
-    realization, and for each design of ``kinds`` its derivative realization
-    with its tuning, the learner and alpha (no parameter the loops do not
-    take).
+    realization, and for each design of ``kinds`` its derivative
+    realization with its tuning, the learner and alpha.
 
     Examples
     --------
@@ -60,37 +54,30 @@ def configuration(study, kinds=("flc-sldo",)):
     zeta = 0.7), type-2 T2NFS, alpha = 0.03, eta = 10.
     """
     v = study.value
-    parts = [study.realization()]
     learner = f"{'type-2' if v('type2') else 'type-1'} T2NFS, alpha = " \
               f"{v('alpha'):g}, eta = {v('eta'):g}"
-    for kind in dict.fromkeys(kinds):
-        if kind in ("flc-sldo", "smc-sldo"):
-            if v("derivative") == "filter":
-                front = (f"the paper's design, the BNDO (7) (l1 = "
-                         f"{v('l1'):g}) and the filter of its estimate (wf = "
-                         f"{v('wf'):g}, zeta = {v('zeta'):g})")
-            else:
-                front = (f"the SLDO on the higher-order observer (wo = "
-                         f"{v('wo'):g}; --set derivative={v('derivative')})")
-            name = "FLC-SLDO" if kind == "flc-sldo" else "SMC-SLDO"
-            parts.append(f"{name} = {front}, {learner}")
-        elif kind == "flc-sldo-hodo":
-            parts.append(f"FLC-SLDO-HODO = the SLDO on the higher-order "
-                         f"observer (wo = {v('wo'):g}), {learner}")
-        elif kind == "flc-hodo":
-            parts.append(f"FLC-HODO = the higher-order observer (wo = "
-                         f"{v('wo'):g}) in (53), no SLDO, no learner")
-        elif kind in ("flc-bndo", "smc-do"):
-            parts.append(f"{'FLC-BNDO' if kind == 'flc-bndo' else 'SMC-DO'}"
-                         f" = the BNDO (7), l1 = {v('l1'):g}")
-    return "Configuration: " + "; ".join(parts) + "."
+    if v("derivative") == "filter":
+        front = (f"the paper's design, the BNDO (7) (l1 = {v('l1'):g}) and "
+                 f"the filter of its estimate (wf = {v('wf'):g}, zeta = "
+                 f"{v('zeta'):g})")
+    else:
+        front = (f"the SLDO on the higher-order observer (wo = "
+                 f"{v('wo'):g}; --set derivative={v('derivative')})")
+    hodo = f"the higher-order observer (wo = {v('wo'):g})"
+    bndo = f"the BNDO (7), l1 = {v('l1'):g}"
+    text = {"flc-sldo": f"FLC-SLDO = {front}, {learner}",
+            "smc-sldo": f"SMC-SLDO = {front}, {learner}",
+            "flc-sldo-hodo": f"FLC-SLDO-HODO = the SLDO on {hodo}, {learner}",
+            "flc-hodo": f"FLC-HODO = {hodo} in (53), no SLDO, no learner",
+            "flc-bndo": f"FLC-BNDO = {bndo}", "smc-do": f"SMC-DO = {bndo}"}
+    return "Configuration: " + "; ".join(
+        [study.realization()] + [text[k] for k in dict.fromkeys(kinds)
+                                 if k in text]) + "."
 
 
 def cell(v, digits=4, missing="–"):
     """A value as every table shows it: ``digits`` significant digits,
-    booleans 1/0, infinity "inf", ``missing`` for None or NaN (not computed,
-    or every run of it diverged).
-    """
+    booleans 1/0, infinity "inf", ``missing`` for None or NaN."""
     if v is None or (isinstance(v, (float, np.floating)) and math.isnan(v)):
         return missing
     if isinstance(v, (bool, np.bool_)):
@@ -115,10 +102,8 @@ def ci_text(r, key, digits=4, ci_digits=None, mean=None):
 
 
 def write_csv(path, rows):
-    """Rows as CSV, 8 significant digits, the columns every row's keys in
-    the order they first appear (`cell`; booleans 0/1, a missing value
-    empty).
-    """
+    """Rows as CSV, 8 significant digits (`cell`, a missing value empty),
+    the columns every row's keys in the order they first appear."""
     with open(path, "w", newline="") as f:
         w = csv.writer(f, lineterminator="\n")
         columns = list(dict.fromkeys(k for r in rows for k in r))
@@ -151,29 +136,30 @@ def table(rows, spec):
          for r in rows], [s[0] for s in spec])
 
 
+def _page(title, rows, study, text):
+    """A Markdown file of its own: a title, the configuration of FLC-BNDO
+    and FLC-SLDO, ``text``, the table."""
+    return (f"# {title}\n\n" + ("" if study is None else configuration(
+        study, ("flc-bndo", "flc-sldo")) + "\n\n") + text + "\n\n"
+            + markdown_table(rows))
+
+
 def metrics_markdown(rows, study=None):
     """The file metrics.md: the metrics table and its definitions."""
     from .segments import METRIC_NOTES
-    notes = "\n".join(f"- `{k}`: {v}" for k, v in METRIC_NOTES.items())
-    return ("# Metrics of x1 per controller and segment\n\n"
-            + ("" if study is None else configuration(
-                study, ("flc-bndo", "flc-sldo")) + "\n\n")
-            + "Segments are half-open, [a, b): the sample at b, where d has "
-            "switched, belongs to the next segment (the last segment keeps "
-            "the run's last sample).  Final value 0 for every controller and "
-            "segment: the problem is regulation to the equilibrium x1 = 0.  "
-            "FLC under the step goes to k2 d / k1 instead; its settling time "
-            "equal to the segment's length says it does not settle to 0.\n\n"
-            + notes + "\n\n" + markdown_table(rows))
+    return _page(
+        "Metrics of x1 per controller and segment", rows, study,
+        "Segments are half-open, [a, b): the sample at b, where d has "
+        "switched, belongs to the next segment (the last segment keeps "
+        "the run's last sample).  Final value 0 for every controller and "
+        "segment: the problem is regulation to the equilibrium x1 = 0.  "
+        "FLC under the step goes to k2 d / k1 instead; its settling time "
+        "equal to the segment's length says it does not settle to 0.\n\n"
+        + "\n".join(f"- `{k}`: {v}" for k, v in METRIC_NOTES.items()))
 
 
 def extremes_markdown(rows, study=None):
     """The file extremes.md: every plotted signal's min and max."""
-    return ("# Extremes of the plotted signals\n\n"
-            + ("" if study is None else configuration(
-                study, ("flc-bndo", "flc-sldo")) + "\n\n")
-            + "Over the whole run, from every sample; the figures are drawn "
-            "from every sample and reach these values.\n\n"
-            + markdown_table(rows))
-
-
+    return _page("Extremes of the plotted signals", rows, study,
+                 "Over the whole run, from every sample; the figures are "
+                 "drawn from every sample and reach these values.")
