@@ -1,23 +1,15 @@
 """The paper's study, rerun: its figures, metrics, Table 1 and claims.
 
-`reproduce` (`pipeline`) runs everything and writes one folder.  Every
-study is data run by one runner (`runner`): a `Part` gives its cases (a
-loop, its run-time parameters and runs: noise-free, a sweep, seeds at
-noise levels) and makes its table rows from their results; its Markdown,
-figure and claims are written on those rows.  The settings are a `Study`
-(`study`), the scenario `simulation`, the paper's claims `claims`, the
-studies one module each (`table1`, `grid`, `bandwidth`, `learner`,
-`peers`, `derivatives`, `plants`, `ablation`, `actuation`), REPORT.md
-`summary`.  A new study is a module with ``cases(study)``, ``rows(study,
-results)``, ``markdown(rows, study)`` (optionally a figure and claims) and
-its `Part` in `pipeline.PARTS`.
+`reproduce` (`pipeline`) runs everything and writes one folder; every
+study is data (a `runner.Part`, one module each) run by one runner
+(docs/reproduction.md).  The settings are a `Study` (`study`), the paper's
+claims `claims`, REPORT.md `summary`.
 """
 
 import importlib
 
-#: Public name -> the module of this package that defines it.  Imported on
-#: first use: the command line checks its arguments with `study` and
-#: `folder` alone, which import no numpy.
+#: Public name -> the module that defines it, imported on first use (the
+#: command line checks its arguments without numpy).
 _WHERE = {
     "Study": "study", "PAPER_PARAMETERS": "study", "PAPER_TABLE1": "study",
     "STEP": "study", "LABEL": "study", "INPUT_HOLDS": "study",

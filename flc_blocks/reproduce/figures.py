@@ -1,14 +1,7 @@
 """The paper's panels (a)-(f), the phase portraits, and the rules every
-figure of the reproduction follows.
-
-Every line is drawn from every sample, so a figure reaches the extremes of
-the tables (`signal_extremes`; each line's ``gid`` is
-``"<controller>:<signal>"``).  The spiky panels (c) and (e) are clipped to
-the signals' ordinary range, a note beside them gives the true peak, a
-second panel shows full scale.  Each design has a colour and weight of its
-own (`STYLE`, `design_style`), the paper's FLC-SLDO solid and on top;
-legends and notes sit outside the axes, and `legend_overlaps` counts the
-data under them (a test runs it over every figure saved).
+figure of the reproduction follows (docs/reproduction.md, "How it reads
+the paper"): every line drawn from every sample (its ``gid``
+``"<controller>:<signal>"``), legends and notes outside the axes.
 """
 
 import textwrap
@@ -23,9 +16,8 @@ from .study import LABEL
 __all__ = ["FIGURES", "draw_figures", "save_figures", "clip_limit",
            "legend_outside", "legend_overlaps", "subtitle", "STYLE"]
 
-#: Line style of each of the paper's loops: its colour, width and dashes,
-#: so that lines that coincide (FLC, FLC-BNDO and FLC-SLDO before the
-#: step) stay distinguishable, the widest below; FLC-SLDO on top.
+#: Line style of each of the paper's loops: lines that coincide (FLC,
+#: FLC-BNDO, FLC-SLDO before the step) stay apart, FLC-SLDO on top.
 STYLE = {"flc": {"color": "C0", "lw": 5.0, "ls": "-", "zorder": 2},
          "flc-i": {"color": "C1", "lw": 1.4, "ls": "-", "zorder": 3},
          "flc-bndo": {"color": "C2", "lw": 3.4, "ls": (0, (3, 1.5)),
@@ -39,9 +31,7 @@ _PALETTE = ("C0", "C1", "C2", "C4", "C5", "C6", "C8", "C9", "k", "C7")
 
 def design_style(i, headline=False):
     """The line style of a study's i-th design: a colour, marker and dashes
-    of its own; the headline design (the paper's FLC-SLDO) red, wider and on
-    top.
-    """
+    of its own; the headline design (FLC-SLDO) red, wider and on top."""
     if headline:
         return {"color": "C3", "lw": 2.6, "zorder": 5, "marker": "o",
                 "ms": 4}
@@ -58,9 +48,7 @@ _SIGNAL_COLOR = {"tau_c": "C0", "tau_n": "C1"}
 
 def small_multiples(n, ncols, size, **kw):
     """A grid of ``n`` panels, ``ncols`` a row, each ``size`` inches, x
-    shared (one design a panel instead of many lines on one axes): the figure
-    and its ``n`` panels in reading order.
-    """
+    shared: the figure and its panels in reading order."""
     import matplotlib.pyplot as plt
     nrows = -(-n // ncols)
     fig, grid = plt.subplots(nrows, ncols, squeeze=False, sharex=True,
@@ -70,9 +58,8 @@ def small_multiples(n, ncols, size, **kw):
     for ax in flat[n:]:
         ax.set_visible(False)
     for col in range(ncols):
-        shown = [ax for ax in flat[col:n:ncols]]
-        if shown:
-            shown[-1].xaxis.set_tick_params(labelbottom=True)
+        if flat[col:n:ncols]:
+            flat[col:n:ncols][-1].xaxis.set_tick_params(labelbottom=True)
     return fig, flat[:n]
 
 
@@ -83,20 +70,16 @@ def legend_outside(ax, **kw):
 
 
 def note_outside(ax, text, width=30):
-    """A note right of the axes at their bottom (below a legend outside
-    them), wrapped to ``width`` characters: no data crosses it.
-    """
+    """A note right of the axes at their bottom, wrapped to ``width``."""
     return ax.annotate("\n".join(textwrap.wrap(text, width)), (1.01, 0.0),
                        xycoords="axes fraction", ha="left", va="bottom",
                        fontsize=8)
 
 
 def legend_overlaps(fig):
-    """The plotted points a legend's or a note's box covers: (axes' label
-    or index, the artist's label, how many), empty when none.
-
-    Lines count by their samples, bars by their rectangles, markers and
-    scatter points by their offsets; only what lies inside the axes counts.
+    """The plotted points inside the axes that a legend's or a note's box
+    covers (line samples, bars, scatter offsets): (axes' label or index,
+    the artist's label, how many), empty when none.
 
     Examples
     --------
@@ -162,6 +145,7 @@ def subtitle(study, kinds, width=110):
     """The configuration line of a figure, wrapped (`configuration`)."""
     return "\n".join(textwrap.wrap(configuration(study, kinds), width))
 
+
 #: Figures: file name -> caption (the paper's panels).
 FIGURES = {
     "fig_a_x1.png": "(a) The responses of state x1",
@@ -178,9 +162,8 @@ FIGURES = {
 
 
 def clip_limit(signals, quantile=99.0, margin=1.5):
-    """The half-height of a clipped view, the signals' ordinary range:
-    ``margin`` times the ``quantile`` of |y| over all samples, never more than
-    the true peak.
+    """The half-height of a clipped view: ``margin`` times the
+    ``quantile`` of |y| over all samples, at most the true peak.
 
     Examples
     --------
@@ -205,9 +188,7 @@ def _peak_text(ax, T, lines, lim):
 
 def draw_figures(study, responses):
     """The paper's figures of ``responses`` (kind -> response), unsaved:
-    file name -> figure, those the responses allow (FLC-SLDO's own panels
-    need "flc-sldo").
-    """
+    file name -> figure, those the responses allow."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -308,8 +289,7 @@ def draw_figures(study, responses):
             ax.plot(x1[:1], rate[:1], "o", color=line.get_color(), ms=6,
                     mfc="none", zorder=6)
         ax.plot(0, 0, "k+", ms=10, zorder=6)
-        ax.set_ylabel("dx1/dt = x2 + d")
-        ax.grid(True, lw=0.5)
+        decorate(ax, "dx1/dt = x2 + d", switches=False)
         same = "; FLC, FLC-BNDO and FLC-SLDO coincide: widths and dashes " \
                "tell them apart" if k == 0 else ""
         finish(name, fig, ax, ax, f"t in [{a:g}, {b:g}{']' if last else ')'}"
@@ -320,14 +300,11 @@ def draw_figures(study, responses):
 
 def save_figures(folder, figs, dpi=100):
     """Save figures (name -> figure) as PNG into ``folder`` and close
-    them: the names written, those of `FIGURES` first.
-    """
+    them: the names written, those of `FIGURES` first."""
     import matplotlib.pyplot as plt
-    written = []
-    for name in [n for n in FIGURES if n in figs] + \
-            [n for n in figs if n not in FIGURES]:
-        if name in figs:
-            figs[name].savefig(folder / name, dpi=dpi)
-            plt.close(figs[name])
-            written.append(name)
+    written = [n for n in FIGURES if n in figs] + \
+        [n for n in figs if n not in FIGURES]
+    for name in written:
+        figs[name].savefig(folder / name, dpi=dpi)
+        plt.close(figs[name])
     return written

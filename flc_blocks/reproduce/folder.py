@@ -1,11 +1,6 @@
-"""The output folder: checked before anything runs, written all at once.
-
-A reproduction never loses a file it did not write: `check_out` accepts a
-missing folder, an empty one, or one whose every file an earlier
-reproduction's manifest lists unchanged.  `staged` writes the run into a
-fresh hidden folder beside the target and puts it in place by two renames
-during which SIGINT and SIGTERM wait; a run that fails or is interrupted
-removes it, the target exactly as it was.
+"""The output folder: checked before anything runs (`check_out`), written
+all at once (`staged`); a reproduction never loses a file it did not write
+(docs/reproduction.md, "The output folder is never a casualty").
 """
 
 import os
@@ -22,10 +17,9 @@ __all__ = ["check_out", "foreign_files", "staged"]
 
 
 def foreign_files(out):
-    """The entries of the folder ``out`` that no earlier reproduction wrote:
-    names its manifest does not list (folders with a trailing ``/``), listed
-    files changed since (``name (changed since)``), and the manifest itself
-    when it is not one.
+    """The entries of ``out`` no earlier reproduction wrote: names its
+    manifest does not list (folders with a trailing ``/``), listed files
+    changed since, the manifest itself when it is not one.
 
     Examples
     --------
@@ -62,10 +56,9 @@ def _refusal(out, bad, during=False):
 
 
 def check_out(out):
-    """``out`` (a path) if it can become the output folder, writing
-    nothing: missing (its nearest existing ancestor a writable folder), empty,
-    or holding only files an earlier reproduction wrote (`foreign_files`);
-    else ValueError naming it and the rule.
+    """``out`` if it can become the output folder, writing nothing:
+    missing (under a writable folder), empty, or holding only files an
+    earlier reproduction wrote (`foreign_files`); else ValueError.
 
     Examples
     --------
@@ -115,7 +108,7 @@ def _fresh(out, kind):
 
 
 def _make_parents(folder):
-    """Make ``folder`` and its missing ancestors; those made, outermost
+    """Make ``folder`` and its missing ancestors: those made, outermost
     first."""
     missing = []
     while not folder.exists():
@@ -140,8 +133,8 @@ def _signals_wait():
 
 
 def _discard(old, listed):
-    """Remove an earlier reproduction's files (those listed) and its
-    folder; anything else found there is left, with a warning."""
+    """Remove an earlier reproduction's listed files and its folder;
+    anything else is left there, with a warning."""
     for name in set(listed) | {MANIFEST}:
         (old / name).unlink(missing_ok=True)
     try:
@@ -174,9 +167,9 @@ def _commit(tmp, out):
 @contextmanager
 def staged(out):
     """A fresh hidden folder to write the run into, put in place as ``out``
-    when the block ends without an exception; OSError (nothing replaced, the
-    run's files discarded) if ``out`` came to hold files no reproduction wrote
-    during the run.
+    by two renames (SIGINT and SIGTERM wait) when the block ends without
+    an exception, else removed; OSError if ``out`` came to hold foreign
+    files during the run.
 
     Examples
     --------

@@ -1,10 +1,6 @@
-"""The manifest of a reproduction: what made its files, and which they are.
-
-``manifest.json``, written last: the package and its version, the git
-commit of a checkout (or, installed, what was installed), the command
-line, the whole configuration, the seeds, the libraries' versions, each
-file with its SHA-256.  `flc_blocks.reproduce.folder` reads it back: a
-later run replaces only the files it lists, unchanged since.
+"""The manifest of a reproduction, ``manifest.json``, written last: what
+made its files (`provenance`) and each file's SHA-256, which
+`flc_blocks.reproduce.folder` reads back.
 """
 
 import dataclasses
@@ -44,9 +40,8 @@ def _git(root, *args):
 
 
 def _checkout():
-    """``{"commit", "dirty"}`` when the package runs from a git checkout
-    (its folder's parent is the work tree's top), else None; ``dirty``:
-    tracked files differ from the commit (untracked ones do not count)."""
+    """``{"commit", "dirty"}`` when the package runs from a git checkout,
+    else None; ``dirty``: tracked files differ from the commit."""
     root = Path(__file__).resolve().parents[2]
     top = _git(root, "rev-parse", "--show-toplevel")
     if top is None or Path(top).resolve() != root:
@@ -57,9 +52,8 @@ def _checkout():
 
 
 def _installed():
-    """What was installed, for a run outside a checkout: the
-    distribution's version, the package's folder, and where pip installed
-    it from (its ``direct_url.json``, PEP 610), if it says."""
+    """The installed distribution's version, folder and origin (its
+    ``direct_url.json``, PEP 610), for a run outside a checkout."""
     try:
         dist = metadata.distribution("flc_blocks")
     except metadata.PackageNotFoundError:
@@ -88,10 +82,9 @@ def _plain(value):
 
 def provenance(study, command=None):
     """What a reproduction of ``study`` records about itself: ``package``,
-    ``version``, ``git`` (``commit``, ``dirty``; None outside a checkout,
-    and then ``installed``: version, folder, where pip installed it from),
-    ``command`` (None from Python), ``configuration`` (every field of the
-    study), ``parameters``, ``seeds``, ``python``, ``libraries``.
+    ``version``, ``git`` (or ``installed`` outside a checkout),
+    ``command``, ``configuration``, ``parameters``, ``seeds``, ``python``,
+    ``libraries``.
     """
     from .. import __version__
     from .study import PAPER_PARAMETERS
@@ -116,8 +109,7 @@ def provenance(study, command=None):
 
 def write_manifest(folder, info):
     """Write ``manifest.json`` into ``folder``: ``info`` (`provenance`) and
-    every file of the folder with its SHA-256; what was written.
-    """
+    every file's SHA-256; the manifest written."""
     folder = Path(folder)
     files = {p.name: sha256(p) for p in sorted(folder.iterdir())
              if p.name != MANIFEST}
@@ -128,9 +120,7 @@ def write_manifest(folder, info):
 
 def read_manifest(folder):
     """The manifest of an earlier reproduction in ``folder``, or None when
-    there is none or it is not one (not JSON, no ``files`` mapping of names to
-    checksums).
-    """
+    there is none or it is not one (no ``files`` of names to checksums)."""
     path = Path(folder) / MANIFEST
     try:
         manifest = json.loads(path.read_text())

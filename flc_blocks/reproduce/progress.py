@@ -1,15 +1,6 @@
-"""Progress of a reproduction, and the time it will take.
-
-`Progress` counts simulation runs and names stages: a bar on a terminal
-(`tqdm` if installed, ``pip install ".[progress]"``, else a plain one-line
-bar), a line per stage otherwise (``[  12 s, ~40 s left] Table 1``), or
-nothing.  The total is the runs of the reproduction's plan, counted before
-the first; the count is the runs made, never clamped.  The time left counts
-compiling apart: the pace of the runs so far times the runs left, plus the
-mean first use of a program (its compiling or loading, `timed`) times the
-programs not used yet.  `estimate` and `record` keep the seconds per
-simulated second of this machine's last reproduction per realization, in
-the disk cache (``reproduce_timings.json``).
+"""Progress of a reproduction (`Progress`: a bar, a line per stage, or
+nothing) and the time it will take (`estimate`, `record`: the pace of this
+machine's last reproduction, in the disk cache); docs/reproduction.md.
 """
 
 import json
@@ -41,10 +32,10 @@ def duration(seconds):
 
 
 class Progress:
-    """Runs done and the current stage, on ``stream`` (stderr): ``total``
-    the runs expected, ``mode`` "bar" (default on a terminal), "lines"
-    (otherwise) or "off", ``programs`` the programs the runs use
-    (`flc_blocks.reproduce.runner.program_key`), for the time left."""
+    """Runs done and the current stage on ``stream`` (stderr): ``total``
+    runs expected, ``mode`` "bar" (tqdm if installed), "lines" or "off"
+    (default: a bar on a terminal), ``programs`` the runs use (their
+    `flc_blocks.reproduce.runner.program_key`), for the time left."""
 
     def __init__(self, total, mode=None, stream=None, programs=()):
         self.stream = sys.stderr if stream is None else stream
@@ -69,7 +60,8 @@ class Progress:
                                   unit="run", dynamic_ncols=True, leave=True)
 
     def left(self):
-        """Seconds left, or None before a run of a program used already."""
+        """Seconds left: the pace so far times the runs left, plus the mean
+        first use of a program times the programs not used yet."""
         if not self._runs[1]:
             return None
         first = self._first[0] / self._first[1] if self._first[1] else 0.0
@@ -78,9 +70,8 @@ class Progress:
             first * len(self.programs - self._used)
 
     def timed(self, seconds, runs, program=None):
-        """Count ``runs`` made in ``seconds``; with ``program``, the key of
-        a program they used first, the time beyond the pace so far is its
-        compiling or loading."""
+        """Count ``runs`` made in ``seconds``; with ``program`` (used first),
+        the time beyond the pace so far is its compiling or loading."""
         if program is None:
             self._runs[0] += seconds
             self._runs[1] += runs
@@ -103,7 +94,7 @@ class Progress:
         elif self._tqdm is not None:
             self._tqdm.set_description_str(label)
         elif self.mode == "bar":
-            self._draw()
+            self._moved(0)
 
     def note(self, text):
         """A line of its own (above the bar), e.g. a compile."""
@@ -111,7 +102,7 @@ class Progress:
             self._tqdm.write(text, file=self.stream)
         elif self.mode == "bar":
             self.stream.write("\r" + " " * self._width + "\r" + text + "\n")
-            self._draw()
+            self._moved(0)
         elif self.mode == "lines":
             self._line(f"[{self._when()}] {text}")
 
@@ -125,8 +116,7 @@ class Progress:
         self._moved(n)
 
     def skip(self, n):
-        """Count ``n`` runs that cannot be made (their noise-free run
-        diverged): the bar still ends full."""
+        """Count ``n`` runs that cannot be made: the bar still ends full."""
         self.skipped += int(n)
         self._moved(n)
 
@@ -141,9 +131,6 @@ class Progress:
             self.stream.write(text.ljust(self._width))
             self._width = max(self._width, len(text))
             self.stream.flush()
-
-    def _draw(self):
-        self._moved(0)
 
     def close(self):
         """End the bar."""
@@ -173,8 +160,8 @@ def _timings():
 
 
 def estimate(study, runs):
-    """Seconds a reproduction of ``study`` making ``runs`` runs takes at the
-    pace of the last one timed here with its realization, or None."""
+    """Seconds ``runs`` runs of ``study`` take at the pace of the last
+    reproduction timed here with its realization, or None."""
     rate = _timings()[1].get(_key(study))
     if not isinstance(rate, (int, float)) or isinstance(rate, bool):
         return None

@@ -1,11 +1,7 @@
 """The paper's scenario (Section 4), the Monte Carlo's noise, the
-statistics of its seeds.
-
-The noise (docs/deviations.md, "Measurement noise"): white Gaussian noise
-on the measured x1 and x2, one sample per step, sigma_k = sqrt(P_k /
-10^(SNR/10)), P_k the mean power of x_k over the same loop's noise-free
-run; seed i draws the same standard normals for every loop, SNR and
-parameter (common random numbers), so differences are paired.
+statistics of its seeds (docs/deviations.md, "Measurement noise": seed i
+draws the same standard normals for every loop, SNR and parameter, so
+differences are paired).
 """
 
 import math
@@ -20,9 +16,9 @@ __all__ = ["scenario", "sigma", "normal", "interval", "ci",
 
 
 def scenario(study):
-    """Time grid (step ``study.step``) and disturbance of Section 4 on the
-    study's horizon: d = 0, the step 0.5 from ``t_end/3``, the multi-sine
-    0.25 + 0.15 (sin 0.5t + sin 1.5t) from ``2 t_end/3``.
+    """Time grid (step ``study.step``) and disturbance of Section 4: d = 0,
+    the step 0.5 from ``t_end/3``, the multi-sine 0.25 + 0.15 (sin 0.5t +
+    sin 1.5t) from ``2 t_end/3``.
 
     Examples
     --------
@@ -37,7 +33,8 @@ def scenario(study):
 
 
 def sigma(power, snr):
-    """The noise's standard deviations for the channel powers at ``snr`` dB."""
+    """The noise's standard deviations at ``snr`` dB for the channel
+    powers P_k: sqrt(P_k / 10^(SNR/10))."""
     return [math.sqrt(p / 10 ** (snr / 10)) for p in power]
 
 
@@ -48,8 +45,7 @@ def normal(study, i, n):
 
 
 def interval(values):
-    """Mean and 95 % Student-t interval of the mean (NaN for the interval
-    of fewer than 2 values).
+    """Mean and 95 % Student-t interval of the mean (NaN for fewer than 2).
 
     Examples
     --------
@@ -65,10 +61,8 @@ def interval(values):
 
 
 def ci(name, values, mean=None):
-    """The interval columns of ``values`` (None, a diverged run, left out):
-    ``<mean>`` (``<name>_mean`` by default), ``<name>_ci_low``,
-    ``<name>_ci_high``, the one naming of every study's intervals.
-    """
+    """The interval columns of ``values`` (None, a diverged run, left
+    out): ``mean`` or ``<name>_mean``, ``<name>_ci_low``, ``_ci_high``."""
     m, lo, hi = interval([v for v in values if v is not None])
     return {mean or f"{name}_mean": m, f"{name}_ci_low": lo,
             f"{name}_ci_high": hi}

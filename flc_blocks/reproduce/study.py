@@ -1,10 +1,7 @@
-"""The settings of a reproduction: `Study` and the paper's numbers.
+"""The settings of a reproduction, `Study`, and the paper's numbers.
 
-A `Study` says what to run (horizon, loop realization, seeds, parameters,
-how inputs are held between samples); every study module of
-`flc_blocks.reproduce` takes one.  `PAPER_PARAMETERS` are Section 4's
-values with the names ``loop.params`` uses (``l1``, ``l2``, not
-``l = [l1, l2]``).
+This module imports no simulation code, so the command line checks its
+arguments fast.
 """
 
 import math
@@ -13,33 +10,23 @@ from dataclasses import dataclass, field, replace
 from ..parameters import PARAMETERS, SETTINGS, check_setting
 from ..sldo_options import DERIVATIVES, TUNING_NAMES
 
-__all__ = ["Study", "PAPER_PARAMETERS", "OTHER_TUNING", "PAPER_TABLE1", "STEP",
-           "LABEL", "INPUT_HOLDS", "THEORY_ALPHA", "D2_BOUND", "LEARNER_ALPHAS",
-           "format_value", "build_loop", "check_setting"]
+__all__ = ["Study", "PAPER_PARAMETERS", "OTHER_TUNING", "PAPER_TABLE1",
+           "STEP", "LABEL", "INPUT_HOLDS", "THEORY_ALPHA", "D2_BOUND",
+           "LEARNER_ALPHAS", "format_value", "build_loop", "check_setting"]
 
-#: The paper's loops, as `flc_blocks.KINDS` (this module imports no
-#: simulation code, so the command line checks its arguments fast).
+#: The paper's loops, as `flc_blocks.KINDS`.
 KINDS = ("flc", "flc-i", "flc-bndo", "flc-sldo")
 
-#: The cited peer's loops, as `flc_blocks.PEER_KINDS` (`peers` study).
-PEER_KINDS = ("smc-do", "smc-sldo")
-
-#: The designs beyond the paper, as `flc_blocks.DESIGN_KINDS` (`ablation`
-#: study).
-DESIGN_KINDS = ("flc-sldo-hodo", "flc-hodo")
-
-#: The names a study sets (``--set name=value``), the paper's values
-#: (Section 4) and this project's realization choices by default: the
-#: parameters' and the settings' declarations (`flc_blocks.parameters`).
+#: The names a study sets (``--set name=value``), by default the paper's
+#: values (Section 4) and this project's choices (`flc_blocks.parameters`).
 PAPER_PARAMETERS = {k: PARAMETERS[k].default if k in PARAMETERS else
                     SETTINGS[k].default for k in (
                         "k1", "k2", "ki", "x0", "l1", "l2", "eta", "alpha",
                         "derivative", "wo", "wf", "zeta", "n_mf", "type2",
                         "learn_q", "innovation", "sgn_delta", "L", "h")}
 
-#: Each derivative realization's view of the others' tuning parameters:
-#: not to be set with it (``l2`` is also FLC-BNDO's, so it may be; ``wo``
-#: also tunes the observer designs beyond the paper, so it may be too).
+#: Each derivative realization -> the others' tuning, not to be set with
+#: it (but ``l2``, also FLC-BNDO's, and ``wo``, the HODO designs').
 OTHER_TUNING = {kind: tuple(n for n in TUNING_NAMES
                             if n not in own and n not in ("l2", "wo"))
                 for kind, own in DERIVATIVES.items()}
@@ -50,7 +37,6 @@ _SLDO = ("flc-sldo", "smc-sldo", "flc-sldo-hodo")
 _FRONTED = ("flc-sldo", "smc-sldo")
 _WO = ("flc-hodo", "flc-sldo-hodo")
 
-
 #: Table 1 of the paper: SNR (dB) -> (type-1 MSE, type-2 MSE, the paper's
 #: "performance" in percent).
 PAPER_TABLE1 = {20.0: (0.6084, 0.5542, 8.90), 40.0: (0.0133, 0.0129, 3.76),
@@ -60,8 +46,8 @@ PAPER_TABLE1 = {20.0: (0.6084, 0.5542, 8.90), 40.0: (0.0133, 0.0129, 3.76),
 STEP = 0.5
 
 #: Theorem 2's bound for the paper's multi-sine, d''* = 0.15 (0.5^2 + 1.5^2)
-#: = 0.375, and the learning rate above it at which the report re-judges
-#: every claim that fails at the paper's alpha = 0.03.
+#: = 0.375, and the learning rate above it at which failing claims are
+#: judged again.
 D2_BOUND = 0.375
 THEORY_ALPHA = 1.0
 
@@ -80,14 +66,12 @@ LEARNER_ALPHAS = (0.03, 0.1, 0.4, 1.0, 3.0)
 def build_loop(design, *, plant=None, noise=False, actuator=None,
                sensor=None, delay=None, dt=0, sampled=False, rate=None,
                name=None):
-    """A loop of the reproduction, the one place that builds one: the
-    design (a `flc_blocks.Controller`, or a kind's with the paper's
-    parameters) with ``plant`` (the design's model by default), the
-    measurement noise's inputs ``n1``, ... (``noise``), the hardware
-    (``actuator``, a quantizer of resolution ``sensor``, ``delay``), in
-    discrete time as `flc_blocks.sample` takes it (``dt``; ``sampled``
-    every block on its own; ``rate`` a sampled-data controller), named
-    ``name`` (the design's kind by default).
+    """A loop of the reproduction, the one builder: ``design`` (a
+    `flc_blocks.Controller` or a kind) on ``plant`` (its model by
+    default), the noise inputs ``n1``, ... (``noise``), the hardware
+    (``actuator``, a quantizer of resolution ``sensor``, ``delay``), at
+    step ``dt`` as `flc_blocks.sample` takes it (``sampled`` per block,
+    ``rate`` a sampled-data controller), named ``name``.
     """
     from ..actuators import quantizer
     from ..loops import closed_loop, controller, sample
@@ -105,6 +89,12 @@ def build_loop(design, *, plant=None, noise=False, actuator=None,
     return sample(loop, dt) if dt else loop
 
 
+def _require(ok, message):
+    """ValueError(``message``) unless ``ok``."""
+    if not ok:
+        raise ValueError(message)
+
+
 def format_value(v):
     """A parameter value as ``--set`` spells it."""
     if isinstance(v, tuple):
@@ -119,41 +109,31 @@ class Study:
     Parameters
     ----------
     t_end : float
-        Horizon, s (the paper: 60).  The disturbance switches at
-        ``t_end / 3`` and ``2 t_end / 3``.
+        Horizon, s (the paper: 60); d switches at a third and two thirds.
     dt : float
-        0 for the continuous loops, simulated by RK4 on a 1 ms grid; > 0 for
-        the discrete realization at that step (`flc_blocks.closed_loop`
-        ``dt``).
+        0: continuous loops, RK4 on a 1 ms grid; > 0: the discrete
+        realization at that step (`flc_blocks.closed_loop` ``dt``).
     sampled : bool
         With ``dt > 0``, discretize every block separately (sampled data).
     controllers : tuple of str
         The loops of the figures and the metrics table.
     snr : tuple of float
-        Noise levels of Table 1, dB (finite; negative values mean more
-        noise power than signal power and are studied like the others).
+        Noise levels of Table 1, dB (finite; negative allowed).
     seeds : int
         Monte Carlo runs per learner and SNR (>= 2), seeds 0..seeds-1.
     study_seeds : int
-        Runs per cell (>= 2) of the side studies: the bandwidth study, the
-        learner study (its 40 dB column and its type-2-against-type-1
-        part), the peers study and the derivative study.  Smaller than
-        ``seeds`` by default (5 against 20): those studies have many cells
-        (about 700 runs of 60 s at 5 seeds, about 2 300 at 20).
+        Runs per cell (>= 2) of the side studies, which have many cells.
     bandwidths : tuple of float
         Differentiator bandwidths wf (rad/s) of the bandwidth study.
     learner_alphas : tuple of float
-        Learning rates of the learner study's sweep (> 0), across Theorem
-        2's bound d''* = 0.375.
+        Learning rates (> 0) of the learner study's sweep.
     seed : int
         Base of the random streams (`numpy.random.SeedSequence`), >= 0.
     params : dict
         Overrides of `PAPER_PARAMETERS`.
     input_hold : {"zoh", "linear"}
-        How the disturbance and the noise are realized between samples in
-        the continuous loops: held (zero-order hold, the default: the noise
-        is a sampled sequence and the step starts exactly at ``t_end / 3``)
-        or interpolated linearly (python-control's convention); see
+        The disturbance and noise between samples in the continuous
+        loops: held, or interpolated linearly (python-control's); see
         docs/deviations.md, "Inputs between samples".
 
     Examples
@@ -180,60 +160,50 @@ class Study:
 
     @classmethod
     def quick(cls, **kw):
-        """A short study for CI: 3 s horizon, 2 seeds, two bandwidths, two
-        learning rates; ``**kw`` other fields.
-        """
+        """A short study for CI (3 s, 2 seeds); ``**kw`` other fields."""
         return cls(**({"t_end": 3.0, "seeds": 2, "study_seeds": 2,
                        "bandwidths": (20.0, 50.0),
                        "learner_alphas": (0.03, 1.0)} | kw))
 
     def __post_init__(self):
         unknown = set(self.params) - set(PAPER_PARAMETERS)
-        if unknown:
-            raise ValueError(f"params: unknown parameter(s) {sorted(unknown)};"
-                             f" known: {sorted(PAPER_PARAMETERS)}")
+        _require(not unknown, f"params: unknown parameter(s) "
+                 f"{sorted(unknown)}; known: {sorted(PAPER_PARAMETERS)}")
         for name, value in self.params.items():
             check_setting(name, value)
         realization = self.value("derivative")
         for name in OTHER_TUNING[realization]:
-            if name in self.params:
-                raise ValueError(f"params: {name} tunes another derivative "
-                                 f"realization than {realization!r}; set "
-                                 f"derivative too")
-        bad = set(self.controllers) - set(KINDS)
-        if bad or not self.controllers:
-            raise ValueError(f"controllers: choose from {KINDS}, got "
-                             f"{list(self.controllers)}")
-        if self.seeds < 2 or self.study_seeds < 2:
-            raise ValueError("seeds: need at least 2 runs for an interval")
-        if not self.snr or not all(isinstance(v, (int, float)) and
-                                   math.isfinite(v) for v in self.snr):
-            raise ValueError(f"snr: expected finite dB values, got "
-                             f"{self.snr}")
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int) \
-                or self.seed < 0:
-            raise ValueError(f"seed: must be an integer >= 0, got "
-                             f"{self.seed!r}")
-        if not self.learner_alphas or not all(
-                isinstance(a, (int, float)) and not isinstance(a, bool)
-                and math.isfinite(a) and a > 0 for a in self.learner_alphas):
-            raise ValueError(f"learner_alphas: expected finite rates > 0, "
-                             f"got {self.learner_alphas!r}")
-        if self.input_hold not in INPUT_HOLDS:
-            raise ValueError(f"input_hold: must be one of {INPUT_HOLDS}, "
-                             f"got {self.input_hold!r}")
-        if self.sampled and not self.dt:
-            raise ValueError("sampled: needs a discrete realization, dt > 0")
-        if not (self.dt >= 0 and math.isfinite(self.dt)):
-            raise ValueError(f"dt: must be 0 (continuous) or a finite "
-                             f"sample time > 0, got {self.dt!r}")
-        if not (self.t_end > 0 and math.isfinite(self.t_end)):
-            raise ValueError(f"t_end: must be finite and > 0, got "
-                             f"{self.t_end!r}")
+            _require(name not in self.params, f"params: {name} tunes another "
+                     f"derivative realization than {realization!r}; set "
+                     "derivative too")
+        _require(self.controllers and set(self.controllers) <= set(KINDS),
+                 f"controllers: choose from {KINDS}, got "
+                 f"{list(self.controllers)}")
+        _require(self.seeds >= 2 and self.study_seeds >= 2,
+                 "seeds: need at least 2 runs for an interval")
+        _require(self.snr and all(isinstance(v, (int, float)) and
+                                  math.isfinite(v) for v in self.snr),
+                 f"snr: expected finite dB values, got {self.snr}")
+        _require(isinstance(self.seed, int) and not isinstance(
+            self.seed, bool) and self.seed >= 0,
+            f"seed: must be an integer >= 0, got {self.seed!r}")
+        _require(self.learner_alphas and all(
+            isinstance(a, (int, float)) and not isinstance(a, bool)
+            and math.isfinite(a) and a > 0 for a in self.learner_alphas),
+            f"learner_alphas: expected finite rates > 0, got "
+            f"{self.learner_alphas!r}")
+        _require(self.input_hold in INPUT_HOLDS, f"input_hold: must be one "
+                 f"of {INPUT_HOLDS}, got {self.input_hold!r}")
+        _require(self.dt or not self.sampled,
+                 "sampled: needs a discrete realization, dt > 0")
+        _require(self.dt >= 0 and math.isfinite(self.dt), f"dt: must be 0 "
+                 f"(continuous) or a finite sample time > 0, got {self.dt!r}")
+        _require(self.t_end > 0 and math.isfinite(self.t_end),
+                 f"t_end: must be finite and > 0, got {self.t_end!r}")
         n = round(self.t_end / self.step)
-        if abs(n * self.step - self.t_end) > 1e-9 * max(1.0, self.t_end):
-            raise ValueError(f"t_end: must be a whole number of steps "
-                             f"{self.step:g} s, got {self.t_end:g}")
+        _require(abs(n * self.step - self.t_end) <= 1e-9 * max(
+            1.0, self.t_end), f"t_end: must be a whole number of steps "
+            f"{self.step:g} s, got {self.t_end:g}")
 
     @property
     def step(self):
@@ -247,15 +217,13 @@ class Study:
 
     @property
     def segments(self):
-        """The three segments (start, stop): [start, stop), the last one
-        closed at the horizon (`flc_blocks.reproduce.segments`)."""
+        """The three segments (start, stop), [start, stop), the last closed."""
         t1, t2 = self.switches
         return [(0.0, t1), (t1, t2), (t2, self.t_end)]
 
     @property
     def late(self):
-        """The multi-sine's window after its first quarter (45-60 s), where
-        the switching transients have passed."""
+        """The multi-sine's window after its first quarter (45-60 s)."""
         t2 = self.switches[1]
         return t2 + (self.t_end - t2) / 4, self.t_end
 
@@ -270,10 +238,8 @@ class Study:
     def design(self, kind, model=None, *, learner=None, applied_u=False,
                **override):
         """The design of ``kind`` with this study's parameters and settings
-        (those the kind takes) and ``**override``: the front the setting
-        ``derivative`` names, the T2NFS of ``n_mf``, ``type2``,
-        ``learn_q`` (or the ``learner`` block given, its parameters its
-        own), the ``innovation``.
+        (those the kind takes) and ``**override``: the ``derivative``
+        front, the T2NFS (or the ``learner`` given), the ``innovation``.
 
         Examples
         --------
@@ -310,9 +276,8 @@ class Study:
             k: value(k) for k in PAPER_PARAMETERS if k in names}, **structure)
 
     def loop(self, kind, *, noise=False, **override):
-        """The closed loop of ``kind`` with this study's design (`design`)
-        and realization (``dt``, ``sampled``); ``noise`` adds the inputs
-        ``n1``, ``n2`` (`build_loop`).
+        """The closed loop of ``kind``, this study's `design` and
+        realization; ``noise`` adds the inputs ``n1``, ``n2``.
 
         Examples
         --------
@@ -328,17 +293,14 @@ class Study:
         return initial_state(loop, *self.value("x0"))
 
     def realization(self):
-        """A short name of the loop realization, e.g. "continuous (RK4, 1
-        ms)".
-        """
+        """A short name of the loop realization."""
         if not self.dt:
             return "continuous (RK4, 1 ms)"
         return f"dt = {self.dt:g} s " + ("sampled (per block)" if self.sampled
                                          else "whole loop (RK4)")
 
     def command(self, **changes):
-        """The command line that runs this study (with ``changes`` to its
-        fields).
+        """The command line that runs this study, with ``changes``.
 
         Examples
         --------

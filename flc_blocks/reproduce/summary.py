@@ -1,17 +1,10 @@
-"""REPORT.md: the paper's claims, this project's findings, every study.
-
-Two tables apart: "The paper's claims" (only the paper's own sentences,
-each judged on the paper's design; the headline counts these alone) and
-"This project's findings" (inferences from the theorems, the studies'
-results; a search over realizations is a table, never a claim that
-holds).  A run shorter or with fewer seeds than the full one begins with a
-sentence that says so and marks each claim whose verdict differs from the
-full run's (`full_run_verdicts`).
+"""REPORT.md: the paper's claims, this project's findings, every study
+(docs/reproduction.md); a shorter run marks each claim whose verdict
+differs from the full run's (`full_run_verdicts`).
 """
 
 import csv
 import math
-from dataclasses import fields
 from pathlib import Path
 
 from .bandwidth import COLUMNS as BAND_COLUMNS
@@ -30,12 +23,16 @@ __all__ = ["report_markdown", "quick_caveat", "full_run_verdicts",
 CLAIMS_FILE = "claims.csv"
 
 #: The committed full run's verdicts (docs/reproduction/claims.csv's name,
-#: claim and holds), package data, read by a shorter run to mark its
-#: differences; a test keeps it equal to docs/reproduction/claims.csv.
+#: claim and holds), package data; a test keeps the two equal.
 COMMITTED = Path(__file__).resolve().parent / "full_run_claims.csv"
 
-#: The fields that make a study shorter or smaller than the full run.
-_SIZE = ("t_end", "seeds", "study_seeds", "bandwidths", "learner_alphas")
+#: The fields that make a study shorter or smaller than the full run, and
+#: how REPORT.md says so (this run's value, the full run's).
+_SIZE = {"t_end": "horizon {} s instead of {} s",
+         "seeds": "{} seeds instead of {} for Table 1",
+         "study_seeds": "{} instead of {} for the side studies",
+         "bandwidths": "bandwidths {} instead of {}",
+         "learner_alphas": "learning rates {} instead of {}"}
 
 
 def quick_caveat(study):
@@ -54,26 +51,16 @@ def quick_caveat(study):
     >>> quick_caveat(Study()) is None
     True
     """
-    full = Study()
-    diff = [f.name for f in fields(Study) if f.name in _SIZE
-            and getattr(study, f.name) != getattr(full, f.name)]
-    if not diff:
-        return None
-
     def g(v):
         return ", ".join(f"{x:g}" for x in v) if isinstance(v, tuple) \
             else f"{v:g}"
-    words = {"t_end": lambda a, b: f"horizon {g(a)} s instead of {g(b)} s",
-             "seeds": lambda a, b: f"{a} seeds instead of {b} for Table 1",
-             "study_seeds": lambda a, b: f"{a} instead of {b} for the side "
-                                         "studies",
-             "bandwidths": lambda a, b: f"bandwidths {g(a)} instead of "
-                                        f"{g(b)}",
-             "learner_alphas": lambda a, b: f"learning rates {g(a)} instead "
-                                            f"of {g(b)}"}
-    return ("This is a shortened run (--quick): "
-            + ", ".join(words[k](getattr(study, k), getattr(full, k))
-                        for k in diff)
+    full = Study()
+    diff = [text.format(g(getattr(study, k)), g(getattr(full, k)))
+            for k, text in _SIZE.items() if getattr(study, k) !=
+            getattr(full, k)]
+    if not diff:
+        return None
+    return ("This is a shortened run (--quick): " + ", ".join(diff)
             + "; its verdicts are indicative only, and a claim whose verdict "
               "differs from the committed full run's (docs/reproduction/) is "
               "marked in the table.")
@@ -81,8 +68,7 @@ def quick_caveat(study):
 
 def full_run_verdicts(folder=None):
     """A full run's verdicts, (function name, claim) -> "yes" or "no", from
-    ``folder``'s claims.csv, or from the committed full run's installed with
-    the package (`COMMITTED`); empty if the file is absent.
+    ``folder``'s claims.csv or `COMMITTED`; empty if the file is absent.
 
     Examples
     --------
@@ -101,16 +87,14 @@ def full_run_verdicts(folder=None):
 def _parameters(study):
     """The parameters line: only those the run's loops take."""
     kind = study.value("derivative")
-    observer = ("wo",)
     skip = set(OTHER_TUNING[kind]) | ({"wo"} if kind != "hodo" else set())
-    main = ", ".join(f"{k} = {format_value(study.value(k))}"
-                     for k in PAPER_PARAMETERS if k not in skip)
-    line = "- parameters of the paper's design: " + main
+    line = "- parameters of the paper's design: " + ", ".join(
+        f"{k} = {format_value(study.value(k))}" for k in PAPER_PARAMETERS
+        if k not in skip)
     if kind != "hodo":
         line += ("; of the observer designs beyond the paper (ablation, "
-                 "grid and derivative studies): "
-                 + ", ".join(f"{k} = {format_value(study.value(k))}"
-                             for k in observer))
+                 "grid and derivative studies): wo = "
+                 + format_value(study.value("wo")))
     return line + (" (overridden: " + ", ".join(sorted(study.params)) + ")"
                    if study.params else
                    " (the paper's; derivative and its tuning, innovation and "
@@ -158,9 +142,9 @@ def _derivative_text(study):
 
 
 def _marked(rows, study, full=None):
-    """The claims with the column ``full_run`` of a shorter run: the full
-    run's verdict where it differs, "same" where not (``full``: the full
-    run's verdicts, `full_run_verdicts` by default)."""
+    """A shorter run's claims with the column ``full_run``: the full run's
+    verdict (``full``, `full_run_verdicts` by default) where it differs,
+    "same" where not."""
     if quick_caveat(study) is None:
         return rows, []
     full = full_run_verdicts() if full is None else full
@@ -189,8 +173,7 @@ def _findings_table(rows, results):
 
 def report_markdown(study, claim_rows, results, figures, sections=None,
                     part_claims=None, full=None):
-    """The text of REPORT.md from the judged claims (each with
-    ``at_theory_alpha`` and ``learner_off``), every study's rows
+    """The text of REPORT.md from the judged claims, every study's rows
     (``results``), the figure files, each titled study's section (name ->
     (title, its figures[, summary])), each study's claim names, and the full
     run's verdicts ``full`` (`full_run_verdicts` by default).
@@ -237,16 +220,13 @@ def report_markdown(study, claim_rows, results, figures, sections=None,
         markdown_table(paper, ["claim", "evidence", "criterion", "measured",
                                "holds", "learner_off", "at_theory_alpha"]
                        + extra)]
-    abl = results.get("ablation") or []
-    sentences = ablation.attribution(abl)
+    sentences = ablation.attribution(results.get("ablation") or [])
     if sentences:
         text += [
             "## What produces FLC-SLDO's results", "",
             "The paper credits the SLDO and its T2NFS.  The ablation study "
             "([ablation.md](ablation.md)) takes the design apart, "
-            "noise-free:", ""]
-        text += [f"- {s}" for s in sentences]
-        text += [""]
+            "noise-free:", ""] + [f"- {s}" for s in sentences] + [""]
     text += [
         "## This project's findings", "",
         "Not the paper's sentences: inferences from its theorems and the "
@@ -254,19 +234,18 @@ def report_markdown(study, claim_rows, results, figures, sections=None,
         "criterion.", ""]
     text += _findings_table(own, results)
     starts = learner.start_dependence(results.get("learner") or [])
+
+    def by_start(claim):
+        v = starts[claim]
+        return ", ".join(f"{k} {x}" for k, x in v.items()) + " (it " + (
+            "depends" if len(set(v.values())) > 1 else "does not depend"
+        ) + " on the start)"
     if starts["takes_over"]:
-        dep = {k: len(set(v.values())) > 1 for k, v in starts.items()}
         text += [
             "", "The learner's unstated start: the paper gives only q(0).  "
             "From three documented starts of the T2NFS (learner.md), the "
-            "takeover verdict is "
-            + ", ".join(f"{k} {v}" for k, v in starts["takes_over"].items())
-            + (" (it depends on the start)" if dep["takes_over"] else
-               " (it does not depend on the start)")
-            + "; \"q adapts\" is "
-            + ", ".join(f"{k} {v}" for k, v in starts["q_adapts"].items())
-            + (" (it depends on the start)." if dep["q_adapts"] else
-               " (it does not depend on the start).")]
+            f"takeover verdict is {by_start('takes_over')}; \"q adapts\" "
+            f"is {by_start('q_adapts')}."]
     text += [
         "", "## Why the SLDO's settling under the step depends on the reading",
         "",
