@@ -10,11 +10,26 @@ from pathlib import Path
 import matplotlib
 import pytest
 
-from flc_blocks.reproduce.figures import legend_overlaps
+from flc_blocks.reproduce.figures import legend_outside, legend_overlaps
 
 matplotlib.use("Agg")
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+def test_legend_overlaps_counts_the_points_a_legend_covers():
+    """A legend in the middle of a flat line covers some of its samples; a
+    legend outside the axes covers none."""
+    import matplotlib.pyplot as plt
+    import numpy as np
+    fig, ax = plt.subplots()
+    ax.plot(np.linspace(0, 1, 50), np.ones(50), label="flat")
+    ax.legend(loc="center")
+    (name, label, n), = legend_overlaps(fig)
+    assert label == "flat" and n > 0
+    legend_outside(ax)
+    assert legend_overlaps(fig) == []
+    plt.close(fig)
 
 
 @pytest.mark.parametrize("name", ["dc_motor.py", "supply_vessel.py"])

@@ -1,10 +1,8 @@
 """Each claim of the paper, judged where the paper's statement applies.
 
 A claim is a function of the `Evidence` returning a row (`claim_row`), a
-list of rows, or None when a loop it needs was not run (`needs`).  The
-windows follow the statements (docs/reproduction.md, "How it reads the
-paper").
-`CLAIMS` lists them in the report's order.
+list of rows, or None when a loop it `needs` was not run; its window is
+the statement's (docs/reproduction.md, "How it reads the paper").
 """
 
 from dataclasses import dataclass, field

@@ -79,22 +79,8 @@ def note_outside(ax, text, width=30):
 def legend_overlaps(fig):
     """The plotted points inside the axes that a legend's or a note's box
     covers (line samples, bars, scatter offsets): (axes' label or index,
-    the artist's label, how many), empty when none.
-
-    Examples
-    --------
-    >>> import matplotlib
-    >>> matplotlib.use("Agg")
-    >>> import matplotlib.pyplot as plt
-    >>> fig, ax = plt.subplots()
-    >>> _ = ax.plot(np.linspace(0, 1, 50), np.ones(50), label="flat")
-    >>> _ = ax.legend(loc="center")
-    >>> legend_overlaps(fig)[0][1], legend_overlaps(fig)[0][2] > 0
-    ('flat', True)
-    >>> _ = legend_outside(ax)
-    >>> legend_overlaps(fig)
-    []
-    >>> plt.close(fig)
+    the artist's label, how many), empty when none
+    (tests/test_reproduce_figures.py).
     """
     fig.canvas.draw()
     out = []

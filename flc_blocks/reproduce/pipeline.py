@@ -37,10 +37,9 @@ def output_files(parts=None):
 
 
 def plan(study):
-    """Every case `reproduce` runs, by stage: ``controllers``, each part's
-    name, ``theory`` (FLC-SLDO and Table 1 at alpha = 1, when the study's
-    alpha is below Theorem 2's bound), ``learner_off`` (FLC-SLDO with the
-    learner off).
+    """Every case `reproduce` runs, by stage: ``controllers``, each part's,
+    ``theory`` (FLC-SLDO and Table 1 at alpha = 1, if alpha is below
+    Theorem 2's bound), ``learner_off`` (FLC-SLDO with the learner off).
     """
     out = {"controllers": controller_cases(
         study, stage="the four controllers on the paper's scenario")}

@@ -127,10 +127,8 @@ def markdown_table(rows, columns=None):
 
 
 def table(rows, spec):
-    """Rows as a Markdown table by ``spec``: (heading, key[, digits]) shows
-    a row's value (`cell`), (heading, function) what the function makes of
-    the row.
-    """
+    """Rows as a Markdown table by ``spec``: (heading, key[, digits]) a
+    row's value (`cell`), (heading, function) the function's of the row."""
     return markdown_table(
         [{h: k(r) if callable(k) else cell(r.get(k), *d) for h, k, *d in spec}
          for r in rows], [s[0] for s in spec])
