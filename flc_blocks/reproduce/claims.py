@@ -38,6 +38,7 @@ class Evidence:
     def __post_init__(self):
         self.T, self.d = scenario(self.study)
         self.segs = [f"{a:g}-{b:g} s" for a, b in self.study.segments]
+        self.late_text = "{:g}-{:g} s".format(*self.study.late)
 
     def has(self, *kinds):
         """Whether every loop of ``kinds`` was run."""
@@ -62,11 +63,6 @@ class Evidence:
     def late(self):
         """The samples of the late window, after the transients."""
         return segment_mask(self.T, *self.study.late, last=True)
-
-    @property
-    def late_text(self):
-        a, b = self.study.late
-        return f"{a:g}-{b:g} s"
 
     @property
     def ess(self):

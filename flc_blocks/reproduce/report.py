@@ -78,15 +78,12 @@ def configuration(study, kinds=("flc-sldo",)):
 def cell(v, digits=4, missing="–"):
     """A value as every table shows it: ``digits`` significant digits,
     booleans 1/0, infinity "inf", ``missing`` for None or NaN."""
-    if v is None or (isinstance(v, (float, np.floating)) and math.isnan(v)):
-        return missing
     if isinstance(v, (bool, np.bool_)):
         return str(int(v))
-    if isinstance(v, (int, np.integer)):
-        return str(v)
     if isinstance(v, (float, np.floating)):
-        return "inf" if v == math.inf else f"{v:.{digits}g}"
-    return str(v)
+        return missing if math.isnan(v) else "inf" if v == math.inf else \
+            f"{v:.{digits}g}"
+    return missing if v is None else str(v)
 
 
 def ci_text(r, key, digits=4, ci_digits=None, mean=None):
@@ -117,13 +114,12 @@ def markdown_table(rows, columns=None):
     default), 4 significant digits (`cell`), "|" in a cell escaped.
     """
     columns = columns or list(rows[0])
-    lines = ["| " + " | ".join(columns) + " |",
-             "| " + " | ".join("---" for _ in columns) + " |"]
-    for r in rows:
-        lines.append("| " + " | ".join(
-            (cell(r.get(c)) or "–").replace("|", "\\|")
-            for c in columns) + " |")
-    return "\n".join(lines) + "\n"
+
+    def line(cells):
+        return "| " + " | ".join(cells) + " |\n"
+    return line(columns) + line("---" for _ in columns) + "".join(
+        line((cell(r.get(c)) or "–").replace("|", "\\|") for c in columns)
+        for r in rows)
 
 
 def table(rows, spec):
