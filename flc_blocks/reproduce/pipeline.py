@@ -165,11 +165,9 @@ def reproduce(out, study=None, progress=None, command=None, full_run=None):
     study = study or Study()
     out = check_out(out)
     full = full_run_verdicts(full_run)
-    stages, loops = plan(study), {}
-    for cases in stages.values():
-        for case in cases:
-            if case.loop not in loops:
-                loops[case.loop] = case.loop()
+    stages = plan(study)
+    loops = {c.loop: None for cases in stages.values() for c in cases}
+    loops = {make: make() for make in loops}       # each loop built once
     bar = Progress(sum(count(c) for c in stages.values()),
                    mode={True: "bar", False: "off"}.get(progress, progress),
                    programs={program_key(lp) for lp in loops.values()}
