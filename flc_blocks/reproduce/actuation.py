@@ -7,7 +7,7 @@ anti-windup), ``rate`` (`RATES` Hz, one sample of delay), ``delay``
 (`DELAYS` samples at 1 kHz), ``resolution`` (`RESOLUTIONS`), ``model``
 (`MODEL_ERRORS` squared), ``plant`` (each real plant without limit, at
 its ``u_max``, at half of it, and sampled at `PLANT_RATES`).  Per run
-`reduce_run`'s metrics and a verdict: diverged, limit cycle (`verdict`)
+`_measure`'s metrics and a verdict: diverged, limit cycle (`verdict`)
 or stable.
 """
 
@@ -21,15 +21,14 @@ from ..loops import controller
 from ..model import paper_model
 from .figures import design_style, legend_outside, subtitle
 from .report import configuration, markdown_table
-from .runner import Case, Part
+from .runner import Case, Part, windows
 from .segments import segment_mask
-from .simulation import scenario
 from .study import build_loop
 
 __all__ = ["PART", "NAME", "TITLE", "DESIGNS", "LIMITS", "RATES", "DELAYS",
            "RESOLUTIONS", "MODEL_ERRORS", "X_BOUND", "LC_TOL",
-           "QUICK_HORIZON", "PLANT_RATES", "PLANTS", "kinds", "reduce_run", "verdict",
-           "thresholds", "best", "summary"]
+           "QUICK_HORIZON", "PLANT_RATES", "PLANTS", "kinds", "verdict",
+           "thresholds", "summary"]
 
 NAME = "actuation"
 TITLE = ("The designs in a buildable loop: actuator limit, sampling, "
@@ -99,17 +98,6 @@ def _grids(study):
             "model": thin(MODEL_ERRORS)}
 
 
-def _windows(study, T):
-    """Masks: late window, step segment, and the last quarter of each
-    constant-d segment (for limit cycles)."""
-    (a, b), (c, e), _ = study.segments
-    quarter = (b - a) / 4
-    return {"late": segment_mask(T, *study.late, last=True),
-            "step": segment_mask(T, c, e),
-            "still": [segment_mask(T, b - quarter, b),
-                      segment_mask(T, e - quarter, e)]}
-
-
 def verdict(x1):
     """x1's peak-to-peak amplitude over a window of constant d if it is a
     limit cycle (above `LC_TOL`, crossing its mean at least four times, the
@@ -132,87 +120,78 @@ def verdict(x1):
     return 0.0
 
 
-def reduce_run(windows, limited, limit=None):
-    """``reduce(response) -> dict`` of a run's metrics over ``windows``
-    (`_windows`), ``beyond_bound`` 1 where |x1| > `X_BOUND`.  The time at
-    the limit: where u and u_a differ, for a loop whose only block between
-    them is the actuator (``limited``; NaN otherwise), or where |u_a| >=
-    ``limit``, the run's U_max, if given (a loop with holds or delays too).
-    """
-    def reduce(r):
+def _measure(masks, limited, limit=False):
+    """(measure, failed) of a case: a run's metrics over ``masks`` (late
+    window, step segment, the last quarters of constant d for limit
+    cycles), ``beyond_bound`` 1 where |x1| > `X_BOUND`; a stopped run's
+    message.  The time at the limit: where u and u_a differ, for a loop
+    whose only block between them is the actuator (``limited``; NaN
+    otherwise), or with ``limit`` where |u_a| reaches the run's U_max (its
+    label ``value``; a loop with holds or delays too)."""
+    def measure(r, labels):
         x1, u = r.outputs["x1"], r.outputs["u"]
         ua = r.outputs["ua"] if "ua" in r.output_labels else u
-        at = np.abs(u - ua) > 1e-12 * np.maximum(1.0, np.abs(u)) \
-            if limit is None else np.abs(ua) >= limit * (1 - 1e-12)
-        return {"late_max_x1": m.peak(x1[windows["late"]]),
-                "step_peak_x1": m.peak(x1[windows["step"]]),
-                "effort": m.rms(ua), "peak_ua": m.peak(ua),
-                "at_limit_pct": 100.0 * float(np.mean(at)) if limited
-                else np.nan,
-                "cycle_amplitude": max([verdict(x1[w])
-                                        for w in windows["still"]] + [0.0]),
-                "beyond_bound": float(m.peak(x1) > X_BOUND)}
-    return reduce
-
-
-def _measure(windows, limited, limit=False):
-    """(measure, failed) of a case: `reduce_run` (``limit``: the run's
-    U_max is its label ``value``), and a stopped run's message."""
-    def measure(r, labels):
-        return {k: float(v) for k, v in reduce_run(
-            windows, limited, labels["value"] if limit else None)(r).items()
-        } | {"message": None}
+        at = np.abs(ua) >= labels["value"] * (1 - 1e-12) if limit else \
+            np.abs(u - ua) > 1e-12 * np.maximum(1.0, np.abs(u))
+        got = {"late_max_x1": m.peak(x1[masks["late"]]),
+               "step_peak_x1": m.peak(x1[masks["step"]]),
+               "effort": m.rms(ua), "peak_ua": m.peak(ua),
+               "at_limit_pct": 100.0 * float(np.mean(at)) if limited
+               else np.nan,
+               "cycle_amplitude": max([verdict(x1[w])
+                                       for w in masks["still"]] + [0.0]),
+               "beyond_bound": m.peak(x1) > X_BOUND}
+        return {k: float(v) for k, v in got.items()} | {"message": None}
     return {"measure": measure,
             "failed": lambda r, _: {"message": r.message}}
 
 
-#: The paper's plant with the model error's parameters (0 by default).
-_PERTURBED = "perturbed"
-
-
-def _loop(kind, applied_u, plant=None, **hardware):
+def _loop(kind, applied_u, perturbed=False, **hardware):
     """``kind``'s design (the paper's, seeing the applied input with
-    ``applied_u``) in a loop with ``hardware`` (`build_loop`); ``plant``
-    `_PERTURBED` for the paper's plant with a model error."""
-    if plant == _PERTURBED:
-        plant = perturbed_plant(paper_model())
-    return build_loop(controller(kind, applied_u=applied_u), plant=plant,
-                      **hardware)
+    ``applied_u``) in a loop with ``hardware`` (`build_loop`), on the
+    paper's plant with a model error (`perturbed_plant`) if ``perturbed``.
+    """
+    return build_loop(controller(kind, applied_u=applied_u),
+                      plant=perturbed_plant(paper_model()) if perturbed
+                      else None, **hardware)
 
 
 def cases(study):
     """Every design through the sweeps, the real plants, FLC-I with and
     without anti-windup."""
     from . import plants
-    T, _ = scenario(study)
-    windows, h, grids = _windows(study, T), study.step, _grids(study)
+    T, _, step, late = windows(study)
+    (a, b), (_, e), _ = study.segments
+    q = (b - a) / 4
+    h, grids = study.step, _grids(study)
     real = {"dt": study.dt, "sampled": study.sampled}
-    limited, plain = _measure(windows, True), _measure(windows, False)
-    out = []
+    masks = {"late": late, "step": step, "still": [
+        segment_mask(T, b - q, b), segment_mask(T, e - q, e)]}
+    limited, plain, out = _measure(masks, True), _measure(masks, False), []
 
-    def add(kind, sweep, unit, loop, entries, how, applied=True, **more):
-        stage = more.pop("stage", None)
+    def add(kind, sweep, unit, loop, entries, how=limited, applied=True,
+            stage=None, scenario=None, **more):
         out.append(Case({"design": kind, "sweep": sweep, "unit": unit,
                          "applied_u": applied} | more, loop, free=False,
-                        sweep=tuple(entries), stage=stage, **how))
+                        sweep=tuple(entries), stage=stage,
+                        scenario=scenario, **how))
 
-    def limits(kind, applied, stage, **errors):
-        loop = partial(_loop, kind, applied, actuator=_UNLIMITED, **errors,
+    def limits(kind, applied, stage, perturbed=False):
+        loop = partial(_loop, kind, applied, perturbed, actuator=_UNLIMITED,
                        **real)
         add(kind, "limit", "U_max", loop, [({"value": np.inf},
                                             {"u_max": _UNLIMITED})],
-            limited, applied, stage=stage, unlimited=True)
+            applied=applied, stage=stage, unlimited=True)
         add(kind, "limit", "U_max", loop, [({"value": u}, {"u_max": u})
                                            for u in grids["limit"]],
-            limited, applied)
+            applied=applied)
         return loop
 
     for kind in kinds():
-        loop = limits(kind, True, f"actuation, {kind}",
-                      plant=_PERTURBED)
+        loop = limits(kind, True, f"actuation, {kind}", perturbed=True)
         add(kind, "model", "-", loop, [
             ({"value": None, "eps_a": a, "eps_b": b}, {"eps_a": a, "eps_b": b})
-            for a in grids["model"] for b in grids["model"]], limited)
+            for a in grids["model"] for b in grids["model"]])
         add(kind, "resolution", "q", partial(
             _loop, kind, True, sensor=RESOLUTIONS[0], **real),
             [({"value": q}, {"q_step": q}) for q in grids["resolution"]],
@@ -249,12 +228,9 @@ def cases(study):
                     ({"value": plant.u_max, "rate_hz": 1 / (n * dt)},
                      p | {"n_hold": float(n)}) for n in PLANT_RATES[name]]
             for j, (loop, entries) in enumerate(runs.items()):
-                out.append(Case(
-                    {"design": kind, "sweep": "plant", "unit": "U_max",
-                     "applied_u": True, "plant": name}, loop, free=False,
-                    sweep=tuple(entries), scenario=sc, **how,
-                    stage=None if i or j else
-                    f"actuation, real plant: {name}"))
+                add(kind, "plant", "U_max", loop, entries, how, plant=name,
+                    scenario=sc, stage=None if i or j else
+                    f"actuation, real plant: {name}")
     for kind in WINDUP:
         for applied in (True, False):
             limits(kind, applied, f"actuation, {kind} with and without "
@@ -265,17 +241,16 @@ def cases(study):
 def rows(study, results):
     """Rows: design, sweep, the swept value (``value``, its meaning in
     ``unit``; the model sweep's in ``eps_a``, ``eps_b``), ``applied_u``,
-    the metrics of `reduce_run`, the verdict, ``peak_u_free`` (the
-    design's unlimited peak |u|) on the limit rows; the plant rows with
-    ``plant`` and ``rate_hz``."""
+    the metrics of `_measure`, the verdict, ``peak_u_free`` (the design's
+    unlimited peak |u|) on the limit rows; the plant rows with ``plant``
+    and ``rate_hz``."""
     out, free = [], {}
     for res in results:
         lab, key = res.labels, (res.labels["design"], res.labels["applied_u"])
         plant = lab["sweep"] == "plant"
         for (entry, _), got in zip(res.case.sweep, res.sweep):
-            row = {"design": lab["design"], "sweep": lab["sweep"],
-                   "value": entry["value"], "unit": lab["unit"],
-                   "applied_u": lab["applied_u"]}
+            row = {k: entry[k] if k == "value" else lab[k] for k in (
+                "design", "sweep", "value", "unit", "applied_u")}
             if plant:
                 row |= {"plant": lab["plant"], "rate_hz": entry["rate_hz"]}
             failed = "late_max_x1" not in got
@@ -296,61 +271,45 @@ def rows(study, results):
     return out
 
 
+#: Where a design stops being stable: (column of the last stable value,
+#: column of the verdict beyond it, sweep, from high to low, applied_u).
+_EDGES = (("min_stable_u_max", "below", "limit", True, True),
+          ("min_stable_u_max_no_aw", "below_no_aw", "limit", True, False),
+          ("min_stable_rate_hz", "slower", "rate", True, True),
+          ("max_stable_delay_ms", "longer", "delay", False, True),
+          ("max_stable_q", "coarser", "resolution", False, True))
+
+
 def thresholds(rows):
-    """Per design, where it stops being stable: the smallest stable U_max
-    and the verdict below it (FLC-I also without anti-windup, ``_no_aw``),
-    the slowest stable rate, the longest stable delay, the coarsest stable
-    resolution, the model-error cells not stable, the worst stable late max
-    |x1| over the model grid.
+    """Per design, where it stops being stable (`_EDGES`): the smallest
+    stable U_max and the verdict below it (FLC-I also without anti-windup,
+    ``_no_aw``), the slowest stable rate, the longest stable delay, the
+    coarsest stable resolution; the model-error cells not stable, the
+    worst stable late max |x1| over the model grid.
     """
     out = []
     rows = [r for r in rows if r["sweep"] != "plant"]
     for kind in dict.fromkeys(r["design"] for r in rows):
         mine = [r for r in rows if r["design"] == kind]
-
-        def edge(sweep, order, applied=True):
-            got = sorted((r for r in mine if r["sweep"] == sweep and
-                          r["applied_u"] == applied and
-                          np.isfinite(r["value"])),
-                         key=lambda r: r["value"], reverse=order == "down")
-            last, beyond = None, None
-            for r in got:
-                if r["verdict"] != "stable":
-                    beyond = r["verdict"]
-                    break
-                last = r["value"]
-            return last, beyond
-
-        lim, lim_next = edge("limit", "down")
-        lim_c, lim_c_next = edge("limit", "down", applied=False)
-        rate, rate_next = edge("rate", "down")
-        delay, delay_next = edge("delay", "up")
-        q, q_next = edge("resolution", "up")
-        model = [r for r in mine if r["sweep"] == "model"]
-        bad = [r for r in model if r["verdict"] != "stable"]
-        ok = [r["late_max_x1"] for r in model if r["verdict"] == "stable"]
         peak = next((r["peak_u_free"] for r in mine
                      if r.get("peak_u_free") is not None), None)
-        out.append({"design": kind, "peak_u_free": peak,
-                    "min_stable_u_max": lim, "below": lim_next,
-                    "min_stable_u_max_no_aw": lim_c,
-                    "below_no_aw": lim_c_next,
-                    "min_stable_rate_hz": rate, "slower": rate_next,
-                    "max_stable_delay_ms": delay, "longer": delay_next,
-                    "max_stable_q": q, "coarser": q_next,
-                    "model_cells_unstable": len(bad) if model else None,
-                    "model_worst_late_max_x1": max(ok) if ok else None})
+        row = {"design": kind, "peak_u_free": peak}
+        for last, beyond, sweep, down, applied in _EDGES:
+            row |= {last: None, beyond: None}
+            for r in sorted((r for r in mine if r["sweep"] == sweep and
+                             r["applied_u"] == applied and
+                             np.isfinite(r["value"])),
+                            key=lambda r: r["value"], reverse=down):
+                if r["verdict"] != "stable":
+                    row[beyond] = r["verdict"]
+                    break
+                row[last] = r["value"]
+        model = [r for r in mine if r["sweep"] == "model"]
+        ok = [r["late_max_x1"] for r in model if r["verdict"] == "stable"]
+        out.append(row | {
+            "model_cells_unstable": len(model) - len(ok) if model else None,
+            "model_worst_late_max_x1": max(ok) if ok else None})
     return out
-
-
-def best(rows, sweep, value, applied=True):
-    """(design, late max |x1|) of the stable runs at one ``value`` of a
-    ``sweep``, smallest first.
-    """
-    got = [(r["design"], r["late_max_x1"]) for r in rows
-           if r["sweep"] == sweep and r["value"] == value
-           and r["applied_u"] == applied and r["verdict"] == "stable"]
-    return sorted(got, key=lambda g: g[1])
 
 
 def summary(rows, study):
@@ -365,21 +324,23 @@ def summary(rows, study):
 
 
 def _ranking(rows):
-    """The best stable design at each actuator limit, rate and resolution,
-    as Markdown."""
+    """The best stable design (by late max |x1|, then the runner-up) at
+    each actuator limit, rate and resolution, and on each real plant's
+    limit and rate, as Markdown."""
     lines = ["Best stable design by late max |x1| (then the runner-up):", ""]
     for sweep, label, down in (("limit", "U_max", True),
                                ("rate", "Hz, one sample late", True),
                                ("resolution", "q", False)):
         for v in sorted({r["value"] for r in rows if r["sweep"] == sweep},
                         reverse=down):
-            ranked = best(rows, sweep, v)
-            if ranked:
-                lines.append(f"- {label} = {v:g}: " + ", ".join(
-                    f"{k} {x:.3g}" for k, x in ranked[:2])
-                    + ("" if len(ranked) > 1 else " (the only stable one)"))
-            else:
-                lines.append(f"- {label} = {v:g}: none stable")
+            ranked = sorted(((r["late_max_x1"], r["design"]) for r in rows
+                             if r["sweep"] == sweep and r["value"] == v
+                             and r["applied_u"] and
+                             r["verdict"] == "stable"), key=lambda g: g[0])
+            lines.append(f"- {label} = {v:g}: " + (", ".join(
+                f"{k} {x:.3g}" for x, k in ranked[:2])
+                + ("" if len(ranked) > 1 else " (the only stable one)")
+                if ranked else "none stable"))
     real = [r for r in rows if r["sweep"] == "plant"]
     for key in dict.fromkeys((r["plant"], r["value"], r["rate_hz"])
                              for r in real):
@@ -405,8 +366,9 @@ def markdown(rows, study):
              configuration(study, DESIGNS) + "\n",
              "The paper's scenario and parameters; the designs see the "
              "applied input (`applied_u=True`; FLC-I's anti-windup) except "
-             "in the rows marked `no anti-windup`.  Realization of the limit, resolution and model "
-             f"sweeps: {study.realization()}; the rate and delay sweeps are "
+             "in the rows marked `no anti-windup`.  Realization of the "
+             f"limit, resolution and model sweeps: {study.realization()}; "
+             "the rate and delay sweeps are "
              "sampled loops at a 1 ms plant step.  Late max |x1|: "
              f"{study.late[0]:g}-{study.late[1]:g} s.  Verdicts: diverged "
              f"(|x1| > {X_BOUND:g} or a non-finite state), limit cycle "

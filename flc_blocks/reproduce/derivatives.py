@@ -22,10 +22,9 @@ from ..model import paper_model
 from ..sldo import differentiator
 from ..t2nfs import t2nfs
 from .figures import design_style, legend_outside
-from .report import cell, claim_row, markdown_table
-from .runner import Case, Part, find
-from .segments import segment_mask
-from .simulation import ci, paired_improvement, scenario
+from .report import cell, markdown_table
+from .runner import Case, Part, find, improvement, mse_dhat, \
+    project_claim, spread, survivors, windows
 from .study import PAPER_TABLE1, build_loop
 
 __all__ = ["PART", "sldo_loop", "REALIZATIONS", "choose_default",
@@ -82,13 +81,8 @@ def sldo_loop(kind="hodo", value=50.0, *, noise=False, dt=0,
 def cases(study, realizations=None, snr=SNR, divergence_snr=DIVERGENCE_SNR):
     """Per realization and tuning: type 2 (noise-free, then the seeds at
     ``snr``; one seed at each ``divergence_snr``) and type 1."""
-    T, d = scenario(study)
-    t1, t2 = study.switches
-    on2, late = segment_mask(T, t1, t2), segment_mask(T, *study.late,
-                                                      last=True)
-
-    def mse(r, _):
-        return m.mse(r.outputs["dhat"], d)
+    _, _, on2, late = windows(study)
+    mse = mse_dhat(study)
 
     def tracking(r, _):
         x1 = r.outputs["x1"]
@@ -135,19 +129,15 @@ def rows(study, results, snr=SNR):
         for tag, r in per.items():
             for s in snr:
                 vals = r.noisy.get(s, [])
-                row |= ci(f"mse_{s:g}_{tag}", vals, f"mse_{s:g}_{tag}") | {
-                    f"mse_{s:g}_{tag}_diverged": sum(v is None
-                                                     for v in vals)}
-                row["diverged_total"] += sum(v is None for v in vals)
+                row |= spread(f"mse_{s:g}_{tag}", vals, f"mse_{s:g}_{tag}")
+                row["diverged_total"] += survivors(vals)[1]
         spare = find(results, **head, type="divergence")
-        row["diverged_total"] += sum(v is None for vals in
-                                     spare.noisy.values() for v in vals)
+        row["diverged_total"] += sum(survivors(vals)[1]
+                                     for vals in spare.noisy.values())
         for s in snr:
-            imp = paired_improvement(per["type1"].noisy[s],
-                                     per["type2"].noisy[s],
-                                     row[f"mse_{s:g}_type1"])
-            row |= dict(zip((f"improvement_{s:g}{x}" for x in (
-                "", "_ci_low", "_ci_high")), imp))
+            name = f"improvement_{s:g}"
+            row |= improvement(per["type1"].noisy[s], per["type2"].noisy[s],
+                               row[f"mse_{s:g}_type1"], name, name)
         out.append(row)
     return _against_curve(out, snr)
 
@@ -342,7 +332,7 @@ def beats_the_filter(rows, study=None):
     if not any("gain_20" in r for r in rows):
         return None
     kind, value, _ = choose_default(rows, SNR[0])
-    return claim_row(
+    return project_claim(
         "A derivative realization beats the linear filter's noise against "
         "tracking curve", "docs/deviations.md, 'Derivatives of the BNDO's "
         "estimate'; Table 1",
@@ -354,9 +344,8 @@ def beats_the_filter(rows, study=None):
                   f", late {cell(r.get('late_ratio'), 3)}x, diverged "
                   f"{r['diverged_total']}" for r in judged)
         + f"; default by the rule: {kind} {value:g}",
-        any(r["counts"] for r in judged), True, "project") | {
-        "at_theory_alpha": "not run: the study is at the paper's "
-                           "alpha = 0.03"}
+        any(r["counts"] for r in judged),
+        "not run: the study is at the paper's alpha = 0.03")
 
 
 def table1_by_realization(rows, study=None):

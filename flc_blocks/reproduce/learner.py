@@ -18,10 +18,10 @@ from ..learners import (adaptive_integrator, consequent_learner,
                         sign_integrator)
 from ..t2nfs import t2nfs
 from .figures import design_style, legend_outside, subtitle
-from .report import cell, ci_text, claim_row, configuration, table
-from .runner import Case, Part, find, run_part
-from .segments import segment_mask
-from .simulation import ci, paired_improvement, scenario, sigma
+from .report import cell, ci_text, configuration, table
+from .runner import Case, Part, find, improvement, mse_dhat, \
+    project_claim, run_part, spread, survivors, windows
+from .simulation import ci, sigma
 from .study import D2_BOUND, Study, build_loop
 
 __all__ = ["PART", "NAME", "TITLE", "CLAIMS", "TYPE_ALPHA", "TYPE_SNR",
@@ -99,11 +99,7 @@ def cases(study, variants=VARIANTS, type_variants=TYPE_VARIANTS,
     if bad:
         raise ValueError(f"variants: choose from {VARIANTS}, got "
                          f"{sorted(bad)}")
-    T, d = scenario(study)
-    late = segment_mask(T, *study.late, last=True)
-
-    def mse(r, _):
-        return m.mse(r.outputs["dhat"], d)
+    late, mse = windows(study)[3], mse_dhat(study)
 
     def sweep(r, _):
         y, names = r.outputs, r.state_labels or []
@@ -169,7 +165,7 @@ def rows(study, results):
             out.append(row | {"diverged": 1} if res.free is None else
                        row | res.free | ci("mse_40db", got) | {
                            "noise_seeds": n,
-                           "noise_diverged": sum(v is None for v in got),
+                           "noise_diverged": survivors(got)[1],
                            "diverged": 0})
         elif lab["part"] == "types" and lab["type"] == "type2":
             head = {k: lab[k] for k in ("part", "variant", "alpha")}
@@ -183,13 +179,11 @@ def rows(study, results):
                 row |= dict(zip(("sigma_x1", "sigma_x2"),
                                 sigma(one.power, snr)))
                 for tag, vals in got.items():
-                    row |= ci(f"{tag}_mse", vals) | {
-                        f"{tag}_diverged": sum(v is None for v in vals)}
-                imp = paired_improvement(got["type1"], got["type2"],
-                                         row["type1_mse_mean"])
-                out.append(row | dict(zip(
-                    ("improvement_pct", "improvement_ci_low",
-                     "improvement_ci_high"), imp)) | {"diverged": 0})
+                    row |= spread(f"{tag}_mse", vals,
+                                  diverged=f"{tag}_diverged")
+                out.append(row | improvement(
+                    got["type1"], got["type2"], row["type1_mse_mean"])
+                    | {"diverged": 0})
         elif lab["part"] == "starts":
             f, (c, lo, up) = res.free, STARTS[lab["start"]]
             tc, tn = f["rms_tau_c_late"], f["rms_tau_n_late"]
@@ -320,10 +314,8 @@ def figure(rows, study=None, results=None):
     return {"fig_learner.png": fig}
 
 
-def _claim(claim, evidence, criterion, measured, holds):
-    return claim_row(claim, evidence, criterion, measured, holds, True,
-                     "project") | {
-        "at_theory_alpha": "the learner study sweeps alpha itself"}
+#: What re-judging the learner study's claims at alpha = 1 says.
+_SWEPT = "the learner study sweeps alpha itself"
 
 
 def takeover_from(rows, study=None):
@@ -346,7 +338,7 @@ def takeover_from(rows, study=None):
                 for r in own)
     others = "; ".join(f"{v} from {cell(start(v))}" for v in dict.fromkeys(
         r["variant"] for r in sweep) if v != "t2nfs")
-    return _claim(
+    return project_claim(
         f"The T2NFS takes over the estimation signal for alpha above "
         f"Theorem 2's bound d''* = {DDOT_BOUND:g}, not below",
         "Theorem 2, eq (52); Section 4 text; Fig. (e)",
@@ -356,7 +348,7 @@ def takeover_from(rows, study=None):
         f"the T2NFS takes over from alpha = {cell(start('t2nfs'))} on "
         f"(ratio " + ", ".join(f"{cell(r['takeover_ratio'], 3)} at "
                                f"{cell(r['alpha'])}" for r in own) + ")"
-        + (f"; other variants: {others}" if others else ""), holds)
+        + (f"; other variants: {others}" if others else ""), holds, _SWEPT)
 
 
 def type2_beats_type1(rows, study=None):
@@ -368,7 +360,7 @@ def type2_beats_type1(rows, study=None):
     out = []
     for alpha in dict.fromkeys(r["alpha"] for r in types):
         rs = [r for r in types if r["alpha"] == alpha]
-        out.append(_claim(
+        out.append(project_claim(
             f"At alpha = {cell(alpha)} the type-2 T2NFS's MSE is smaller "
             "than type-1's", "Table 1; Section 4" + (
                 "" if alpha == 0.03 else
@@ -384,7 +376,7 @@ def type2_beats_type1(rows, study=None):
                 f"{cell(r['improvement_ci_high'], 3)} %, {r['seeds']} seeds)"
                 for r in rs),
             all(not r["diverged"] and r["improvement_ci_low"] > 0
-                and r["improvement_pct"] >= 1 for r in rs)))
+                and r["improvement_pct"] >= 1 for r in rs), _SWEPT))
     return out
 
 

@@ -16,11 +16,14 @@ import numpy as np
 
 from .. import metrics as m
 from .progress import null_progress
-from .simulation import normal, scenario, sigma
+from .report import claim_row
+from .segments import segment_mask
+from .simulation import ci, normal, paired_improvement, scenario, sigma
 
 __all__ = ["Case", "Scenario", "Result", "Part", "count", "run_cases",
            "run_part", "find", "program_key", "controller_cases",
-           "run_controllers"]
+           "run_controllers", "windows", "mse_dhat", "spread",
+           "improvement", "survivors", "project_claim"]
 
 _SEEN = set()          # programs run in this process (compiled or loaded)
 
@@ -128,6 +131,49 @@ def program_key(loop):
     """What tells two loops' programs apart for the time left."""
     return (loop.name, loop.nstates, loop.ninputs, loop.dt,
             tuple(loop.output_labels))
+
+
+def windows(study):
+    """The scenario's time grid and d, and the masks of the step's segment
+    [t1, t2) and of the late window (`Study.late`)."""
+    T, d = scenario(study)
+    return T, d, segment_mask(T, *study.switches), \
+        segment_mask(T, *study.late, last=True)
+
+
+def mse_dhat(study):
+    """The measure ``(response, labels) -> MSE of dhat against d``."""
+    d = scenario(study)[1]
+    return lambda r, _: m.mse(r.outputs["dhat"], d)
+
+
+def survivors(values):
+    """The values of the runs that did not stop (not None), and how many
+    stopped."""
+    ok = [v for v in values if v is not None]
+    return ok, len(values) - len(ok)
+
+
+def spread(name, values, mean=None, diverged=None):
+    """The interval columns of ``values`` (`ci`) and the runs that stopped,
+    ``diverged`` (``<name>_diverged`` by default)."""
+    return ci(name, values, mean) | {
+        diverged or f"{name}_diverged": survivors(values)[1]}
+
+
+def improvement(first, second, base, name="improvement",
+                mean="improvement_pct"):
+    """`paired_improvement` as columns: ``mean``, ``<name>_ci_low``,
+    ``<name>_ci_high``."""
+    return dict(zip((mean, f"{name}_ci_low", f"{name}_ci_high"),
+                    paired_improvement(first, second, base)))
+
+
+def project_claim(claim, evidence, criterion, measured, holds, theory):
+    """A claim of this project's studies that involves the learner, with
+    what re-judging it at alpha = 1 says (``theory``)."""
+    return claim_row(claim, evidence, criterion, measured, holds, True,
+                     "project") | {"at_theory_alpha": theory}
 
 
 def controller_cases(study, kinds=None, stage=None):

@@ -8,22 +8,16 @@ MSE of dhat against d over the run; mean over ``study.seeds`` seeds and its
 
 from functools import partial
 
-from .. import metrics as m
 from .report import ci_text, configuration, markdown_table
-from .runner import Case, Part, find, run_part
-from .simulation import ci, paired_improvement, scenario, sigma
+from .runner import Case, Part, find, improvement, mse_dhat, run_part, \
+    spread
+from .simulation import sigma
 from .study import PAPER_TABLE1
 
 __all__ = ["PART", "NAME", "noise_study", "table1_markdown", "mse_dhat"]
 
 NAME = "table1"
 _TAGS = ((False, "type1"), (True, "type2"))
-
-
-def mse_dhat(study):
-    """The measure ``(response, labels) -> MSE of dhat against d``."""
-    d = scenario(study)[1]
-    return lambda r, _: m.mse(r.outputs["dhat"], d)
 
 
 def cases(study):
@@ -50,12 +44,9 @@ def rows(study, results):
             s1, s2 = sigma(res.power, snr) if res.power else (None, None)
             row |= {f"{tag}_sigma_x1": s1, f"{tag}_sigma_x2": s2,
                     f"{tag}_mse_noise_free": res.free} | \
-                ci(f"{tag}_mse", values[tag]) | \
-                {f"{tag}_diverged": sum(v is None for v in values[tag])}
-        imp = paired_improvement(values["type1"], values["type2"],
-                                 row["type1_mse_mean"])
-        row |= dict(zip(("improvement_pct", "improvement_ci_low",
-                         "improvement_ci_high"), imp))
+                spread(f"{tag}_mse", values[tag], diverged=f"{tag}_diverged")
+        row |= improvement(values["type1"], values["type2"],
+                           row["type1_mse_mean"])
         paper = PAPER_TABLE1.get(float(snr))
         row |= {"paper_type1": paper[0] if paper else None,
                 "paper_type2": paper[1] if paper else None,
