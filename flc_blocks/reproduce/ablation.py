@@ -16,7 +16,7 @@ import numpy as np
 
 from .. import metrics as m
 from .report import cell, ci_text, configuration, markdown_table
-from .runner import Case, Part
+from .runner import Case, Part, survivors
 from .segments import segment_mask
 from .simulation import ci, scenario
 
@@ -100,17 +100,12 @@ def rows(study, results):
                    | res.free)
         for snr in SNR:
             got = res.noisy.get(snr, [])
-            ok = [o for o in got if o is not None]
-            row = base | {"snr_db": snr, "seeds": len(got),
-                          "diverged": len(got) - len(ok)}
+            ok, bad = survivors(got)
+            row = base | {"snr_db": snr, "seeds": len(got), "diverged": bad}
             for key in METRICS:
                 row |= ci(key, [o[key] for o in ok])
             out.append(row)
     return out
-
-
-def _value(r, key):
-    return r[key] if key in r else r[f"{key}_mean"]
 
 
 def _find(rows, design, snr=np.inf):
@@ -177,7 +172,8 @@ def markdown(rows, study):
 
 
 def figure(rows, study, results=None):
-    """Late max |x1| and the MSE of dhat per design and noise level (log scales)."""
+    """Late max |x1| and the MSE of dhat per design and noise level (log
+    scales)."""
     import matplotlib.pyplot as plt
     from .figures import subtitle
     designs = [label for label, _, _ in DESIGNS]
@@ -188,8 +184,8 @@ def figure(rows, study, results=None):
     for j, snr in enumerate(levels):
         name = "noise-free" if not np.isfinite(snr) else f"{snr:g} dB"
         for ax, key in zip(axes, ("late_max_x1", "mse_dhat")):
-            vals = [np.nan if r is None else _value(r, key) for r in
-                    (_find(rows, dsg, snr) for dsg in designs)]
+            vals = [np.nan if r is None else r.get(key, r.get(f"{key}_mean"))
+                    for r in (_find(rows, dsg, snr) for dsg in designs)]
             ax.bar(x + (j - (len(levels) - 1) / 2) * width, vals, width,
                    label=name, color=("0.35", "C0", "C1")[j])
     la, lb = study.late

@@ -13,9 +13,8 @@ import numpy as np
 
 from .. import metrics as m
 from .report import markdown_table
-from .runner import Case, Part
-from .segments import segment_mask
-from .simulation import ci, scenario
+from .runner import Case, Part, survivors, windows
+from .simulation import ci
 from .study import format_value
 
 __all__ = ["PART", "NAME", "COLUMNS"]
@@ -30,8 +29,7 @@ COLUMNS = ["wf", "snr_db", "runs", "mse_mean", "mse_ci_low", "mse_ci_high",
 def cases(study):
     """One loop, wf a run-time parameter: noise-free and
     ``study.study_seeds`` seeds at each SNR per wf."""
-    T, d = scenario(study)
-    late = segment_mask(T, *study.late, last=True)
+    _, d, _, late = windows(study)
     loop = partial(study.loop, "flc-sldo", noise=True, derivative="filter")
 
     def measure(r, _):
@@ -58,11 +56,11 @@ def rows(study, results):
                     "mse_ci_high": mse0, "max_x1_late_mean": late0,
                     "diverged": 0})
         for snr, got in res.noisy.items():
-            ok = [v for v in got if v is not None]
+            ok, bad = survivors(got)
             out.append({"wf": wf, "snr_db": snr, "runs": len(got)}
                        | ci("mse", [v[0] for v in ok]) |
                        {"max_x1_late_mean": float(np.mean([v[1] for v in ok]))
-                        if ok else None, "diverged": len(got) - len(ok)})
+                        if ok else None, "diverged": bad})
     return out
 
 

@@ -240,8 +240,10 @@ def derivative_markdown(rows, snr=SNR):
 
 def markdown(rows, study):
     """The file derivatives.md: the table and the default by the rule."""
+    from ..parameters import PARAMETERS, SETTINGS
     kind, value, why = choose_default(rows, SNR[0])
-    toolbox = _toolbox_default()
+    front = SETTINGS["derivative"].default      # sldo's front by default
+    toolbox = f"{front} {PARAMETERS[REALIZATIONS[front][0]].default:g}"
     return "\n".join([
         f"# {TITLE}", "",
         "Configuration: type-2 and type-1 FLC-SLDO (the paper's SLDO, "
@@ -267,15 +269,6 @@ def markdown(rows, study):
         f"`fb.closed_loop(\"flc-sldo\")`) stays the paper's, {toolbox}; "
         "the observer is the design `\"flc-sldo-hodo\"` "
         "(ablation.md).", ""])
-
-
-def _toolbox_default():
-    """The toolbox's default realization and tuning, as `choose_default`
-    names them."""
-    from ..parameters import PARAMETERS, SETTINGS
-    kind = SETTINGS["derivative"].default       # sldo's front by default
-    key = REALIZATIONS[kind][0]
-    return f"{kind} {PARAMETERS[key].default:g}"
 
 
 def figure(rows, study=None, results=None, snr=SNR):

@@ -15,8 +15,8 @@ import numpy as np
 
 from .. import metrics as m
 from .figures import design_style, small_multiples
-from .report import claim_row, configuration, markdown_table
-from .runner import Case, Part, find
+from .report import configuration, markdown_table
+from .runner import Case, Part, find, project_claim, survivors
 from .segments import segment_mask
 from .simulation import scenario
 from .study import Study
@@ -45,10 +45,6 @@ _METRICS = ("peak_abs_x1", "late_max_abs_x1", "peak_abs_u", "effort_u2")
 _NOISY = ("rms_x1",) + _METRICS
 
 
-def _segment_label(a, b, last):
-    return f"[{a:g}, {b:g}" + ("]" if last else ")")
-
-
 def peer_metrics(T, x1, u, segments, late):
     """Metrics of one response (times ``T``, its ``x1`` and ``u``) per
     segment of ``segments`` (half-open but the last): ``segment``, ``rms_x1``
@@ -75,7 +71,7 @@ def peer_metrics(T, x1, u, segments, late):
         on = segment_mask(T, a, b, last=last)
         closed = segment_mask(T, a, b, last=True)
         rows.append({
-            "segment": _segment_label(a, b, last),
+            "segment": f"[{a:g}, {b:g}" + ("]" if last else ")"),
             "rms_x1": m.rms(x1[on]), "peak_abs_x1": m.peak(x1[on]),
             "late_max_abs_x1": m.peak(x1[in_late]) if last else None,
             "peak_abs_u": m.peak(u[on]),
@@ -114,14 +110,13 @@ def rows(study, results):
                                 noise=False).free[0]]
         noisy = find(results, controller=label, noise=True)
         for snr in SNR:
-            got = noisy.noisy.get(snr, [])
-            ok = [o for o in got if o is not None]
+            ok, bad = survivors(noisy.noisy.get(snr, []))
             for k, row in enumerate(base):
                 for col in _NOISY:
                     vals = [o[k][col] for o in ok if o[k][col] is not None]
                     row[f"snr{snr:g}_{col}"] = float(np.mean(vals)) \
                         if vals else None
-                row[f"snr{snr:g}_diverged"] = len(got) - len(ok)
+                row[f"snr{snr:g}_diverged"] = bad
         out += [{"controller": label} | row for row in base]
     return out
 
@@ -249,7 +244,7 @@ def smc_do_against_flc_sldo(rows, study=None):
     claim row holding if it does nowhere; the measured column counts
     SMC-DO's wins per metric (peers.md lists them)."""
     out, count = _versus(rows)
-    return claim_row(
+    return project_claim(
         "FLC-SLDO does at least as well as the sliding-mode design it cites "
         "(SMC-DO, Yang, Li & Yu 2013)",
         "Introduction (the cited peer); this project's peers study",
@@ -259,9 +254,8 @@ def smc_do_against_flc_sldo(rows, study=None):
         "SMC-DO smaller in " + ", ".join(
             f"{won} of {cells} ({what})" for what, (won, cells) in
             count.items()) + " cells (listed in peers.md)",
-        not out["wins"], True, "project") | {
-        "at_theory_alpha": "the study runs FLC-SLDO at alpha = 1 too "
-                           "(peers.md)"}
+        not out["wins"], "the study runs FLC-SLDO at alpha = 1 too "
+        "(peers.md)")
 
 
 #: The claims this study decides.
