@@ -16,7 +16,7 @@ import numpy as np
 
 from .. import metrics as m
 from .report import cell, ci_text, configuration, markdown_table
-from .runner import Case, Part, survivors
+from .runner import Case, Part, find, survivors
 from .segments import segment_mask
 from .simulation import ci, scenario
 
@@ -108,16 +108,12 @@ def rows(study, results):
     return out
 
 
-def _find(rows, design, snr=np.inf):
-    return next((r for r in rows if r["design"] == design
-                 and r["snr_db"] == snr), None)
-
-
 def attribution(rows):
     """What produces FLC-SLDO's result, from the noise-free rows: each
     sentence with its numbers (none if a design is missing).
     """
-    got = {label: _find(rows, label) for label, _, _ in DESIGNS}
+    got = {label: find(rows, design=label, snr_db=np.inf)
+           for label, _, _ in DESIGNS}
     if any(v is None for v in got.values()):
         return []
     late = {k: v["late_max_x1"] for k, v in got.items()}
@@ -185,7 +181,8 @@ def figure(rows, study, results=None):
         name = "noise-free" if not np.isfinite(snr) else f"{snr:g} dB"
         for ax, key in zip(axes, ("late_max_x1", "mse_dhat")):
             vals = [np.nan if r is None else r.get(key, r.get(f"{key}_mean"))
-                    for r in (_find(rows, dsg, snr) for dsg in designs)]
+                    for r in (find(rows, design=dsg, snr_db=snr)
+                              for dsg in designs)]
             ax.bar(x + (j - (len(levels) - 1) / 2) * width, vals, width,
                    label=name, color=("0.35", "C0", "C1")[j])
     la, lb = study.late

@@ -162,23 +162,23 @@ def _against_curve(rows, snr):
     if len(curve) < 2:
         return rows
     floors = [r["mse_floor"] for r in curve]
+
+    def at(f, key):
+        return _loglog(f, floors, [c[key] for c in curve])
     for r in rows:
         if r["diverged_noise_free"]:
             r["counts"] = False
             continue
         f = r["mse_floor"]
         r["curve_extrapolated"] = not min(floors) <= f <= max(floors)
-        r["curve_max_x1_late"] = _loglog(
-            f, floors, [c["max_x1_late"] for c in curve])
+        r["curve_max_x1_late"] = at(f, "max_x1_late")
         ok = r["diverged_total"] == 0
         for s in snr:
-            at = _loglog(f, floors, [c[f"mse_{s:g}_type2"] for c in curve])
-            r[f"curve_mse_{s:g}"] = at
-            r[f"gain_{s:g}"] = at / r[f"mse_{s:g}_type2"]
+            r[f"curve_mse_{s:g}"] = at(f, f"mse_{s:g}_type2")
+            r[f"gain_{s:g}"] = r[f"curve_mse_{s:g}"] / r[f"mse_{s:g}_type2"]
             ok = ok and r[f"gain_{s:g}"] >= 3.0
         r["late_ratio"] = r["max_x1_late"] / r["curve_max_x1_late"]
-        r["step_ratio"] = r["peak_x1_step"] / _loglog(
-            f, floors, [c["peak_x1_step"] for c in curve])
+        r["step_ratio"] = r["peak_x1_step"] / at(f, "peak_x1_step")
         r["counts"] = bool(ok and r["late_ratio"] <= 1.2
                            and r["kind"] != "filter")
     return rows

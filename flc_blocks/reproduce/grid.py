@@ -103,15 +103,12 @@ def rows(study, results):
         entry, nums = GRID_DERIVATIVE[lab["entry"]], res.free or {}
         kind = entry["derivative"]
         if nums:
-            nums = {"peak_x1_step": nums["peak_x1_step"],
-                    "peak_x1_step_bndo": ref["peak_x1_step"],
-                    "peak_step_ratio": nums["peak_x1_step"] /
-                    ref["peak_x1_step"],
-                    "max_x1_late": nums["max_x1_late"],
-                    "max_x1_late_bndo": ref["max_x1_late"],
-                    "late_ratio": nums["max_x1_late"] / ref["max_x1_late"]
-                    } | {k: v for k, v in nums.items()
-                         if k not in ("peak_x1_step", "max_x1_late")}
+            head = {}
+            for k, ratio in (("peak_x1_step", "peak_step_ratio"),
+                             ("max_x1_late", "late_ratio")):
+                head |= {k: nums[k], f"{k}_bndo": ref[k],
+                         ratio: nums[k] / ref[k]}
+            nums = head | {k: v for k, v in nums.items() if k not in head}
         given = {k: v for k, v in (study.params | entry |
                                    {"alpha": lab["alpha"]}).items()
                  if v != PAPER_PARAMETERS[k] and k not in OTHER_TUNING[kind]}

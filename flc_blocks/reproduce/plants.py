@@ -36,9 +36,8 @@ TITLE = "The designs on real plants"
 
 #: Columns of plants.md.
 COLUMNS = ["plant", "kind", "learner", "noise", "limit", "rms_x1",
-           "x1_step_end",
-           "max_x1_late", "peak_u", "rms_u", "effort", "over_limit_pct",
-           "peak_xi1", "diverged"]
+           "x1_step_end", "max_x1_late", "peak_u", "rms_u", "effort",
+           "over_limit_pct", "peak_xi1", "diverged"]
 
 #: The runs of each design: (sensor noise, actuator limit in the loop).
 _VARIANTS = ((False, False), (True, False), (True, True))
@@ -96,6 +95,7 @@ def _exponent(name, scaled=False):
 #: The paper's step and natural frequency, the references of the scaling.
 _PAPER_STEP, _PAPER_W = 0.5, math.sqrt(3.0)
 
+
 @dataclass(frozen=True)
 class _Setup:
     """A plant's study: its factory and profile, the bandwidth [rad/s], the
@@ -131,14 +131,12 @@ def kinds(plant=None):
     ``plant``'s model, if given), in their order.
     """
     out = []
-    for kind in DESIGNS:
-        if kind not in _KINDS + DESIGN_KINDS:
+    for kind in (k for k in DESIGNS if k in _KINDS + DESIGN_KINDS):
+        try:
+            if plant is not None:
+                plant_loop(kind, plant)          # a ValueError: not built
+        except ValueError:
             continue
-        if plant is not None:
-            try:
-                plant_loop(kind, plant)
-            except ValueError:
-                continue
         out.append(kind)
     return out
 

@@ -42,20 +42,16 @@ class Scenario:
 
 @dataclass(frozen=True, eq=False)
 class Case:
-    """One loop of a study and the runs made with it.
-
-    ``labels`` say what the case is (its rows' leading columns; `find`
-    looks it up); ``loop()`` builds the system (cases sharing the callable
-    share it); ``params`` are the run-time parameters of every run.  The
-    runs: one noise-free (``free``; its measure, and the channel powers of
-    the noise), one per ``sweep`` entry (its labels and run-time parameters),
-    ``seeds`` at each SNR of ``snr`` (dB), the noise scaled by the noise-free
-    powers of the case with labels ``power`` (its own by default).  Of each
-    run the runner keeps ``measure(response, labels)`` (the response by
-    default; ``noise_measure`` for the noise runs, ``failed`` for a run that
-    stopped).  ``scenario`` replaces the paper's, ``states`` keeps the
-    states, ``stage`` is shown when the case starts.
-    """
+    """One loop of a study and its runs: ``labels`` (what it is, for
+    `find`), ``loop()`` (cases sharing the callable share the system),
+    ``params`` (run-time parameters of every run); one noise-free run
+    (``free``; also the noise's channel powers), one per ``sweep`` entry
+    (labels, run-time parameters), ``seeds`` at each SNR of ``snr`` (dB),
+    scaled by the powers of the case labelled ``power`` (its own by
+    default).  Of each run: ``measure(response, labels)`` (the response by
+    default; ``noise_measure`` for the noise runs, ``failed`` for a run
+    that stopped).  ``scenario`` replaces the paper's, ``states`` keeps the
+    states, ``stage`` is shown when the case starts."""
 
     labels: dict
     loop: object
@@ -122,9 +118,11 @@ def count(cases):
 
 
 def find(results, **labels):
-    """The first result whose case has ``labels``, or None."""
+    """The first result whose case has ``labels`` (or row, a dict, with
+    those values), or None."""
     return next((r for r in results if all(
-        r.labels.get(k) == v for k, v in labels.items())), None)
+        getattr(r, "labels", r).get(k) == v for k, v in labels.items())),
+        None)
 
 
 def program_key(loop):
@@ -213,7 +211,10 @@ def run_cases(study, cases, progress=None, loops=None):
         if case.loop not in loops:
             loops[case.loop] = case.loop()
         loop, sc, res = loops[case.loop], case.scenario or paper, Result(case)
-        fixed = _inputs(loop, sc)
+        zero = np.zeros_like(sc.T, dtype=float)     # an input not named
+        fixed = np.vstack([np.broadcast_to(sc.signals.get(n, zero),
+                                           sc.T.shape)
+                           for n in loop.input_labels])
         if case.free:
             try:
                 res.free, r = _batch(loop, sc, [fixed], case.params, case,
@@ -250,13 +251,6 @@ def run_cases(study, cases, progress=None, loops=None):
                 res.noisy.setdefault(s, []).append(v)
         out.append(res)
     return out
-
-
-def _inputs(loop, sc):
-    """The loop's inputs by name, noise-free (an input not named is 0)."""
-    zero = np.zeros_like(sc.T, dtype=float)
-    return np.vstack([np.broadcast_to(sc.signals.get(n, zero), sc.T.shape)
-                      for n in loop.input_labels])
 
 
 def _hold(loop, how):

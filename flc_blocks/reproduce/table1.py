@@ -8,7 +8,7 @@ MSE of dhat against d over the run; mean over ``study.seeds`` seeds and its
 
 from functools import partial
 
-from .report import ci_text, configuration, markdown_table
+from .report import ci_text, configuration, table
 from .runner import Case, Part, find, improvement, mse_dhat, run_part, \
     spread
 from .simulation import sigma
@@ -64,17 +64,16 @@ def noise_study(study, progress=None):
 
 def table1_markdown(rows):
     """Table 1's rows as the Markdown table of table1.md and REPORT.md."""
-    cols = ["SNR (dB)", "type-1 MSE (95 % CI)", "type-2 MSE (95 % CI)",
-            "diverged (t1/t2)", "ours: improvement % (95 % CI)",
-            "paper type-1", "paper type-2", "paper: improvement %"]
-    out = [{cols[0]: r["snr_db"], cols[1]: ci_text(r, "type1_mse"),
-            cols[2]: ci_text(r, "type2_mse"),
-            cols[3]: f"{r['type1_diverged']}/{r['type2_diverged']} "
-                     f"of {r['seeds']}",
-            cols[4]: ci_text(r, "improvement", 3, mean="improvement_pct"),
-            cols[5]: r["paper_type1"], cols[6]: r["paper_type2"],
-            cols[7]: r["paper_improvement_pct"]} for r in rows]
-    return markdown_table(out, cols)
+    return table(rows, [
+        ("SNR (dB)", "snr_db"),
+        ("type-1 MSE (95 % CI)", lambda r: ci_text(r, "type1_mse")),
+        ("type-2 MSE (95 % CI)", lambda r: ci_text(r, "type2_mse")),
+        ("diverged (t1/t2)", lambda r: f"{r['type1_diverged']}/"
+         f"{r['type2_diverged']} of {r['seeds']}"),
+        ("ours: improvement % (95 % CI)",
+         lambda r: ci_text(r, "improvement", 3, mean="improvement_pct")),
+        ("paper type-1", "paper_type1"), ("paper type-2", "paper_type2"),
+        ("paper: improvement %", "paper_improvement_pct")])
 
 
 def markdown(rows, study):
