@@ -214,7 +214,7 @@ def cases(study):
         how = _measure({"late": T >= setup.late * f, "still": [],
                         "step": T <= setup.step_end * f}, True, limit=True)
         sc, dt = plants.scenario(plant, T, w), setup.dt
-        for i, kind in enumerate(plants.kinds(plant)):
+        for kind in plants.kinds(plant):
             p = plants.params(kind, plant, setup)
             runs = {partial(plants.plant_loop, kind, plant,
                             actuator=_UNLIMITED, applied_u=True): [
@@ -227,14 +227,13 @@ def cases(study):
                              applied_u=True)] = [
                     ({"value": plant.u_max, "rate_hz": 1 / (n * dt)},
                      p | {"n_hold": float(n)}) for n in PLANT_RATES[name]]
-            for j, (loop, entries) in enumerate(runs.items()):
+            for loop, entries in runs.items():
                 add(kind, "plant", "U_max", loop, entries, how, plant=name,
-                    scenario=sc, stage=None if i or j else
-                    f"actuation, real plant: {name}")
+                    scenario=sc, stage=f"actuation, real plant: {name}")
     for kind in WINDUP:
         for applied in (True, False):
             limits(kind, applied, f"actuation, {kind} with and without "
-                   "anti-windup" if applied else None)
+                   "anti-windup")
     return out
 
 

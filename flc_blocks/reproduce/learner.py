@@ -127,25 +127,22 @@ def cases(study, variants=VARIANTS, type_variants=TYPE_VARIANTS,
         out += [Case({"part": "sweep", "variant": v, "alpha": a}, partial(
             _loop, study, partial(make_learner, v, a), True),
             snr=(_SWEEP_SNR,), seeds=n, measure=sweep, noise_measure=mse,
-            states=v == "adaptive",
-            stage=None if i else f"learner sweep, {v}")
-            for i, a in enumerate(study.learner_alphas)]
+            states=v == "adaptive", stage=f"learner sweep, {v}")
+            for a in study.learner_alphas]
     for v in type_variants:
-        for i, a in enumerate(type_alphas):
+        for a in type_alphas:
             head = {"part": "types", "variant": v, "alpha": a}
             out += [Case(head | {"type": f"type{1 + t2}"}, partial(
                 _loop, study, partial(make_learner, v, a, t2), True),
                 free=not t2, snr=TYPE_SNR, seeds=n, measure=mse,
                 power=head | {"type": "type1"} if t2 else None,
-                stage=None if i or t2 else
-                f"learner, type 2 against type 1, {v}")
+                stage=f"learner, type 2 against type 1, {v}")
                 for t2 in (False, True)]
     v = study.value
     return out + [Case({"part": "starts", "start": s}, partial(
         _loop, study, partial(start_learner, s, v("alpha"), v("type2")),
-        False), measure=start,
-        stage=None if i else "learner, its unstated start")
-        for i, s in enumerate(STARTS)]
+        False), measure=start, stage="learner, its unstated start")
+        for s in STARTS]
 
 
 def rows(study, results):

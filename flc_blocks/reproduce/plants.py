@@ -280,7 +280,6 @@ def cases(study):
         T, w = horizon(study, setup)
         noise = np.random.default_rng(study.seed).standard_normal(
             (plant.order, T.size)) * np.asarray(plant.noise)[:, None]
-        first = True
         for kind in kinds(plant):
             for learner in _LEARNERS.get(kind, "-"):
                 for noisy, limit in _VARIANTS:
@@ -295,8 +294,7 @@ def cases(study):
                         measure=_measure(plant, setup, T, not noisy),
                         scenario=scenario(plant, T, w,
                                           noise if noisy else None),
-                        stage=f"real plant: {name}" if first else None))
-                    first = False
+                        stage=f"real plant: {name}"))
     return out
 
 

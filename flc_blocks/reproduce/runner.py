@@ -51,7 +51,8 @@ class Case:
     default).  Of each run: ``measure(response, labels)`` (the response by
     default; ``noise_measure`` for the noise runs, ``failed`` for a run
     that stopped).  ``scenario`` replaces the paper's, ``states`` keeps the
-    states, ``stage`` is shown when the case starts."""
+    states, ``stage`` is shown when the case starts (once for a run of
+    cases with the same stage)."""
 
     labels: dict
     loop: object
@@ -78,15 +79,13 @@ class Case:
 class Result:
     """What a `Case` gave: ``free`` the noise-free run's measure, ``power``
     its channel powers, ``sweep`` a measure per entry, ``noisy`` SNR -> a
-    measure per seed; ``ran`` False when the noise runs could not be made
-    (their noise-free run diverged)."""
+    measure per seed (none when the noise-free run diverged)."""
 
     case: Case
     free: object = None
     power: tuple = None
     sweep: list = field(default_factory=list)
     noisy: dict = field(default_factory=dict)
-    ran: bool = True
 
     @property
     def labels(self):
@@ -177,9 +176,8 @@ def project_claim(claim, evidence, criterion, measured, holds, theory):
 def controller_cases(study, kinds=None, stage=None):
     """The study's controllers (or ``kinds``) noise-free, each keeping its
     response."""
-    return [Case({"kind": k}, partial(study.loop, k),
-                 stage=stage if i == 0 else None)
-            for i, k in enumerate(kinds or study.controllers)]
+    return [Case({"kind": k}, partial(study.loop, k), stage=stage)
+            for k in kinds or study.controllers]
 
 
 def run_controllers(study, progress=None, controllers=None):
@@ -204,10 +202,10 @@ def run_cases(study, cases, progress=None, loops=None):
     T, d = scenario(study)
     paper = Scenario(T, {"d": d}, study.value("x0"), study.input_hold)
     loops = {} if loops is None else loops
-    out = []
+    out, shown = [], None
     for case in cases:
-        if case.stage:
-            progress.stage(case.stage)
+        if case.stage and case.stage != shown:
+            progress.stage(shown := case.stage)
         if case.loop not in loops:
             loops[case.loop] = case.loop()
         loop, sc, res = loops[case.loop], case.scenario or paper, Result(case)
@@ -232,7 +230,6 @@ def run_cases(study, cases, progress=None, loops=None):
             power = res.power if case.power is None else \
                 find(out, **case.power).power
             if power is None:                  # the noise-free run diverged
-                res.ran = False
                 progress.skip(len(case.snr) * case.seeds)
                 out.append(res)
                 continue
