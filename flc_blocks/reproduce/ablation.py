@@ -16,8 +16,8 @@ import numpy as np
 
 from .. import metrics as m
 from .report import cell, ci_text, configuration, markdown_table
-from .runner import Case, Part, find, survivors
-from .segments import segment_mask
+from .runner import Case, Part, survivors
+from .segments import find_row, segment_mask
 from .simulation import ci, scenario
 
 __all__ = ["PART", "DESIGNS", "SNR", "METRICS", "NAME", "TITLE", "OFF",
@@ -112,7 +112,7 @@ def attribution(rows):
     """What produces FLC-SLDO's result, from the noise-free rows: each
     sentence with its numbers (none if a design is missing).
     """
-    got = {label: find(rows, design=label, snr_db=np.inf)
+    got = {label: find_row(rows, design=label, snr_db=np.inf)
            for label, _, _ in DESIGNS}
     if any(v is None for v in got.values()):
         return []
@@ -181,7 +181,7 @@ def figure(rows, study, results=None):
         name = "noise-free" if not np.isfinite(snr) else f"{snr:g} dB"
         for ax, key in zip(axes, ("late_max_x1", "mse_dhat")):
             vals = [np.nan if r is None else r.get(key, r.get(f"{key}_mean"))
-                    for r in (find(rows, design=dsg, snr_db=snr)
+                    for r in (find_row(rows, design=dsg, snr_db=snr)
                               for dsg in designs)]
             ax.bar(x + (j - (len(levels) - 1) / 2) * width, vals, width,
                    label=name, color=("0.35", "C0", "C1")[j])

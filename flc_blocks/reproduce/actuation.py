@@ -36,10 +36,9 @@ TITLE = ("The designs in a buildable loop: actuator limit, sampling, "
 
 #: The designs compared (those `flc_blocks.closed_loop` builds join).
 DESIGNS = ("flc-bndo", "flc-sldo", "flc-sldo-hodo", "flc-hodo", "smc-do")
-#: Designs run through the limit sweep only, with and without anti-windup.
-#: (With the paper's gains, l2 = 0 and the observer's b_i = 0, none of the
-#: observers of `DESIGNS` uses u: ``applied_u`` changes nothing there,
-#: tests/test_reproduce_actuation.py.)
+#: Designs run through the limit sweep only, with and without anti-windup
+#: (no observer of `DESIGNS` uses u with the paper's gains, so
+#: ``applied_u`` changes nothing there: tests/test_reproduce_actuation.py).
 WINDUP = ("flc-i",)
 #: Actuator limits U_max, one grid for all designs, around their unlimited
 #: peaks |u| (6 to 153 on the paper's scenario).
@@ -59,12 +58,9 @@ X_BOUND = 10.0
 #: constant d counts as a limit cycle.
 LC_TOL = 1e-3
 #: Real plants' controller periods, in steps of the plant study's own dt
-#: (vessel 0.05 s: 20, 2 and 0.2 Hz), each with one sample of delay.  None
-#: for the DC motor: its electrical pole -R/L = -1.45e6 rad/s makes the
-#: plant's own RK4 step at 10 us unstable (h |lambda| = 14.5 > 2.78), so a
-#: sampled loop (blocks discretized separately) diverges at any rate; the
-#: plant study's whole-loop RK4 is stable because the law cancels that
-#: pole inside each step.
+#: (vessel 0.05 s: 20, 2 and 0.2 Hz), each with one sample of delay; none
+#: for the DC motor, whose pole -R/L = -1.45e6 rad/s makes its own RK4
+#: step of 10 us unstable (h |lambda| = 14.5 > 2.78) in a sampled loop.
 PLANT_RATES = {"supply_vessel": (1, 10, 100)}
 #: The real plants of the ``plant`` sweep (`flc_blocks.reproduce.plants`).
 PLANTS = ("supply_vessel", "dc_motor")

@@ -117,11 +117,9 @@ def count(cases):
 
 
 def find(results, **labels):
-    """The first result whose case has ``labels`` (or row, a dict, with
-    those values), or None."""
+    """The first result whose case has ``labels``, or None."""
     return next((r for r in results if all(
-        getattr(r, "labels", r).get(k) == v for k, v in labels.items())),
-        None)
+        r.labels.get(k) == v for k, v in labels.items())), None)
 
 
 def program_key(loop):
