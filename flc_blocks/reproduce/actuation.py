@@ -400,11 +400,8 @@ def figure(rows, study, results=None):
     panels = [("limit", "actuator limit U_max", False),
               ("rate", "sample period [ms] (one sample of delay)", True),
               ("delay", "pure delay [ms] at 1 kHz", False)]
-    lines = [(kind, applied) for kind in dict.fromkeys(
-        r["design"] for r in rows if r["sweep"] != "plant")
-        for applied in (True, False)]
-    lines = [ln for ln in lines if any(
-        r["design"] == ln[0] and r["applied_u"] == ln[1] for r in rows)]
+    lines = list(dict.fromkeys((r["design"], r["applied_u"]) for r in rows
+                               if r["sweep"] != "plant"))
     for col, (sweep, label, period) in enumerate(panels):
         strip, ax = grid[0, col], grid[1, col]
         for i, (kind, applied) in enumerate(lines):

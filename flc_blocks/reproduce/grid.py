@@ -10,9 +10,7 @@ from functools import partial
 
 from .. import metrics as m
 from .report import configuration, markdown_table, tuning_text
-from .runner import Case, Part, find
-from .segments import segment_mask
-from .simulation import scenario
+from .runner import Case, Part, find, windows
 from .study import OTHER_TUNING, PAPER_PARAMETERS
 
 __all__ = ["PART", "NAME", "GRID_ALPHA", "GRID_DERIVATIVE",
@@ -44,10 +42,7 @@ def _numbers(study):
     guard time, tau_n's and q's range, tau_n's share of the estimation signal
     late, MSE of dhat.
     """
-    T, d = scenario(study)
-    t1, t2 = study.switches
-    on2 = segment_mask(T, t1, t2)
-    late = segment_mask(T, *study.late, last=True)
+    _, d, on2, late = windows(study)
 
     def measure(r, _):
         y = r.outputs
