@@ -16,8 +16,8 @@ import numpy as np
 
 from .. import metrics as m
 from .report import cell, ci_text, configuration, markdown_table
-from .runner import Case, Part
-from .segments import segment_mask
+from .runner import Case, Part, survivors
+from .segments import find_row, segment_mask
 from .simulation import ci, scenario
 
 __all__ = ["PART", "DESIGNS", "SNR", "METRICS", "NAME", "TITLE", "OFF",
@@ -100,29 +100,20 @@ def rows(study, results):
                    | res.free)
         for snr in SNR:
             got = res.noisy.get(snr, [])
-            ok = [o for o in got if o is not None]
-            row = base | {"snr_db": snr, "seeds": len(got),
-                          "diverged": len(got) - len(ok)}
+            ok, bad = survivors(got)
+            row = base | {"snr_db": snr, "seeds": len(got), "diverged": bad}
             for key in METRICS:
                 row |= ci(key, [o[key] for o in ok])
             out.append(row)
     return out
 
 
-def _value(r, key):
-    return r[key] if key in r else r[f"{key}_mean"]
-
-
-def _find(rows, design, snr=np.inf):
-    return next((r for r in rows if r["design"] == design
-                 and r["snr_db"] == snr), None)
-
-
 def attribution(rows):
     """What produces FLC-SLDO's result, from the noise-free rows: each
     sentence with its numbers (none if a design is missing).
     """
-    got = {label: _find(rows, label) for label, _, _ in DESIGNS}
+    got = {label: find_row(rows, design=label, snr_db=np.inf)
+           for label, _, _ in DESIGNS}
     if any(v is None for v in got.values()):
         return []
     late = {k: v["late_max_x1"] for k, v in got.items()}
@@ -177,7 +168,8 @@ def markdown(rows, study):
 
 
 def figure(rows, study, results=None):
-    """Late max |x1| and the MSE of dhat per design and noise level (log scales)."""
+    """Late max |x1| and the MSE of dhat per design and noise level (log
+    scales)."""
     import matplotlib.pyplot as plt
     from .figures import subtitle
     designs = [label for label, _, _ in DESIGNS]
@@ -188,8 +180,9 @@ def figure(rows, study, results=None):
     for j, snr in enumerate(levels):
         name = "noise-free" if not np.isfinite(snr) else f"{snr:g} dB"
         for ax, key in zip(axes, ("late_max_x1", "mse_dhat")):
-            vals = [np.nan if r is None else _value(r, key) for r in
-                    (_find(rows, dsg, snr) for dsg in designs)]
+            vals = [np.nan if r is None else r.get(key, r.get(f"{key}_mean"))
+                    for r in (find_row(rows, design=dsg, snr_db=snr)
+                              for dsg in designs)]
             ax.bar(x + (j - (len(levels) - 1) / 2) * width, vals, width,
                    label=name, color=("0.35", "C0", "C1")[j])
     la, lb = study.late

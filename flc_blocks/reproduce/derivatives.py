@@ -22,10 +22,9 @@ from ..model import paper_model
 from ..sldo import differentiator
 from ..t2nfs import t2nfs
 from .figures import design_style, legend_outside
-from .report import cell, claim_row, markdown_table
-from .runner import Case, Part, find
-from .segments import segment_mask
-from .simulation import ci, paired_improvement, scenario
+from .report import cell, markdown_table
+from .runner import Case, Part, find, improvement, mse_dhat, \
+    project_claim, spread, survivors, windows
 from .study import PAPER_TABLE1, build_loop
 
 __all__ = ["PART", "sldo_loop", "REALIZATIONS", "choose_default",
@@ -82,13 +81,8 @@ def sldo_loop(kind="hodo", value=50.0, *, noise=False, dt=0,
 def cases(study, realizations=None, snr=SNR, divergence_snr=DIVERGENCE_SNR):
     """Per realization and tuning: type 2 (noise-free, then the seeds at
     ``snr``; one seed at each ``divergence_snr``) and type 1."""
-    T, d = scenario(study)
-    t1, t2 = study.switches
-    on2, late = segment_mask(T, t1, t2), segment_mask(T, *study.late,
-                                                      last=True)
-
-    def mse(r, _):
-        return m.mse(r.outputs["dhat"], d)
+    _, _, on2, late = windows(study)
+    mse = mse_dhat(study)
 
     def tracking(r, _):
         x1 = r.outputs["x1"]
@@ -135,19 +129,15 @@ def rows(study, results, snr=SNR):
         for tag, r in per.items():
             for s in snr:
                 vals = r.noisy.get(s, [])
-                row |= ci(f"mse_{s:g}_{tag}", vals, f"mse_{s:g}_{tag}") | {
-                    f"mse_{s:g}_{tag}_diverged": sum(v is None
-                                                     for v in vals)}
-                row["diverged_total"] += sum(v is None for v in vals)
+                row |= spread(f"mse_{s:g}_{tag}", vals, f"mse_{s:g}_{tag}")
+                row["diverged_total"] += survivors(vals)[1]
         spare = find(results, **head, type="divergence")
-        row["diverged_total"] += sum(v is None for vals in
-                                     spare.noisy.values() for v in vals)
+        row["diverged_total"] += sum(survivors(vals)[1]
+                                     for vals in spare.noisy.values())
         for s in snr:
-            imp = paired_improvement(per["type1"].noisy[s],
-                                     per["type2"].noisy[s],
-                                     row[f"mse_{s:g}_type1"])
-            row |= dict(zip((f"improvement_{s:g}{x}" for x in (
-                "", "_ci_low", "_ci_high")), imp))
+            name = f"improvement_{s:g}"
+            row |= improvement(per["type1"].noisy[s], per["type2"].noisy[s],
+                               row[f"mse_{s:g}_type1"], name, name)
         out.append(row)
     return _against_curve(out, snr)
 
@@ -172,23 +162,23 @@ def _against_curve(rows, snr):
     if len(curve) < 2:
         return rows
     floors = [r["mse_floor"] for r in curve]
+
+    def at(f, key):
+        return _loglog(f, floors, [c[key] for c in curve])
     for r in rows:
         if r["diverged_noise_free"]:
             r["counts"] = False
             continue
         f = r["mse_floor"]
         r["curve_extrapolated"] = not min(floors) <= f <= max(floors)
-        r["curve_max_x1_late"] = _loglog(
-            f, floors, [c["max_x1_late"] for c in curve])
+        r["curve_max_x1_late"] = at(f, "max_x1_late")
         ok = r["diverged_total"] == 0
         for s in snr:
-            at = _loglog(f, floors, [c[f"mse_{s:g}_type2"] for c in curve])
-            r[f"curve_mse_{s:g}"] = at
-            r[f"gain_{s:g}"] = at / r[f"mse_{s:g}_type2"]
+            r[f"curve_mse_{s:g}"] = at(f, f"mse_{s:g}_type2")
+            r[f"gain_{s:g}"] = r[f"curve_mse_{s:g}"] / r[f"mse_{s:g}_type2"]
             ok = ok and r[f"gain_{s:g}"] >= 3.0
         r["late_ratio"] = r["max_x1_late"] / r["curve_max_x1_late"]
-        r["step_ratio"] = r["peak_x1_step"] / _loglog(
-            f, floors, [c["peak_x1_step"] for c in curve])
+        r["step_ratio"] = r["peak_x1_step"] / at(f, "peak_x1_step")
         r["counts"] = bool(ok and r["late_ratio"] <= 1.2
                            and r["kind"] != "filter")
     return rows
@@ -250,8 +240,10 @@ def derivative_markdown(rows, snr=SNR):
 
 def markdown(rows, study):
     """The file derivatives.md: the table and the default by the rule."""
+    from ..parameters import PARAMETERS, SETTINGS
     kind, value, why = choose_default(rows, SNR[0])
-    toolbox = _toolbox_default()
+    front = SETTINGS["derivative"].default      # sldo's front by default
+    toolbox = f"{front} {PARAMETERS[REALIZATIONS[front][0]].default:g}"
     return "\n".join([
         f"# {TITLE}", "",
         "Configuration: type-2 and type-1 FLC-SLDO (the paper's SLDO, "
@@ -277,15 +269,6 @@ def markdown(rows, study):
         f"`fb.closed_loop(\"flc-sldo\")`) stays the paper's, {toolbox}; "
         "the observer is the design `\"flc-sldo-hodo\"` "
         "(ablation.md).", ""])
-
-
-def _toolbox_default():
-    """The toolbox's default realization and tuning, as `choose_default`
-    names them."""
-    from ..parameters import PARAMETERS, SETTINGS
-    kind = SETTINGS["derivative"].default       # sldo's front by default
-    key = REALIZATIONS[kind][0]
-    return f"{kind} {PARAMETERS[key].default:g}"
 
 
 def figure(rows, study=None, results=None, snr=SNR):
@@ -342,7 +325,7 @@ def beats_the_filter(rows, study=None):
     if not any("gain_20" in r for r in rows):
         return None
     kind, value, _ = choose_default(rows, SNR[0])
-    return claim_row(
+    return project_claim(
         "A derivative realization beats the linear filter's noise against "
         "tracking curve", "docs/deviations.md, 'Derivatives of the BNDO's "
         "estimate'; Table 1",
@@ -354,9 +337,8 @@ def beats_the_filter(rows, study=None):
                   f", late {cell(r.get('late_ratio'), 3)}x, diverged "
                   f"{r['diverged_total']}" for r in judged)
         + f"; default by the rule: {kind} {value:g}",
-        any(r["counts"] for r in judged), True, "project") | {
-        "at_theory_alpha": "not run: the study is at the paper's "
-                           "alpha = 0.03"}
+        any(r["counts"] for r in judged),
+        "not run: the study is at the paper's alpha = 0.03")
 
 
 def table1_by_realization(rows, study=None):

@@ -10,9 +10,7 @@ from functools import partial
 
 from .. import metrics as m
 from .report import configuration, markdown_table, tuning_text
-from .runner import Case, Part, find
-from .segments import segment_mask
-from .simulation import scenario
+from .runner import Case, Part, find, windows
 from .study import OTHER_TUNING, PAPER_PARAMETERS
 
 __all__ = ["PART", "NAME", "GRID_ALPHA", "GRID_DERIVATIVE",
@@ -44,10 +42,7 @@ def _numbers(study):
     guard time, tau_n's and q's range, tau_n's share of the estimation signal
     late, MSE of dhat.
     """
-    T, d = scenario(study)
-    t1, t2 = study.switches
-    on2 = segment_mask(T, t1, t2)
-    late = segment_mask(T, *study.late, last=True)
+    _, d, on2, late = windows(study)
 
     def measure(r, _):
         y = r.outputs
@@ -103,15 +98,12 @@ def rows(study, results):
         entry, nums = GRID_DERIVATIVE[lab["entry"]], res.free or {}
         kind = entry["derivative"]
         if nums:
-            nums = {"peak_x1_step": nums["peak_x1_step"],
-                    "peak_x1_step_bndo": ref["peak_x1_step"],
-                    "peak_step_ratio": nums["peak_x1_step"] /
-                    ref["peak_x1_step"],
-                    "max_x1_late": nums["max_x1_late"],
-                    "max_x1_late_bndo": ref["max_x1_late"],
-                    "late_ratio": nums["max_x1_late"] / ref["max_x1_late"]
-                    } | {k: v for k, v in nums.items()
-                         if k not in ("peak_x1_step", "max_x1_late")}
+            head = {}
+            for k, ratio in (("peak_x1_step", "peak_step_ratio"),
+                             ("max_x1_late", "late_ratio")):
+                head |= {k: nums[k], f"{k}_bndo": ref[k],
+                         ratio: nums[k] / ref[k]}
+            nums = head | {k: v for k, v in nums.items() if k not in head}
         given = {k: v for k, v in (study.params | entry |
                                    {"alpha": lab["alpha"]}).items()
                  if v != PAPER_PARAMETERS[k] and k not in OTHER_TUNING[kind]}

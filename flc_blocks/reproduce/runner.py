@@ -16,11 +16,14 @@ import numpy as np
 
 from .. import metrics as m
 from .progress import null_progress
-from .simulation import normal, scenario, sigma
+from .report import claim_row
+from .segments import segment_mask
+from .simulation import ci, normal, paired_improvement, scenario, sigma
 
 __all__ = ["Case", "Scenario", "Result", "Part", "count", "run_cases",
            "run_part", "find", "program_key", "controller_cases",
-           "run_controllers"]
+           "run_controllers", "windows", "mse_dhat", "spread",
+           "improvement", "survivors", "project_claim"]
 
 _SEEN = set()          # programs run in this process (compiled or loaded)
 
@@ -39,20 +42,17 @@ class Scenario:
 
 @dataclass(frozen=True, eq=False)
 class Case:
-    """One loop of a study and the runs made with it.
-
-    ``labels`` say what the case is (its rows' leading columns; `find`
-    looks it up); ``loop()`` builds the system (cases sharing the callable
-    share it); ``params`` are the run-time parameters of every run.  The
-    runs: one noise-free (``free``; its measure, and the channel powers of
-    the noise), one per ``sweep`` entry (its labels and run-time parameters),
-    ``seeds`` at each SNR of ``snr`` (dB), the noise scaled by the noise-free
-    powers of the case with labels ``power`` (its own by default).  Of each
-    run the runner keeps ``measure(response, labels)`` (the response by
-    default; ``noise_measure`` for the noise runs, ``failed`` for a run that
-    stopped).  ``scenario`` replaces the paper's, ``states`` keeps the
-    states, ``stage`` is shown when the case starts.
-    """
+    """One loop of a study and its runs: ``labels`` (what it is, for
+    `find`), ``loop()`` (cases sharing the callable share the system),
+    ``params`` (run-time parameters of every run); one noise-free run
+    (``free``; also the noise's channel powers), one per ``sweep`` entry
+    (labels, run-time parameters), ``seeds`` at each SNR of ``snr`` (dB),
+    scaled by the powers of the case labelled ``power`` (its own by
+    default).  Of each run: ``measure(response, labels)`` (the response by
+    default; ``noise_measure`` for the noise runs, ``failed`` for a run
+    that stopped).  ``scenario`` replaces the paper's, ``states`` keeps the
+    states, ``stage`` is shown when the case starts (once for a run of
+    cases with the same stage)."""
 
     labels: dict
     loop: object
@@ -79,15 +79,13 @@ class Case:
 class Result:
     """What a `Case` gave: ``free`` the noise-free run's measure, ``power``
     its channel powers, ``sweep`` a measure per entry, ``noisy`` SNR -> a
-    measure per seed; ``ran`` False when the noise runs could not be made
-    (their noise-free run diverged)."""
+    measure per seed (none when the noise-free run diverged)."""
 
     case: Case
     free: object = None
     power: tuple = None
     sweep: list = field(default_factory=list)
     noisy: dict = field(default_factory=dict)
-    ran: bool = True
 
     @property
     def labels(self):
@@ -130,12 +128,54 @@ def program_key(loop):
             tuple(loop.output_labels))
 
 
+def windows(study):
+    """The scenario's time grid and d, and the masks of the step's segment
+    [t1, t2) and of the late window (`Study.late`)."""
+    T, d = scenario(study)
+    return T, d, segment_mask(T, *study.switches), \
+        segment_mask(T, *study.late, last=True)
+
+
+def mse_dhat(study):
+    """The measure ``(response, labels) -> MSE of dhat against d``."""
+    d = scenario(study)[1]
+    return lambda r, _: m.mse(r.outputs["dhat"], d)
+
+
+def survivors(values):
+    """The values of the runs that did not stop (not None), and how many
+    stopped."""
+    ok = [v for v in values if v is not None]
+    return ok, len(values) - len(ok)
+
+
+def spread(name, values, mean=None, diverged=None):
+    """The interval columns of ``values`` (`ci`) and the runs that stopped,
+    ``diverged`` (``<name>_diverged`` by default)."""
+    return ci(name, values, mean) | {
+        diverged or f"{name}_diverged": survivors(values)[1]}
+
+
+def improvement(first, second, base, name="improvement",
+                mean="improvement_pct"):
+    """`paired_improvement` as columns: ``mean``, ``<name>_ci_low``,
+    ``<name>_ci_high``."""
+    return dict(zip((mean, f"{name}_ci_low", f"{name}_ci_high"),
+                    paired_improvement(first, second, base)))
+
+
+def project_claim(claim, evidence, criterion, measured, holds, theory):
+    """A claim of this project's studies that involves the learner, with
+    what re-judging it at alpha = 1 says (``theory``)."""
+    return claim_row(claim, evidence, criterion, measured, holds, True,
+                     "project") | {"at_theory_alpha": theory}
+
+
 def controller_cases(study, kinds=None, stage=None):
     """The study's controllers (or ``kinds``) noise-free, each keeping its
     response."""
-    return [Case({"kind": k}, partial(study.loop, k),
-                 stage=stage if i == 0 else None)
-            for i, k in enumerate(kinds or study.controllers)]
+    return [Case({"kind": k}, partial(study.loop, k), stage=stage)
+            for k in kinds or study.controllers]
 
 
 def run_controllers(study, progress=None, controllers=None):
@@ -160,14 +200,17 @@ def run_cases(study, cases, progress=None, loops=None):
     T, d = scenario(study)
     paper = Scenario(T, {"d": d}, study.value("x0"), study.input_hold)
     loops = {} if loops is None else loops
-    out = []
+    out, shown = [], None
     for case in cases:
-        if case.stage:
-            progress.stage(case.stage)
+        if case.stage and case.stage != shown:
+            progress.stage(shown := case.stage)
         if case.loop not in loops:
             loops[case.loop] = case.loop()
         loop, sc, res = loops[case.loop], case.scenario or paper, Result(case)
-        fixed = _inputs(loop, sc)
+        zero = np.zeros_like(sc.T, dtype=float)     # an input not named
+        fixed = np.vstack([np.broadcast_to(sc.signals.get(n, zero),
+                                           sc.T.shape)
+                           for n in loop.input_labels])
         if case.free:
             try:
                 res.free, r = _batch(loop, sc, [fixed], case.params, case,
@@ -185,7 +228,6 @@ def run_cases(study, cases, progress=None, loops=None):
             power = res.power if case.power is None else \
                 find(out, **case.power).power
             if power is None:                  # the noise-free run diverged
-                res.ran = False
                 progress.skip(len(case.snr) * case.seeds)
                 out.append(res)
                 continue
@@ -204,13 +246,6 @@ def run_cases(study, cases, progress=None, loops=None):
                 res.noisy.setdefault(s, []).append(v)
         out.append(res)
     return out
-
-
-def _inputs(loop, sc):
-    """The loop's inputs by name, noise-free (an input not named is 0)."""
-    zero = np.zeros_like(sc.T, dtype=float)
-    return np.vstack([np.broadcast_to(sc.signals.get(n, zero), sc.T.shape)
-                      for n in loop.input_labels])
 
 
 def _hold(loop, how):

@@ -8,22 +8,16 @@ MSE of dhat against d over the run; mean over ``study.seeds`` seeds and its
 
 from functools import partial
 
-from .. import metrics as m
-from .report import ci_text, configuration, markdown_table
-from .runner import Case, Part, find, run_part
-from .simulation import ci, paired_improvement, scenario, sigma
+from .report import ci_text, configuration, table
+from .runner import Case, Part, find, improvement, mse_dhat, run_part, \
+    spread
+from .simulation import sigma
 from .study import PAPER_TABLE1
 
 __all__ = ["PART", "NAME", "noise_study", "table1_markdown", "mse_dhat"]
 
 NAME = "table1"
 _TAGS = ((False, "type1"), (True, "type2"))
-
-
-def mse_dhat(study):
-    """The measure ``(response, labels) -> MSE of dhat against d``."""
-    d = scenario(study)[1]
-    return lambda r, _: m.mse(r.outputs["dhat"], d)
 
 
 def cases(study):
@@ -50,12 +44,9 @@ def rows(study, results):
             s1, s2 = sigma(res.power, snr) if res.power else (None, None)
             row |= {f"{tag}_sigma_x1": s1, f"{tag}_sigma_x2": s2,
                     f"{tag}_mse_noise_free": res.free} | \
-                ci(f"{tag}_mse", values[tag]) | \
-                {f"{tag}_diverged": sum(v is None for v in values[tag])}
-        imp = paired_improvement(values["type1"], values["type2"],
-                                 row["type1_mse_mean"])
-        row |= dict(zip(("improvement_pct", "improvement_ci_low",
-                         "improvement_ci_high"), imp))
+                spread(f"{tag}_mse", values[tag], diverged=f"{tag}_diverged")
+        row |= improvement(values["type1"], values["type2"],
+                           row["type1_mse_mean"])
         paper = PAPER_TABLE1.get(float(snr))
         row |= {"paper_type1": paper[0] if paper else None,
                 "paper_type2": paper[1] if paper else None,
@@ -73,17 +64,16 @@ def noise_study(study, progress=None):
 
 def table1_markdown(rows):
     """Table 1's rows as the Markdown table of table1.md and REPORT.md."""
-    cols = ["SNR (dB)", "type-1 MSE (95 % CI)", "type-2 MSE (95 % CI)",
-            "diverged (t1/t2)", "ours: improvement % (95 % CI)",
-            "paper type-1", "paper type-2", "paper: improvement %"]
-    out = [{cols[0]: r["snr_db"], cols[1]: ci_text(r, "type1_mse"),
-            cols[2]: ci_text(r, "type2_mse"),
-            cols[3]: f"{r['type1_diverged']}/{r['type2_diverged']} "
-                     f"of {r['seeds']}",
-            cols[4]: ci_text(r, "improvement", 3, mean="improvement_pct"),
-            cols[5]: r["paper_type1"], cols[6]: r["paper_type2"],
-            cols[7]: r["paper_improvement_pct"]} for r in rows]
-    return markdown_table(out, cols)
+    return table(rows, [
+        ("SNR (dB)", "snr_db"),
+        ("type-1 MSE (95 % CI)", lambda r: ci_text(r, "type1_mse")),
+        ("type-2 MSE (95 % CI)", lambda r: ci_text(r, "type2_mse")),
+        ("diverged (t1/t2)", lambda r: f"{r['type1_diverged']}/"
+         f"{r['type2_diverged']} of {r['seeds']}"),
+        ("ours: improvement % (95 % CI)",
+         lambda r: ci_text(r, "improvement", 3, mean="improvement_pct")),
+        ("paper type-1", "paper_type1"), ("paper type-2", "paper_type2"),
+        ("paper: improvement %", "paper_improvement_pct")])
 
 
 def markdown(rows, study):
