@@ -16,8 +16,8 @@ import numpy as np
 
 from .. import metrics as m
 from .report import cell, ci_text, configuration, markdown_table
-from .runner import Case, Part, survivors
-from .segments import find_row, segment_mask
+from .runner import Case, Part, find_row, survivors
+from .segments import segment_mask
 from .simulation import ci, scenario
 
 __all__ = ["PART", "DESIGNS", "SNR", "METRICS", "NAME", "TITLE", "OFF",

@@ -21,8 +21,8 @@ from .segments import segment_mask
 from .simulation import ci, normal, paired_improvement, scenario, sigma
 
 __all__ = ["Case", "Scenario", "Result", "Part", "count", "run_cases",
-           "run_part", "find", "program_key", "controller_cases",
-           "run_controllers", "windows", "mse_dhat", "spread",
+           "run_part", "find", "find_row", "program_key",
+           "controller_cases", "run_controllers", "windows", "mse_dhat", "spread",
            "improvement", "survivors", "project_claim"]
 
 _SEEN = set()          # programs run in this process (compiled or loaded)
@@ -120,6 +120,12 @@ def find(results, **labels):
     """The first result whose case has ``labels``, or None."""
     return next((r for r in results if all(
         r.labels.get(k) == v for k, v in labels.items())), None)
+
+
+def find_row(rows, **match):
+    """The first row whose entries equal ``match``, or None."""
+    return next((r for r in rows if all(
+        r.get(k) == v for k, v in match.items())), None)
 
 
 def program_key(loop):
