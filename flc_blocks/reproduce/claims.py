@@ -11,7 +11,7 @@ from functools import wraps
 import numpy as np
 
 from .. import metrics as m
-from .runner import run_controllers
+from .runner import find_row, run_controllers
 from .simulation import scenario
 from .grid import GRID_DERIVATIVE
 from .report import claim_row, tuning_text
@@ -46,9 +46,8 @@ class Evidence:
 
     def row(self, kind, segment):
         """The metrics row of a loop and a segment (0, 1, 2)."""
-        return next((r for r in self.metrics if r["controller"] ==
-                     LABEL[kind] and r["segment"] == self.segs[segment]),
-                    None)
+        return find_row(self.metrics, controller=LABEL[kind],
+                        segment=self.segs[segment])
 
     def y(self, kind, signal):
         """A signal of a loop's response."""
