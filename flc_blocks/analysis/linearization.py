@@ -8,7 +8,8 @@ import control as ct
 import scipy.linalg
 
 from ..validation import FlcBlocksWarning, check_params, check_positive
-from .operating import RESIDUAL_TOL, _parts, operating_point
+from .operating import RESIDUAL_TOL, _block_params, _parts, _signals, \
+    operating_point
 
 __all__ = ["linearize", "poles"]
 
@@ -163,29 +164,6 @@ def _linear_discretized(sys, t, x, u, params, eps):
         if k < 4:
             Gam = Gam + term / (k + 1)             # (hA)^k / (k + 1)!
     return Phi, h * Gam @ B, C, D
-
-
-def _block_params(diagram, sys, params):
-    return sys.params | diagram.params | params
-
-
-def _signals(diagram, t, x, u, params):
-    """The blocks' inputs at (x, u): the fixed point of u_b = M_c y_b + M_i u
-    that python-control's interconnect iterates to."""
-    def output(sys, sx, su):
-        if isinstance(sys, ct.StateSpace):      # takes no parameters
-            return sys.C @ x[sx] + sys.D @ ub[su]
-        return np.reshape(sys.output(t, x[sx], ub[su],
-                                     _block_params(diagram, sys, params)), -1)
-
-    ub = diagram.input_map @ u
-    for _ in range(len(diagram.syslist) + 1):
-        yb = np.concatenate([output(*part) for part in _parts(diagram)])
-        new = diagram.connect_map @ yb + diagram.input_map @ u
-        if np.array_equal(new, ub):
-            return ub
-        ub = new
-    raise RuntimeError(f"loop: '{diagram.name}' has an algebraic loop")
 
 
 def _linear_diagram(diagram, t, x, u, params, eps):

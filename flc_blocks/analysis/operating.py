@@ -259,7 +259,7 @@ def _magnitudes(sys, x, u, mx, mu, params, jacobians):
     outputs of ``sys`` at ``(x, u)``, given the sizes ``mx``, ``mu`` of its
     states and inputs; ``jacobians`` keeps each block's [f; g] Jacobian."""
     if isinstance(sys, ct.InterconnectedSystem):
-        ub, parts = _signals(sys, x, u, params), list(_parts(sys))
+        ub, parts = _signals(sys, 0.0, x, u, params), list(_parts(sys))
         Mc, Mi, Mo = (np.abs(m) for m in (sys.connect_map, sys.input_map,
                                           sys.output_map))
         mub = Mi @ mu
@@ -311,13 +311,13 @@ def _block_params(diagram, sys, params):
     return sys.params | diagram.params | params
 
 
-def _signals(diagram, x, u, params):
-    """The blocks' inputs at (x, u): the fixed point of u_b = M_c y_b + M_i u
-    that python-control's interconnect iterates to."""
+def _signals(diagram, t, x, u, params):
+    """The blocks' inputs at (t, x, u): the fixed point of u_b = M_c y_b +
+    M_i u that python-control's interconnect iterates to."""
     def output(sys, sx, su):
         if isinstance(sys, ct.StateSpace):      # takes no parameters
             return sys.C @ x[sx] + sys.D @ ub[su]
-        return np.reshape(sys.output(0.0, x[sx], ub[su],
+        return np.reshape(sys.output(t, x[sx], ub[su],
                                      _block_params(diagram, sys, params)), -1)
 
     ub = diagram.input_map @ u
