@@ -44,6 +44,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..simulation.codegen import linear_terms
 from ..simulation.flatten import Builder, Leaf, flatten, order, reach, \
     schedule, single
 from .side import discrete
@@ -70,17 +71,6 @@ class Generated:
     h: float
     precision: str
     files: dict = None
-
-
-def _terms(row, names):
-    """``sum row[j] * names(j)`` as `flc_blocks.simulation.codegen` writes
-    it (the same operations in the same order)."""
-    out = []
-    for j in np.flatnonzero(row):
-        g = float(row[j])
-        out.append(names(j) if g == 1 else f"-{names(j)}" if g == -1
-                   else f"{c_float(g)} * {names(j)}")
-    return " + ".join(out)
 
 
 class _Emitter:
@@ -151,8 +141,8 @@ class _Emitter:
 
         def expr(row):
             text = " + ".join(e for e in (
-                _terms(row[:NL], lambda c: f"w[{c}]"),
-                _terms(row[NL:], lambda e: f"u[{e}]")) if e)
+                linear_terms(row[:NL], lambda c: f"w[{c}]", c_float),
+                linear_terms(row[NL:], lambda e: f"u[{e}]", c_float)) if e)
             return text or "0"
 
         def call(j, what, into):

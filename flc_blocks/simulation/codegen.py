@@ -40,7 +40,7 @@ import numpy as np
 from .flatten import Builder, flatten, schedule, reach, single, Leaf
 from .loop import FUNCTIONS, MAP, ODE, RK4, STATIC
 
-__all__ = ["generate", "loop_source", "STACK_FLOATS"]
+__all__ = ["generate", "loop_source", "linear_terms", "STACK_FLOATS"]
 
 #: the most floats a program's work arrays take on the stack (256 KiB; a
 #: thread's stack is 8 MiB on Linux); a larger program allocates them
@@ -55,13 +55,15 @@ def loop_source(decorator="_jit"):
                        for fn in FUNCTIONS[2:])
 
 
-def _terms(row, names):
-    """Source of sum_j row[j] * names(j) over the non-zero entries."""
+def linear_terms(row, names, number=repr):
+    """Source of sum_j row[j] * names(j) over the non-zero entries, each
+    gain written by ``number`` (the C export writes its own, with the same
+    operations in the same order)."""
     out = []
     for j in np.flatnonzero(row):
         g = float(row[j])
         out.append(names(j) if g == 1 else f"-{names(j)}" if g == -1
-                   else f"{g!r} * {names(j)}")
+                   else f"{number(g)} * {names(j)}")
     return " + ".join(out)
 
 
@@ -77,8 +79,8 @@ def emit_flat(F, b):
 
     def expr(row):
         text = " + ".join(e for e in (
-            _terms(row[:NL], lambda c: f"w[{c}]"),
-            _terms(row[NL:], lambda e: f"u[{e}]")) if e)
+            linear_terms(row[:NL], lambda c: f"w[{c}]"),
+            linear_terms(row[NL:], lambda e: f"u[{e}]")) if e)
         return text or "0.0"
 
     def scratch(j):
