@@ -87,7 +87,6 @@ def advance(sig, outp, upd, rates, data, T, U, x, p, i0, i1, mode, dt,
     nu = ui.size
     keep = X.shape[1] > 0
     probe = D.shape[1] > 0
-    held = hold or mode != ODE or probe
     for i in range(i0, i1):
         info[0] = i
         if probe:
@@ -96,38 +95,43 @@ def advance(sig, outp, upd, rates, data, T, U, x, p, i0, i1, mode, dt,
         for e in range(nu):
             ui[e] = U[e, i]
         # steps from sample i: none (outputs only), one (a map, a
-        # discretization's RK4 step, a probe's step of 0), or the ODE's
-        m = 1
+        # discretization's RK4 step, a probe's step of 0), or the ODE's;
+        # each test of the mode written out, so that numba drops the other
+        # modes' code from a program that passes a constant mode
+        m = 0 if mode == STATIC else 1
         h = 0.0 if probe else dt
         span = 0.0
-        if mode == STATIC or (mode == ODE and not probe
-                              and i + 1 >= T.size):
-            m = 0
-        elif mode == ODE and not probe:
-            span = T[i + 1] - T[i]
-            # substeps, or more where the interval is longer than the
-            # maximum step (an interval of a grid of that step, rounded,
-            # is not)
-            v = span / opts[0] * (1.0 - 1e-9)
-            m = int(v)
-            if m < v:
-                m += 1
-            m = max(substeps, m)
-            h = span / m
-        for j in range(max(m, 1)):
-            fa = j / max(m, 1)
-            fb = (j + 0.5) / max(m, 1)
-            fc = (j + 1.0) / max(m, 1)
-            for e in range(nu):
-                if held or m == 0:
-                    ua[e] = ui[e]
-                    ub[e] = ui[e]
-                    uc[e] = ui[e]
-                else:
-                    ua[e] = ui[e] * (1.0 - fa) + U[e, i + 1] * fa
-                    ub[e] = ui[e] * (1.0 - fb) + U[e, i + 1] * fb
-                    uc[e] = ui[e] * (1.0 - fc) + U[e, i + 1] * fc
-            t = T[i] + fa * span
+        if mode == ODE and not probe:
+            if i + 1 >= T.size:
+                m = 0
+            else:
+                span = T[i + 1] - T[i]
+                # substeps, or more where the interval is longer than the
+                # maximum step (an interval of a grid of that step,
+                # rounded, is not)
+                v = span / opts[0] * (1.0 - 1e-9)
+                m = int(v)
+                if m < v:
+                    m += 1
+                if m < substeps:
+                    m = substeps
+                h = span / m
+        steps = m if m > 0 else 1
+        # the inputs at the stages: held, or interpolated over the interval
+        va, vb, vc = ui, ui, ui
+        for j in range(steps):
+            t = T[i]
+            if mode == ODE and not probe:
+                t = T[i] + j / steps * span
+                if not hold and m > 0:
+                    va, vb, vc = ua, ub, uc
+                    fa = j / steps
+                    fb = (j + 0.5) / steps
+                    fc = (j + 1.0) / steps
+                    for e in range(nu):
+                        ua[e] = ui[e] * (1.0 - fa) + U[e, i + 1] * fa
+                        ub[e] = ui[e] * (1.0 - fb) + U[e, i + 1] * fb
+                        uc[e] = ui[e] * (1.0 - fc) + U[e, i + 1] * fc
             if j == 0:
                 bad = first_nonfinite(x)
                 if bad >= 0:
@@ -137,7 +141,7 @@ def advance(sig, outp, upd, rates, data, T, U, x, p, i0, i1, mode, dt,
             # the signals, and the updates this pass computes: the map's
             # new state, or the first RK4 stage; at the sample itself the
             # outputs too
-            sig(data, t, x, ui if j == 0 else ua, p, w,
+            sig(data, t, x, ui if j == 0 else va, p, w,
                 xn if mode == MAP else k[0:nx])
             if j == 0:
                 outp(data, w, ui, y)
@@ -155,7 +159,7 @@ def advance(sig, outp, upd, rates, data, T, U, x, p, i0, i1, mode, dt,
                 break
             upd(data, t, x, p, w, xn if mode == MAP else k[0:nx])
             if mode != MAP:
-                rk4_step(rates, data, t, x, ub, uc, p, h, w, k, xs, xn)
+                rk4_step(rates, data, t, x, vb, vc, p, h, w, k, xs, xn)
             if probe:
                 for e in range(nx):
                     D[e, i] = k[e]
