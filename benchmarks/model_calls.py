@@ -1,27 +1,33 @@
 """Where the discretized FLC-BNDO's warm run goes: the model's a(x), which
-the plant block and the law block each evaluate, every RK4 stage.
+the plant block and the law block both take, every RK4 stage, and the
+work of the diagram around it.
 
 Run:  python benchmarks/model_calls.py [--rounds 7]
 
-Two measurements, each in one process with its rows alternated (medians
-over rounds of each row's minimum):
+Two measurements, in one process:
 
 1. ``fb.simulate`` of ``sample(closed_loop("flc-bndo"), 1e-3)``, 60 s,
    fused, against hand-written numba RK4 loops of the same equations
    (plant (55), BNDO (7) with l2 = 0, law (12)) that evaluate a(x) once a
    stage, shared by the plant and the law as the JAX port
-   (`bench_simulate.jax_flc_bndo`) does, or twice, as the diagram does;
-2. the same loop on a model whose a(x) carries 20 extra exp/cos pairs,
-   against a bare numba loop of 40 and 80 such pairs a step: the run's
-   extra time matches 80 pairs a step (20 x 4 stages x 2 evaluations),
-   so the compiled program evaluates a(x) twice a stage.
-
-Printed: each row's time and its ratio to ``fb.simulate``'s.
+   (`bench_simulate.jax_flc_bndo`) does, or twice; the rows alternated,
+   medians over rounds of each row's minimum, each row's ratio to
+   ``fb.simulate``'s;
+2. the calls in the LLVM IR of each compiled run (the fused program
+   compiled in this process, in a temporary cache): of ``llvm.exp`` and
+   ``llvm.cos`` (one of each a(x), times the RK4 stages the optimizer
+   lays out; the hand loops' counts for once and twice a stage beside
+   them), for the paper's a(x) and one carrying 10 extra exp/cos pairs,
+   and of numba's reference counts ``NRT_incref`` (an atomic operation
+   for an array numba allocated, a test and a jump for a stack array).
 """
 
 import argparse
 import math
+import os
+import re
 import statistics
+import tempfile
 import time
 import warnings
 
@@ -75,15 +81,19 @@ def heavy_a(x1, x2):
     return s
 
 
-@numba.njit
-def pairs(n, m):
-    """``m`` exp/cos pairs a step over ``n`` steps."""
-    s, x = 0.0, 0.3
-    for _ in range(n):
-        for _ in range(m):
-            x = x * 0.999999 + 1e-7
-            s += 1e-9 * math.exp(1e-3 * x) * math.cos(2e-3 * x)
-    return s
+def calls(dispatcher):
+    """(exp, cos, NRT_incref) calls in the LLVM IR of a function numba
+    compiled in this process."""
+    ir = dispatcher.inspect_llvm(dispatcher.signatures[0])
+    return tuple(len(re.findall(pattern, ir)) for pattern in (
+        r"call double @llvm\.exp\.f64", r"call double @llvm\.cos\.f64",
+        r"call void @NRT_incref"))
+
+
+def fused_run(sys):
+    """The compiled ``run`` of the fused program that runs ``sys``."""
+    from flc_blocks.simulation import programs
+    return programs.program(sys, "fused").program._runs["fused"]
 
 
 def table(rows, rounds, runs=10):
@@ -112,6 +122,8 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rounds", type=int, default=7)
     args = parser.parse_args()
+    # the fused programs compiled here, so that their LLVM IR is at hand
+    os.environ["FLC_BLOCKS_CACHE"] = tempfile.mkdtemp()
     warnings.simplefilter("ignore", fb.FlcBlocksWarning)
     T = fb.paper_time(60.0, H)
     d = fb.paper_disturbance(T)
@@ -128,16 +140,14 @@ def main():
         "numba by hand, a(x) once a stage": lambda: once(X, d, y, 0.0),
         "numba by hand, a(x) twice a stage": lambda: twice(X, d, y, 0.0)},
         args.rounds), "fb.simulate (fused)")
-    print("2. a(x) with 20 extra exp/cos pairs")
-    show(table({
-        "fb.simulate, paper's a(x)": lambda: fb.simulate(
-            loop, T, d, x0, compile="fused"),
-        "fb.simulate, heavy a(x)": lambda: fb.simulate(
-            heavy, T, d, x0, compile="fused"),
-        "40 pairs a step (bare loop)": lambda: pairs(T.size, 40),
-        "80 pairs a step (bare loop)": lambda: pairs(T.size, 80)},
-        args.rounds), "fb.simulate, paper's a(x)")
-
+    print("2. calls in the compiled runs' LLVM IR (exp, cos, NRT_incref)")
+    for name, sys in (("fb.simulate, paper's a(x)", loop),
+                      ("fb.simulate, a(x) with 10 more pairs", heavy)):
+        fb.simulate(sys, T[:10], d[:10], x0, compile="fused")
+        print(f"  {name:38s}", calls(fused_run(sys)))
+    for name, fn in (("numba by hand, a(x) once a stage", once),
+                     ("numba by hand, a(x) twice a stage", twice)):
+        print(f"  {name:38s}", calls(fn))
 
 if __name__ == "__main__":
     main()
