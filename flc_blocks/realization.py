@@ -74,7 +74,7 @@ __all__ = ["Kernel", "Block", "Discrete", "block", "as_block", "discretize",
            "moved_to",
            "NAMING", "no_jit",
            "rename", "rename_params", "picklable",
-           "rules_suspended", "scratch"]
+           "rules_suspended", "scratch", "unowned"]
 
 
 def no_jit(fn):
@@ -123,20 +123,59 @@ def scratch(n):
     return np.empty(n)
 
 
+def unowned(a):
+    """The array or numba typed list ``a`` seen without its reference count.
+
+    In plain Python it is ``a``.  Compiled by numba, it is a view of the
+    same memory that counts no references, so that taking it from a tuple
+    or slicing it (every kernel call slices its states, inputs and
+    parameters) costs no atomic operation, as it does for an array numpy
+    allocated.  The caller keeps ``a`` alive for as long as the view is
+    used.
+
+    Examples
+    --------
+    >>> a = np.zeros(3)
+    >>> unowned(a) is a
+    True
+    """
+    return a
+
+
 _SCRATCH_LOCK = threading.Lock()
 _SCRATCH_COMPILED = []
 
 
 def _compiled_scratch():
-    """Give numba its implementation of `scratch`, once, when a kernel is
-    first built for a compiler (`Kernel.functions`): numba is imported only
-    then, not with the blocks."""
+    """Give numba its implementations of `scratch` and `unowned`, once,
+    when a kernel is first built for a compiler (`Kernel.functions`): numba
+    is imported only then, not with the blocks."""
     with _SCRATCH_LOCK:
         if _SCRATCH_COMPILED:
             return
         from numba import carray, types
         from numba.core import cgutils
         from numba.extending import intrinsic, overload
+
+        @intrinsic
+        def borrowed(typingctx, a):
+            """An array or typed list with a null reference count (no
+            owner)."""
+            if not isinstance(a, (types.Array, types.ListType)):
+                return None
+
+            def codegen(context, builder, signature, args):
+                out = cgutils.create_struct_proxy(a)(context, builder,
+                                                     value=args[0])
+                out.meminfo = cgutils.get_null_value(out.meminfo.type)
+                if isinstance(a, types.Array):
+                    out.parent = cgutils.get_null_value(out.parent.type)
+                return out._getvalue()
+            return a(a), codegen
+
+        @overload(unowned, inline="always")
+        def compiled_unowned(a):
+            return lambda a: borrowed(a)
 
         @intrinsic
         def stack_floats(typingctx, n):

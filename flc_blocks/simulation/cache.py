@@ -41,7 +41,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..realization import no_jit, scratch, _compiled_scratch
+from ..realization import no_jit, scratch, unowned, _compiled_scratch
 from .codegen import loop_source
 from .compat import compiling
 from .loop import MAP, ODE, RK4, STATIC, affine_into, first_nonfinite
@@ -470,8 +470,9 @@ def interpreter():
             return _INTERPRETER[0]
         ns = {name: getattr(_tables, name) for name in
               ("IN", "OUT", "BOTH", "AOUT", "UPD", "AUPD", "SLOTS")}
-        ns.update(helpers)
+        ns.update(helpers, unowned=unowned)
         ns.update(MODES, _inline=numba.njit(inline="always"))
+        _compiled_scratch()         # unowned's implementation
         module = _compiled_module(*_interpreter_source(), ns)
         with _first_class(), compiling():
             module.interpret.compile(_interpreter_signature())
@@ -546,4 +547,4 @@ def _interpreter_signature():
     lists = tuple(_function_list_type(kind) for kind in ("out", "upd", "both"))
     return run_signature() + (i, f, numba.types.UniTuple(i2, 3),
                               numba.int64[::1], numba.float64[::1], i, i,
-                              i) + lists
+                              i, numba.float64[::1]) + lists

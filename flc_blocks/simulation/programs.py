@@ -171,9 +171,11 @@ class Program:
 
         def run(T, U, x, p, i0, i1, substeps, hold, sel, Y, X, D, info,
                 opts):
+            work = np.empty(_tables.work_size(p.size, x.size, tab.nwork,
+                                              ny, U.shape[0]))
             interpret(T, U, x, p, i0, i1, substeps, hold, sel, Y, X, D, info,
                       opts, mode, dt, ops, tab.idx, tab.val, tab.nl,
-                      tab.nwork, ny, *lists)
+                      tab.nwork, ny, work, *lists)
         return run
 
     def chunks(self, x, i0, i1, steps, stop):

@@ -31,9 +31,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..realization import unowned
 from .loop import advance, affine_into
 
-__all__ = ["Tables", "tables", "interpretable", "INTERPRETER"]
+__all__ = ["Tables", "tables", "interpretable", "work_size", "INTERPRETER"]
 
 #: the columns of an operation row
 OP = ("code", "a", "b", "xa", "xb", "ua", "ub", "pa", "pb", "ya", "yb")
@@ -178,19 +179,43 @@ def fill(functions, out):
 
 
 def interpret(T, U, x0, p, i0, i1, substeps, hold, sel, Y, X, D, info, opts,
-              mode, dt, tab, idx, val, nl, nw, ny, outs, upds, boths):
+              mode, dt, tab, idx, val, nl, nw, ny, work, outs, upds, boths):
     """The fused program's ``run`` (`flc_blocks.simulation.codegen`) over
-    the tables ``tab = (signals, outputs, updates)``, the mode a number."""
-    data = (tab, idx, val, nl, outs, upds, boths)
-    nx, nu = x0.size, U.shape[0]
-    x = x0.copy()
+    the tables ``tab = (signals, outputs, updates)``, the mode a number.
+
+    ``work`` (`work_size` floats, the caller's, so that it outlives the
+    run) holds a copy of the parameters, the state and the work arrays.
+    They, the tables and the function lists are seen through
+    `flc_blocks.realization.unowned`: the passes and the kernels' slices
+    count no references, as with the fused program's stack arrays.
+    """
+    data = ((unowned(tab[0]), unowned(tab[1]), unowned(tab[2])),
+            unowned(idx), unowned(val), nl, unowned(outs), unowned(upds),
+            unowned(boths))
+    nx, nu, npar = x0.size, U.shape[0], p.size
+    v = unowned(work)
+    q, x = v[0:npar], v[npar:npar + nx]
+    w = v[npar + nx:npar + nx + nw]
+    k = v[npar + nx + nw:npar + 5 * nx + nw]
+    s = v[npar + 5 * nx + nw:]          # xs, xn (nx each), y, four inputs
+    u = s[2 * nx + ny:]
+    for e in range(npar):
+        q[e] = p[e]
+    for e in range(nx):
+        x[e] = x0[e]
+    for e in range(nw):
+        w[e] = 0.0
     advance(signals_pass, outputs_pass, updates_pass, rates_pass, data, T,
-            U, x, p, i0, i1, mode, dt, substeps, hold, sel, Y, X, D, info,
-            opts, np.zeros(nw), np.empty(4 * nx), np.empty(nx),
-            np.empty(nx), np.empty(ny), np.empty(nu), np.empty(nu),
-            np.empty(nu), np.empty(nu))
+            U, x, q, i0, i1, mode, dt, substeps, hold, sel, Y, X, D, info,
+            opts, w, k, s[0:nx], s[nx:2 * nx], s[2 * nx:2 * nx + ny],
+            u[0:nu], u[nu:2 * nu], u[2 * nu:3 * nu], u[3 * nu:4 * nu])
     for e in range(nx):
         x0[e] = x[e]
+
+
+def work_size(npar, nx, nw, ny, nu):
+    """The floats of `interpret`'s ``work``."""
+    return npar + 7 * nx + nw + ny + 4 * nu
 
 
 def unused(t, x, w, p, y, xa, xb, ua, ub, pa, pb, ya, yb):
