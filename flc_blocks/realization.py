@@ -153,52 +153,69 @@ def _compiled_scratch():
     with _SCRATCH_LOCK:
         if _SCRATCH_COMPILED:
             return
-        from numba import carray, types
-        from numba.core import cgutils
-        from numba.extending import intrinsic, overload
+        from numba.core import cgutils, types
+        from numba.core.typing.templates import AbstractTemplate, infer, \
+            infer_global, signature
+        from numba.extending import lower_builtin
+        from numba.np.arrayobj import populate_array
 
-        @intrinsic
-        def borrowed(typingctx, a):
-            """An array or typed list with a null reference count (no
-            owner)."""
-            if not isinstance(a, (types.Array, types.ListType)):
-                return None
+        # typing and lowering of their own, emitted in the caller: no
+        # function is compiled per size or type (as an overload would be)
+        floats = types.Array(types.float64, 1, "C")
 
-            def codegen(context, builder, signature, args):
-                out = cgutils.create_struct_proxy(a)(context, builder,
-                                                     value=args[0])
-                out.meminfo = cgutils.get_null_value(out.meminfo.type)
-                if isinstance(a, types.Array):
-                    out.parent = cgutils.get_null_value(out.parent.type)
-                return out._getvalue()
-            return a(a), codegen
+        class Scratch(AbstractTemplate):
+            key = scratch
+            prefer_literal = True
 
-        @overload(unowned, inline="always")
-        def compiled_unowned(a):
-            return lambda a: borrowed(a)
+            def generic(self, args, kws):
+                if len(args) == 1 and isinstance(args[0],
+                                                 types.IntegerLiteral):
+                    return signature(floats, args[0])
+                raise TypeError(
+                    "scratch(n): n must be a constant of the kernel (a "
+                    f"number captured by its functions), got {args}")
 
-        @intrinsic
-        def stack_floats(typingctx, n):
-            """A pointer to n float64 allocated once in the entry block of
-            the function being compiled (n a compile-time constant)."""
-            if not isinstance(n, types.IntegerLiteral):
-                return None
+        class Unowned(AbstractTemplate):
+            key = unowned
 
-            def codegen(context, builder, signature, args):
-                return cgutils.alloca_once(
-                    builder, context.get_value_type(types.float64),
-                    size=n.literal_value)
-            return types.CPointer(types.float64)(n), codegen
+            def generic(self, args, kws):
+                if len(args) == 1 and isinstance(args[0], (types.Array,
+                                                           types.ListType)):
+                    return signature(args[0], args[0])
 
-        # inlined at numba's IR level, so the allocation lands in the caller
-        @overload(scratch, inline="always", prefer_literal=True)
-        def compiled(n):
-            if not isinstance(n, types.IntegerLiteral):
-                raise TypeError("scratch(n): n must be a constant of the "
-                                "kernel (a number captured by its "
-                                f"functions), got {n}")
-            return lambda n: carray(stack_floats(n), n)
-        _SCRATCH_COMPILED.append(compiled)
+        for template, fn in ((Scratch, scratch), (Unowned, unowned)):
+            infer(template)
+            infer_global(fn, types.Function(template))
+
+        @lower_builtin(scratch, types.IntegerLiteral)
+        def stack_floats(context, builder, sig, args):
+            """n float64 allocated once in the entry block of the function
+            being compiled, as an array that counts no references."""
+            n = sig.args[0].literal_value
+            size = context.get_abi_sizeof(context.get_value_type(
+                types.float64))
+            out = context.make_array(floats)(context, builder)
+            populate_array(
+                out, data=cgutils.alloca_once(
+                    builder, context.get_value_type(types.float64), size=n),
+                shape=[context.get_constant(types.intp, n)],
+                strides=[context.get_constant(types.intp, size)],
+                itemsize=context.get_constant(types.intp, size),
+                meminfo=None)
+            return out._getvalue()
+
+        @lower_builtin(unowned, types.Array)
+        @lower_builtin(unowned, types.ListType)
+        def borrowed(context, builder, sig, args):
+            """The array or list with a null reference count (no owner)."""
+            a = sig.args[0]
+            out = cgutils.create_struct_proxy(a)(context, builder,
+                                                 value=args[0])
+            out.meminfo = cgutils.get_null_value(out.meminfo.type)
+            if isinstance(a, types.Array):
+                out.parent = cgutils.get_null_value(out.parent.type)
+            return out._getvalue()
+        _SCRATCH_COMPILED.append(True)
 
 
 @dataclass(frozen=True)
