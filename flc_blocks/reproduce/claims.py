@@ -25,9 +25,7 @@ __all__ = ["Evidence", "evidence", "judge", "CLAIMS", "band_settling",
 @dataclass
 class Evidence:
     """What the claims are judged on: ``study``, ``responses`` (kind ->
-    response on the scenario), their ``metrics`` (`segment_metrics`), the
-    ``table1`` and ``grid`` rows (may be empty).
-    """
+    response), their ``metrics``, the ``table1`` and ``grid`` rows."""
 
     study: object
     responses: dict
@@ -82,8 +80,7 @@ def evidence(study, progress=None, table1=(), grid=()):
 
 def needs(*kinds, name=None, doc=None):
     """A claim judged only when every loop of ``kinds`` was run (else
-    None), named ``name`` with docstring ``doc`` when a factory makes it.
-    """
+    None), named ``name`` with docstring ``doc`` if given."""
     def wrap(fn):
         @wraps(fn)
         def claim(ev):
@@ -110,27 +107,24 @@ def flc_steady_state_error(ev):
         abs(e - ev.ess) < 0.02 * ev.ess, False)
 
 
-def _removes_step_error(kind, evidence_text, learner):
+def _removes_step_error(kind, remark):
     @needs(kind, name=f"{kind.replace('-', '_')}_removes_step_error",
-           doc=f"{evidence_text.split(';')[0]}: {LABEL[kind]} removes the "
-               "step's error.")
+           doc=f"{remark}: {LABEL[kind]} removes the step's error.")
     def claim(ev):
         e, t = ev.step_end(kind)
         return claim_row(
             f"{LABEL[kind]} removes the step's steady-state error",
-            evidence_text, f"|x1| at the step segment's last sample "
+            f"{remark}; Fig. (a)", f"|x1| at the step segment's last sample "
             f"({t:g} s) < 2 % of FLC's error k2 d / k1 "
             f"({0.02 * ev.ess:.3g})", f"|x1| = {abs(e):.2e}",
-            abs(e) < 0.02 * ev.ess, learner)
+            abs(e) < 0.02 * ev.ess, kind == "flc-sldo")
     return claim
 
 
-flc_i_removes_step_error = _removes_step_error(
-    "flc-i", "Remark 2, eq (5); Fig. (a)", False)
+flc_i_removes_step_error = _removes_step_error("flc-i", "Remark 2, eq (5)")
 flc_bndo_removes_step_error = _removes_step_error(
-    "flc-bndo", "Remark 3, eqs (13)-(15); Fig. (a)", False)
-flc_sldo_removes_step_error = _removes_step_error(
-    "flc-sldo", "Remark 5; Fig. (a)", True)
+    "flc-bndo", "Remark 3, eqs (13)-(15)")
+flc_sldo_removes_step_error = _removes_step_error("flc-sldo", "Remark 5")
 
 
 def _flc_i_larger(name, key, what, unit):
@@ -156,7 +150,7 @@ flc_i_larger_settling = _flc_i_larger("flc_i_larger_settling",
                                       "s")
 
 
-def _keeps_nominal(kind, remark, learner):
+def _keeps_nominal(kind, remark):
     @needs("flc", kind, name=f"{kind.replace('-', '_')}_keeps_nominal",
            doc=f"{remark}: {LABEL[kind]} keeps FLC's nominal response.")
     def claim(ev):
@@ -165,12 +159,13 @@ def _keeps_nominal(kind, remark, learner):
         return claim_row(
             f"{LABEL[kind]} keeps FLC's nominal response",
             f"{remark}; Fig. (a)", f"max |x1 - x1_FLC| over {ev.segs[0]} "
-            "(no disturbance) < 1e-3", f"{dev:.2e}", dev < 1e-3, learner)
+            "(no disturbance) < 1e-3", f"{dev:.2e}", dev < 1e-3,
+            kind == "flc-sldo")
     return claim
 
 
-flc_bndo_keeps_nominal = _keeps_nominal("flc-bndo", "Remark 3", False)
-flc_sldo_keeps_nominal = _keeps_nominal("flc-sldo", "Remark 5", True)
+flc_bndo_keeps_nominal = _keeps_nominal("flc-bndo", "Remark 3")
+flc_sldo_keeps_nominal = _keeps_nominal("flc-sldo", "Remark 5")
 
 
 @needs("flc-bndo")
@@ -210,8 +205,7 @@ flc_sldo_less_rise_time = _sldo_less("flc_sldo_less_rise_time",
 
 
 def band_settling(t, y, tol):
-    """Seconds from ``t[0]`` after which ``|y| < tol`` for good: 0 if never
-    outside, the segment's length if outside at its last sample.
+    """Seconds from ``t[0]`` after which ``|y| < tol`` for good.
 
     Examples
     --------
@@ -231,9 +225,8 @@ COUNTED_SETTLING = "common band"
 
 
 def settling_verdicts(own, common, first="flc-sldo"):
-    """reading -> whether ``first`` settles first (`SETTLING_READINGS`),
-    from the settling times within 2 % of each loop's ``own`` peak and inside
-    the band ``common`` to all loops (kind -> s).
+    """reading -> whether ``first`` settles first, from the settling times
+    (kind -> s) to each loop's ``own`` peak and to the ``common`` band.
 
     Examples
     --------
@@ -246,11 +239,8 @@ def settling_verdicts(own, common, first="flc-sldo"):
 
 @needs("flc-sldo", "flc-i", "flc-bndo")
 def flc_sldo_less_settling(ev):
-    """Section 4: under the step FLC-SLDO settles first, judged both ways:
-    within 2 % of each loop's own peak, and inside one band for every
-    loop, 2 % of k2 d / k1, the one counted (`COUNTED_SETTLING`;
-    docs/reproduction.md, "How it reads the paper").
-    """
+    """Section 4: under the step FLC-SLDO settles first (both readings,
+    `COUNTED_SETTLING` counted)."""
     kinds = ("flc-sldo", "flc-i", "flc-bndo")
     on, band = ev.mask(1), 0.02 * ev.ess
     own = {k: ev.row(k, 1)["settling_time_s"] for k in kinds}
@@ -275,8 +265,7 @@ def flc_sldo_less_settling(ev):
 
 @needs("flc-sldo", "flc-bndo")
 def sldo_estimates_faster(ev):
-    """Section 4: the SLDO's estimate reaches the step faster than the
-    BNDO's."""
+    """Section 4: the SLDO's estimate reaches the step before the BNDO's."""
     on = ev.mask(1)
     ts = {k: m.settling_time(ev.T[on], (ev.y(k, "dhat") - ev.d)[on], 0.0,
                              response="step")
@@ -295,23 +284,20 @@ def only_sldo_rejects(ev):
     if len(ev.responses) < 2:
         return None
     lm = {k: m.peak(ev.y(k, "x1")[ev.late]) for k in ev.responses}
-    others = ", ".join(f"{LABEL[k]} {v:.4f}" for k, v in lm.items()
-                       if k != "flc-sldo")
+    mine = lm.pop("flc-sldo")
     return claim_row(
         "Only FLC-SLDO rejects the time-varying disturbance",
         "Section 4 text, Remark 5; Fig. (a), phase portrait (c)",
         f"max |x1| over {ev.late_text}: FLC-SLDO's the smallest, by a "
-        "factor > 5", f"FLC-SLDO {lm['flc-sldo']:.4f}; {others}",
-        all(5 * lm["flc-sldo"] < v for k, v in lm.items()
-            if k != "flc-sldo"), True)
+        "factor > 5", f"FLC-SLDO {mine:.4f}; " + ", ".join(
+            f"{LABEL[k]} {v:.4f}" for k, v in lm.items()),
+        all(5 * mine < v for v in lm.values()), True)
 
 
 @needs("flc-sldo")
 def learner_takes_over(ev):
     """Section 4, Fig. (e): tau_c goes to zero while the T2NFS takes over,
-    judged over the late window (tau_c = dhat_BN' + eta dhat_BN'' spikes
-    at every switch, whatever the learner does).
-    """
+    over the late window."""
     tc = m.rms(ev.y("flc-sldo", "tau_c")[ev.late])
     tn = m.rms(ev.y("flc-sldo", "tau_n")[ev.late])
     return claim_row(
@@ -339,8 +325,8 @@ def q_adapts(ev):
 
 
 def table1_type2_better(ev):
-    """Table 1: the type-2 learner's MSE is smaller (or, where the paper's
-    table shows equal MSEs, equal), at every SNR studied."""
+    """Table 1: the type-2 learner's MSE is smaller (equal where the
+    paper's are), at every SNR studied."""
     out = []
     for row in ev.table1:
         snr = row["snr_db"]
@@ -419,15 +405,12 @@ CLAIMS = [flc_steady_state_error, flc_i_removes_step_error,
 
 
 def judged(fn, got):
-    """A claim's result (a row, a list of rows or None) as rows, each with
-    ``name`` the claim's function's."""
+    """A claim's result (a row, rows or None) as rows named ``fn``'s."""
     rows = [] if got is None else got if isinstance(got, list) else [got]
     return [r | {"name": fn.__name__} for r in rows]
 
 
 def judge(ev, claims=None):
     """Judge ``claims`` (`CLAIMS` by default) on the evidence: a row per
-    judged claim with ``name`` its function's; a claim whose loops were not
-    run is left out.
-    """
+    judged claim with ``name`` its function's."""
     return [r for fn in claims or CLAIMS for r in judged(fn, fn(ev))]
