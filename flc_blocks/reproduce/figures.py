@@ -1,6 +1,5 @@
 """The paper's panels (a)-(f), the phase portraits, and the rules every
-figure of the reproduction follows (docs/reproduction.md, "How it reads
-the paper"): every line drawn from every sample (its ``gid``
+figure follows: every line drawn from every sample (its ``gid``
 ``"<controller>:<signal>"``), legends and notes outside the axes.
 """
 
@@ -16,8 +15,8 @@ from .study import LABEL
 __all__ = ["FIGURES", "draw_figures", "save_figures", "clip_limit",
            "legend_outside", "legend_overlaps", "subtitle", "STYLE"]
 
-#: Line style of each of the paper's loops: lines that coincide (FLC,
-#: FLC-BNDO, FLC-SLDO before the step) stay apart, FLC-SLDO on top.
+#: Line style of each of the paper's loops: lines that coincide stay
+#: apart, FLC-SLDO on top.
 STYLE = {"flc": {"color": "C0", "lw": 5.0, "ls": "-", "zorder": 2},
          "flc-i": {"color": "C1", "lw": 1.4, "ls": "-", "zorder": 3},
          "flc-bndo": {"color": "C2", "lw": 3.4, "ls": (0, (3, 1.5)),
@@ -30,8 +29,8 @@ _PALETTE = ("C0", "C1", "C2", "C4", "C5", "C6", "C8", "C9", "k", "C7")
 
 
 def design_style(i, headline=False):
-    """The line style of a study's i-th design: a colour, marker and dashes
-    of its own; the headline design (FLC-SLDO) red, wider and on top."""
+    """The line style of a study's i-th design; the ``headline`` design
+    red, wider and on top."""
     if headline:
         return {"color": "C3", "lw": 2.6, "zorder": 5, "marker": "o",
                 "ms": 4}
@@ -40,8 +39,7 @@ def design_style(i, headline=False):
             "ls": ("-", "--", "-.", ":")[i // len(_PALETTE) % 4]}
 
 
-#: The estimation signals' names with their equations, for legends (an
-#: axis label "tau_c (17)" could be read as a value).
+#: The estimation signals' names with their equations, for legends.
 _NAMES = {"tau_c": "tau_c, eq (17)", "tau_n": "tau_n, eq (24)"}
 _SIGNAL_COLOR = {"tau_c": "C0", "tau_n": "C1"}
 
@@ -78,10 +76,7 @@ def note_outside(ax, text, width=30):
 
 def legend_overlaps(fig):
     """The plotted points inside the axes that a legend's or a note's box
-    covers (line samples, bars, scatter offsets): (axes' label or index,
-    the artist's label, how many), empty when none
-    (tests/test_reproduce_figures.py).
-    """
+    covers: (axes' label or index, the artist's label, how many)."""
     fig.canvas.draw()
     out = []
     for i, ax in enumerate(fig.axes):
@@ -98,13 +93,15 @@ def legend_overlaps(fig):
             shown = points[_inside(frame, points)]
             return sum(int(np.sum(_inside(b, shown))) for b in boxes)
 
-        for line in ax.get_lines():
-            if not line.get_visible():
-                continue
-            xy = np.asarray(line.get_xydata(), dtype=float)
-            n = count(ax.transData.transform(xy)) if xy.size else 0
+        clouds = [(ln.get_label(), ax.transData,
+                   np.asarray(ln.get_xydata(), dtype=float))
+                  for ln in ax.get_lines() if ln.get_visible()] + [
+            (c.get_label(), c.get_offset_transform(), c.get_offsets())
+            for c in ax.collections]
+        for label, to_display, xy in clouds:
+            n = count(to_display.transform(xy)) if len(xy) else 0
             if n:
-                out.append((name, line.get_label(), n))
+                out.append((name, label, n))
         for patch in ax.patches:
             ext = patch.get_window_extent()
             visible = ext.intersection(ext, frame)
@@ -112,12 +109,6 @@ def legend_overlaps(fig):
                     visible.height > 0 and any(
                         visible.overlaps(b) for b in boxes):
                 out.append((name, patch.get_label(), 1))
-        for coll in ax.collections:
-            offsets = coll.get_offsets()
-            if len(offsets):
-                n = count(coll.get_offset_transform().transform(offsets))
-                if n:
-                    out.append((name, coll.get_label(), n))
     return out
 
 
@@ -262,10 +253,8 @@ def draw_figures(study, responses):
                                        ("flc-sldo", y["tau_n"], "tau_n")],
               "estimation signal", extra=("flc-sldo", y["tau_n"], "tau_n"))
 
-    for k, (name, (a, b)) in enumerate(zip(
-            ("fig_phase_a.png", "fig_phase_b.png", "fig_phase_c.png"),
-            study.segments)):
-        last = k == 2
+    for k, (a, b) in enumerate(study.segments):
+        name, last = f"fig_phase_{'abc'[k]}.png", k == 2
         on = segment_mask(T, a, b, last=last)
         fig, ax = plt.subplots(figsize=(7.4, 5.4))
         for kind, r in responses.items():
@@ -286,7 +275,7 @@ def draw_figures(study, responses):
 
 def save_figures(folder, figs, dpi=100):
     """Save figures (name -> figure) as PNG into ``folder`` and close
-    them: the names written, those of `FIGURES` first."""
+    them: the names written, `FIGURES`' first."""
     import matplotlib.pyplot as plt
     written = [n for n in FIGURES if n in figs] + \
         [n for n in figs if n not in FIGURES]
