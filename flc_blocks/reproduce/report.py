@@ -1,7 +1,5 @@
-"""Writing: CSV and Markdown tables, and the rows every study shares.
-
-Every value goes through `cell`, so a missing value is rendered one way:
-"–" in Markdown, an empty CSV cell.  This module imports no study.
+"""Writing: CSV and Markdown tables, and the rows every study shares;
+every value goes through `cell`.  This module imports no study.
 """
 
 import csv
@@ -21,10 +19,9 @@ SOURCES = ("paper", "project")
 
 def claim_row(claim, evidence, criterion, measured, holds, learner,
               source="paper"):
-    """A judged claim's row: the statement, where it is made, what is
-    measured where against which threshold, the numbers, whether it holds
-    ("yes"/"no"), whether the SLDO's learner is involved, its `SOURCES`.
-    """
+    """A judged claim's row: the statement, where it is made, the
+    criterion, the numbers, whether it holds ("yes"/"no"), whether the
+    SLDO's learner is involved, its `SOURCES`."""
     if source not in SOURCES:
         raise ValueError(f"source: must be one of {SOURCES}, got {source!r}")
     return {"claim": claim, "evidence": evidence, "criterion": criterion,
@@ -34,16 +31,14 @@ def claim_row(claim, evidence, criterion, measured, holds, learner,
 
 def tuning_text(entry):
     """A derivative realization's tuning as text, e.g. ``wf = 50, zeta =
-    0.7`` (every key of ``entry`` but ``derivative``).
-    """
+    0.7`` (every key of ``entry`` but ``derivative``)."""
     return ", ".join(f"{k} = {v:g}" for k, v in entry.items()
                      if k != "derivative")
 
 
 def configuration(study, kinds=("flc-sldo",)):
     """The line that names what a table or figure shows: the loops'
-    realization, and for each design of ``kinds`` its derivative
-    realization with its tuning, the learner and alpha.
+    realization and each design of ``kinds``.
 
     Examples
     --------
@@ -88,8 +83,7 @@ def cell(v, digits=4, missing="–"):
 
 def ci_text(r, key, digits=4, ci_digits=None, mean=None):
     """A mean and its interval, ``"m (low to high)"``, from a row's `ci`
-    columns; "–" without the mean.
-    """
+    columns; "–" without the mean."""
     m = r.get(mean or f"{key}_mean")
     if cell(m) == "–":
         return "–"
@@ -110,9 +104,8 @@ def write_csv(path, rows):
 
 
 def markdown_table(rows, columns=None):
-    """Rows as a Markdown table of ``columns`` (all of the first row's by
-    default), 4 significant digits (`cell`), "|" in a cell escaped.
-    """
+    """Rows as a Markdown table of ``columns`` (the first row's by
+    default), by `cell`, "|" in a cell escaped."""
     columns = columns or list(rows[0])
 
     def line(cells):

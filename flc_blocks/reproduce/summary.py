@@ -1,7 +1,5 @@
 """REPORT.md: the paper's claims, this project's findings, every study
-(docs/reproduction.md); a shorter run marks each claim whose verdict
-differs from the full run's (`full_run_verdicts`).
-"""
+(docs/reproduction.md)."""
 
 import csv
 import math
@@ -23,11 +21,11 @@ __all__ = ["report_markdown", "quick_caveat", "full_run_verdicts",
 CLAIMS_FILE = "claims.csv"
 
 #: The committed full run's verdicts (docs/reproduction/claims.csv's name,
-#: claim and holds), package data; a test keeps the two equal.
+#: claim and holds).
 COMMITTED = Path(__file__).resolve().parent / "full_run_claims.csv"
 
-#: The fields that make a study shorter or smaller than the full run, and
-#: how REPORT.md says so (this run's value, the full run's).
+#: The fields that make a run smaller than the full run, and how REPORT.md
+#: says so (this run's value, the full run's).
 _SIZE = {"t_end": "horizon {} s instead of {} s",
          "seeds": "{} seeds instead of {} for Table 1",
          "study_seeds": "{} instead of {} for the side studies",
@@ -36,8 +34,7 @@ _SIZE = {"t_end": "horizon {} s instead of {} s",
 
 
 def quick_caveat(study):
-    """The sentence that begins a shorter or smaller run's REPORT.md, or
-    None for the full run's size.
+    """The sentence that begins a smaller run's REPORT.md, or None.
 
     Examples
     --------
@@ -51,13 +48,11 @@ def quick_caveat(study):
     >>> quick_caveat(Study()) is None
     True
     """
-    def g(v):
-        return ", ".join(f"{x:g}" for x in v) if isinstance(v, tuple) \
-            else f"{v:g}"
+    def g(s, k):
+        return format_value(getattr(s, k)).replace(",", ", ")
     full = Study()
-    diff = [text.format(g(getattr(study, k)), g(getattr(full, k)))
-            for k, text in _SIZE.items() if getattr(study, k) !=
-            getattr(full, k)]
+    diff = [text.format(g(study, k), g(full, k)) for k, text in _SIZE.items()
+            if getattr(study, k) != getattr(full, k)]
     if not diff:
         return None
     return ("This is a shortened run (--quick): " + ", ".join(diff)
@@ -142,9 +137,8 @@ def _derivative_text(study):
 
 
 def _marked(rows, study, full=None):
-    """A shorter run's claims with the column ``full_run``: the full run's
-    verdict (``full``, `full_run_verdicts` by default) where it differs,
-    "same" where not."""
+    """A smaller run's claims with the column ``full_run``, comparing with
+    ``full`` (`full_run_verdicts` by default)."""
     if quick_caveat(study) is None:
         return rows, []
     full = full_run_verdicts() if full is None else full
@@ -174,10 +168,9 @@ def _findings_table(rows, results):
 def report_markdown(study, claim_rows, results, figures, sections=None,
                     part_claims=None, full=None):
     """The text of REPORT.md from the judged claims, every study's rows
-    (``results``), the figure files, each titled study's section (name ->
-    (title, its figures[, summary])), each study's claim names, and the full
-    run's verdicts ``full`` (`full_run_verdicts` by default).
-    """
+    (``results``), the figure files, the studies' ``sections`` (name ->
+    (title, figures[, summary])) and claim names, the full run's verdicts
+    ``full`` (`full_run_verdicts` by default)."""
     from . import ablation, learner
     grid, table1 = results["sldo_grid"], results["table1"]
     band = results["bandwidth_noise"]
