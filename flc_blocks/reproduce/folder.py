@@ -1,6 +1,5 @@
 """The output folder: checked before anything runs (`check_out`), written
-all at once (`staged`); a reproduction never loses a file it did not write
-(docs/reproduction.md, "The output folder is never a casualty").
+all at once (`staged`); a reproduction never loses a file it did not write.
 """
 
 import os
@@ -17,9 +16,8 @@ __all__ = ["check_out", "foreign_files", "staged"]
 
 
 def foreign_files(out):
-    """The entries of ``out`` no earlier reproduction wrote: names its
-    manifest does not list (folders with a trailing ``/``), listed files
-    changed since, the manifest itself when it is not one.
+    """The entries of ``out`` no earlier reproduction wrote, or changed
+    since (folders with a trailing ``/``).
 
     Examples
     --------
@@ -56,9 +54,8 @@ def _refusal(out, bad, during=False):
 
 
 def check_out(out):
-    """``out`` if it can become the output folder, writing nothing:
-    missing (under a writable folder), empty, or holding only files an
-    earlier reproduction wrote (`foreign_files`); else ValueError.
+    """``out`` if it can become the output folder (missing under a
+    writable folder, or without `foreign_files`), else ValueError.
 
     Examples
     --------
@@ -108,7 +105,7 @@ def _fresh(out, kind):
 
 
 def _make_parents(folder):
-    """Make ``folder`` and its missing ancestors: those made, outermost
+    """Make ``folder`` and its missing ancestors: those made, innermost
     first."""
     missing = []
     while not folder.exists():
@@ -116,7 +113,7 @@ def _make_parents(folder):
         folder = folder.parent
     for path in reversed(missing):
         path.mkdir()
-    return list(reversed(missing))
+    return missing
 
 
 @contextmanager
@@ -167,9 +164,7 @@ def _commit(tmp, out):
 @contextmanager
 def staged(out):
     """A fresh hidden folder to write the run into, put in place as ``out``
-    by two renames (SIGINT and SIGTERM wait) when the block ends without
-    an exception, else removed; OSError if ``out`` came to hold foreign
-    files during the run.
+    by two renames when the block ends without an exception, else removed.
 
     Examples
     --------
@@ -189,7 +184,7 @@ def staged(out):
     except BaseException:
         with _signals_wait():
             shutil.rmtree(tmp, ignore_errors=True)     # all written here
-            for path in reversed(made):
+            for path in made:
                 try:
                     path.rmdir()
                 except OSError:

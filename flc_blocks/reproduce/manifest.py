@@ -1,6 +1,5 @@
 """The manifest of a reproduction, ``manifest.json``, written last: what
-made its files (`provenance`) and each file's SHA-256, which
-`flc_blocks.reproduce.folder` reads back.
+made its files (`provenance`) and each file's SHA-256.
 """
 
 import dataclasses
@@ -41,7 +40,7 @@ def _git(root, *args):
 
 def _checkout():
     """``{"commit", "dirty"}`` when the package runs from a git checkout,
-    else None; ``dirty``: tracked files differ from the commit."""
+    else None."""
     root = Path(__file__).resolve().parents[2]
     top = _git(root, "rev-parse", "--show-toplevel")
     if top is None or Path(top).resolve() != root:
@@ -52,8 +51,7 @@ def _checkout():
 
 
 def _installed():
-    """The installed distribution's version, folder and origin (its
-    ``direct_url.json``, PEP 610), for a run outside a checkout."""
+    """The installed distribution's version, folder and origin."""
     try:
         dist = metadata.distribution("flc_blocks")
     except metadata.PackageNotFoundError:
@@ -81,11 +79,8 @@ def _plain(value):
 
 
 def provenance(study, command=None):
-    """What a reproduction of ``study`` records about itself: ``package``,
-    ``version``, ``git`` (or ``installed`` outside a checkout),
-    ``command``, ``configuration``, ``parameters``, ``seeds``, ``python``,
-    ``libraries``.
-    """
+    """What a reproduction of ``study``, run by ``command``, records about
+    itself: its package, ``git`` or ``installed``, settings, libraries."""
     from .. import __version__
     from .study import PAPER_PARAMETERS
     config = {f.name: getattr(study, f.name)
@@ -119,8 +114,7 @@ def write_manifest(folder, info):
 
 
 def read_manifest(folder):
-    """The manifest of an earlier reproduction in ``folder``, or None when
-    there is none or it is not one (no ``files`` of names to checksums)."""
+    """The manifest of an earlier reproduction in ``folder``, or None."""
     path = Path(folder) / MANIFEST
     try:
         manifest = json.loads(path.read_text())

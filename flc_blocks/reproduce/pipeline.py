@@ -1,8 +1,5 @@
-"""`reproduce`: run every study, judge the claims, write one folder.
-
-The whole run is one plan (`plan`): the controllers, each study's cases
-(`PARTS`), the claims re-judged at alpha = 1 and with the learner off;
-`planned_runs` counts it and the runner makes exactly those runs.
+"""`reproduce`: run every study, judge the claims, write one folder; the
+whole run is one `plan`, counted by `planned_runs`.
 """
 
 import time
@@ -38,9 +35,8 @@ def output_files(parts=None):
 
 def plan(study):
     """Every case `reproduce` runs, by stage: ``controllers``, each part's,
-    ``theory`` (FLC-SLDO and Table 1 at alpha = 1, if alpha is below
-    Theorem 2's bound), ``learner_off`` (FLC-SLDO with the learner off).
-    """
+    ``theory`` (at alpha = 1, if alpha is below Theorem 2's bound),
+    ``learner_off``."""
     out = {"controllers": controller_cases(
         study, stage="the four controllers on the paper's scenario")}
     out |= {p.name: p.cases(study) for p in PARTS}
@@ -64,9 +60,7 @@ def planned_runs(study):
 
 def _again(study, ev, names, responses, table1=(), grid=()):
     """The claims ``names`` judged again on ``study`` with ``responses``
-    (kind -> response) in place of the run's: (name, claim) -> "holds" or
-    "does not hold", with the numbers.
-    """
+    (kind -> response) in place of the run's: (name, claim) -> verdict."""
     if not (names and responses):
         return {}
     both = dict(ev.responses) | responses
@@ -79,10 +73,8 @@ def _again(study, ev, names, responses, table1=(), grid=()):
 
 def theory_check(study, ev, rows, responses, table1_rows):
     """The claims ``rows`` with ``at_theory_alpha``: each failing claim on
-    the learner judged again on FLC-SLDO (``responses``) and Table 1
-    (``table1_rows``) at alpha = `THEORY_ALPHA`, above Theorem 2's bound;
-    else why not, a study's own note, or empty where the claim holds.
-    """
+    the learner judged again on ``responses`` and ``table1_rows`` at alpha
+    = `THEORY_ALPHA`, else why not."""
     alpha = study.value("alpha")
     names = {r["name"] for r in rows if r["holds"] == "no" and r["learner"]
              and "at_theory_alpha" not in r}
@@ -111,9 +103,7 @@ _OWN_LEARNER_CLAIMS = ("table1_type2_better", "table1_magnitude")
 
 def learner_off_check(study, ev, rows, responses):
     """The claims ``rows`` with ``learner_off``: the paper's claims on
-    FLC-SLDO judged again with its learner off (``responses``, alpha =
-    `flc_blocks.reproduce.ablation.OFF`); empty for the others.
-    """
+    the learner judged again on ``responses``, the learner off."""
     wanted = {r["name"] for r in rows if r["learner"]
               and r["source"] == "paper"
               and r["name"] not in _OWN_LEARNER_CLAIMS}

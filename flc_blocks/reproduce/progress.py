@@ -1,6 +1,5 @@
 """Progress of a reproduction (`Progress`: a bar, a line per stage, or
-nothing) and the time it will take (`estimate`, `record`: the pace of this
-machine's last reproduction, in the disk cache); docs/reproduction.md.
+nothing) and the time it will take (`estimate`, `record`).
 """
 
 import json
@@ -34,8 +33,7 @@ def duration(seconds):
 class Progress:
     """Runs done and the current stage on ``stream`` (stderr): ``total``
     runs expected, ``mode`` "bar" (tqdm if installed), "lines" or "off"
-    (default: a bar on a terminal), ``programs`` the runs use (their
-    `flc_blocks.reproduce.runner.program_key`), for the time left."""
+    (default: a bar on a terminal), ``programs`` the runs use."""
 
     def __init__(self, total, mode=None, stream=None, programs=()):
         self.stream = sys.stderr if stream is None else stream
@@ -60,8 +58,7 @@ class Progress:
                                   unit="run", dynamic_ncols=True, leave=True)
 
     def left(self):
-        """Seconds left: the pace so far times the runs left, plus the mean
-        first use of a program times the programs not used yet."""
+        """Seconds left at the pace so far, with the programs' first uses."""
         if not self._runs[1]:
             return None
         first = self._first[0] / self._first[1] if self._first[1] else 0.0
@@ -70,8 +67,7 @@ class Progress:
             first * len(self.programs - self._used)
 
     def timed(self, seconds, runs, program=None):
-        """Count ``runs`` made in ``seconds``; with ``program`` (used first),
-        the time beyond the pace so far is its compiling or loading."""
+        """Count ``runs`` made in ``seconds``, a ``program``'s first use."""
         if program is None:
             self._runs[0] += seconds
             self._runs[1] += runs

@@ -1,11 +1,7 @@
-"""The runner: every study is a list of `Case` run by `run_cases`.
-
-A `Case` is data: a loop, its run-time parameters, its runs (noise-free, a
-sweep, seeds at noise levels) and the measure kept of each.  A study
-(`Part`) gives its cases and makes its rows from their `Result`; `count`
-is the runs of a list of cases, `run_cases` makes exactly those through
-`flc_blocks.simulate_batch`.  A run that stops at a non-finite value is
-diverged: its measure None, counted, never averaged.
+"""The runner: a study (`Part`) is a list of `Case`, data that
+`run_cases` makes through `flc_blocks.simulate_batch`, a `Result` each.  A
+run that stops at a non-finite value is diverged: its measure None,
+counted, never averaged.
 """
 
 import time
@@ -21,18 +17,17 @@ from .segments import segment_mask
 from .simulation import ci, normal, paired_improvement, scenario, sigma
 
 __all__ = ["Case", "Scenario", "Result", "Part", "count", "run_cases",
-           "run_part", "find", "find_row", "program_key",
-           "controller_cases", "run_controllers", "windows", "mse_dhat", "spread",
-           "improvement", "survivors", "project_claim"]
+           "run_part", "find", "find_row", "program_key", "controller_cases",
+           "run_controllers", "windows", "mse_dhat", "spread", "improvement",
+           "survivors", "project_claim"]
 
 _SEEN = set()          # programs run in this process (compiled or loaded)
 
 
 @dataclass(frozen=True, eq=False)
 class Scenario:
-    """A time grid and inputs other than the paper's (the real plants):
-    ``signals`` input name -> values (others zero), the plant's ``x0``,
-    ``hold`` as `flc_blocks.simulate`'s ``input_hold``."""
+    """A time grid and inputs other than the paper's: ``signals`` input
+    name -> values (others zero), ``x0``, ``hold`` (``input_hold``)."""
 
     T: np.ndarray
     signals: dict
@@ -42,17 +37,15 @@ class Scenario:
 
 @dataclass(frozen=True, eq=False)
 class Case:
-    """One loop of a study and its runs: ``labels`` (what it is, for
-    `find`), ``loop()`` (cases sharing the callable share the system),
-    ``params`` (run-time parameters of every run); one noise-free run
-    (``free``; also the noise's channel powers), one per ``sweep`` entry
-    (labels, run-time parameters), ``seeds`` at each SNR of ``snr`` (dB),
-    scaled by the powers of the case labelled ``power`` (its own by
-    default).  Of each run: ``measure(response, labels)`` (the response by
+    """One loop of a study and its runs: ``labels`` (for `find`),
+    ``loop()`` (cases sharing the callable share the system), ``params``
+    (of every run); a noise-free run (``free``), one per ``sweep`` entry
+    (labels, parameters), ``seeds`` at each SNR of ``snr`` (dB), scaled by
+    the channel powers of the case labelled ``power`` (its own by
+    default).  Each run's ``measure(response, labels)`` (the response by
     default; ``noise_measure`` for the noise runs, ``failed`` for a run
     that stopped).  ``scenario`` replaces the paper's, ``states`` keeps the
-    states, ``stage`` is shown when the case starts (once for a run of
-    cases with the same stage)."""
+    states, ``stage`` is shown when the case starts."""
 
     labels: dict
     loop: object
@@ -79,7 +72,7 @@ class Case:
 class Result:
     """What a `Case` gave: ``free`` the noise-free run's measure, ``power``
     its channel powers, ``sweep`` a measure per entry, ``noisy`` SNR -> a
-    measure per seed (none when the noise-free run diverged)."""
+    measure per seed."""
 
     case: Case
     free: object = None
@@ -185,9 +178,7 @@ def controller_cases(study, kinds=None, stage=None):
 
 
 def run_controllers(study, progress=None, controllers=None):
-    """kind -> response of the study's controllers (or ``controllers``) on
-    the scenario.
-    """
+    """kind -> response of the study's controllers (or ``controllers``)."""
     return {r.labels["kind"]: r.free for r in run_cases(
         study, controller_cases(study, controllers), progress)}
 
@@ -198,10 +189,8 @@ def run_part(part, study, progress=None):
 
 
 def run_cases(study, cases, progress=None, loops=None):
-    """The `Result` of each case, in order, its runs made through
-    `simulate_batch` (``loops``: ``case.loop`` -> its system, built already);
-    ``progress`` is told each run, stage and program's first use.
-    """
+    """The `Result` of each case, in order (``loops``: ``case.loop`` -> its
+    system, built already); ``progress`` is told each run and stage."""
     progress = progress or null_progress()
     T, d = scenario(study)
     paper = Scenario(T, {"d": d}, study.value("x0"), study.input_hold)
@@ -264,7 +253,7 @@ def _hold(loop, how):
 def _batch(loop, sc, Us, params, case, labels, progress, nruns=None,
            measure=None, keep=False):
     """(measure, the response if ``keep`` and the run did not stop) of each
-    run; the first use of a program is timed apart (`Progress.timed`)."""
+    run; a program's first use is timed apart (`Progress.timed`)."""
     from ..loops import initial_state
     from ..simulate import program_info, simulate_batch
     key = program_key(loop)

@@ -1,8 +1,5 @@
-"""Segment metrics and signal extremes.
-
-The paper's three segments are half-open, [a, b), the last one closed at
-the horizon; the final value is 0 everywhere (docs/reproduction.md, "How
-it reads the paper").
+"""Segment metrics and signal extremes over the paper's three segments,
+[a, b), the last one closed at the horizon.
 """
 
 import numpy as np
@@ -38,8 +35,7 @@ EXTREME_SIGNALS = ("x1", "x2", "u", "dhat", "tau_c", "tau_n", "q")
 
 
 def segment_mask(T, a, b, last=False):
-    """The samples of the segment [a, b) of ``T``, or [a, b] for the last
-    one (``last``: keep the sample at b, the run's end).
+    """The samples of the segment [a, b) of ``T``, or [a, b] if ``last``.
 
     Examples
     --------
@@ -56,8 +52,7 @@ def segment_mask(T, a, b, last=False):
 
 def segment_metrics(responses, study):
     """The metrics table of ``responses`` (kind -> response): a row per
-    controller and segment, the columns of `METRIC_NOTES`.
-    """
+    controller and segment, the columns of `METRIC_NOTES`."""
     T, d = scenario(study)
     rows = []
     for kind, r in responses.items():

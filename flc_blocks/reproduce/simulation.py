@@ -1,7 +1,5 @@
-"""The paper's scenario (Section 4), the Monte Carlo's noise, the
-statistics of its seeds (docs/deviations.md, "Measurement noise": seed i
-draws the same standard normals for every loop, SNR and parameter, so
-differences are paired).
+"""The paper's scenario (Section 4), the Monte Carlo's noise (seed i the
+same for every loop, SNR and parameter) and the statistics of its seeds.
 """
 
 import math
@@ -16,9 +14,8 @@ __all__ = ["scenario", "sigma", "normal", "interval", "ci",
 
 
 def scenario(study):
-    """Time grid (step ``study.step``) and disturbance of Section 4: d = 0,
-    the step 0.5 from ``t_end/3``, the multi-sine 0.25 + 0.15 (sin 0.5t +
-    sin 1.5t) from ``2 t_end/3``.
+    """Time grid (step ``study.step``) and disturbance of Section 4: the
+    step from ``t_end/3``, the multi-sine from ``2 t_end/3``.
 
     Examples
     --------
@@ -61,16 +58,16 @@ def interval(values):
 
 
 def ci(name, values, mean=None):
-    """The interval columns of ``values`` (None, a diverged run, left
-    out): ``mean`` or ``<name>_mean``, ``<name>_ci_low``, ``_ci_high``."""
+    """The interval columns of ``values`` (None left out): ``mean`` or
+    ``<name>_mean``, ``<name>_ci_low``, ``_ci_high``."""
     m, lo, hi = interval([v for v in values if v is not None])
     return {mean or f"{name}_mean": m, f"{name}_ci_low": lo,
             f"{name}_ci_high": hi}
 
 
 def paired_improvement(first, second, base):
-    """100 (first - second) / base, paired over seeds (a seed where either
-    diverged, None, left out): its mean and 95 % interval.
+    """100 (first - second) / base, paired over seeds (None left out): its
+    mean and 95 % interval.
 
     Examples
     --------

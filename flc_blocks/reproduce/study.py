@@ -1,7 +1,5 @@
-"""The settings of a reproduction, `Study`, and the paper's numbers.
-
-This module imports no simulation code, so the command line checks its
-arguments fast.
+"""The settings of a reproduction, `Study`, and the paper's numbers; no
+simulation code is imported, so the command line checks its arguments fast.
 """
 
 import math
@@ -31,8 +29,8 @@ OTHER_TUNING = {kind: tuple(n for n in TUNING_NAMES
                             if n not in own and n not in ("l2", "wo"))
                 for kind, own in DERIVATIVES.items()}
 
-#: The kinds with an SLDO; those whose front the setting ``derivative``
-#: names; those built with the observers' bandwidth ``wo``.
+#: The kinds with an SLDO; those with a ``derivative`` front; those
+#: built with the observers' bandwidth ``wo``.
 _SLDO = ("flc-sldo", "smc-sldo", "flc-sldo-hodo")
 _FRONTED = ("flc-sldo", "smc-sldo")
 _WO = ("flc-hodo", "flc-sldo-hodo")
@@ -66,13 +64,10 @@ LEARNER_ALPHAS = (0.03, 0.1, 0.4, 1.0, 3.0)
 def build_loop(design, *, plant=None, noise=False, actuator=None,
                sensor=None, delay=None, dt=0, sampled=False, rate=None,
                name=None):
-    """A loop of the reproduction, the one builder: ``design`` (a
-    `flc_blocks.Controller` or a kind) on ``plant`` (its model by
-    default), the noise inputs ``n1``, ... (``noise``), the hardware
-    (``actuator``, a quantizer of resolution ``sensor``, ``delay``), at
-    step ``dt`` as `flc_blocks.sample` takes it (``sampled`` per block,
-    ``rate`` a sampled-data controller), named ``name``.
-    """
+    """A loop of the reproduction: ``design`` (a `flc_blocks.Controller`
+    or a kind) on ``plant``, with the noise inputs (``noise``), the
+    hardware (``actuator``, a quantizer of resolution ``sensor``,
+    ``delay``), at step ``dt`` as `flc_blocks.sample` takes it."""
     from ..actuators import quantizer
     from ..loops import closed_loop, controller, sample
     from ..plant import measurement_noise
@@ -237,9 +232,8 @@ class Study:
 
     def design(self, kind, model=None, *, learner=None, applied_u=False,
                **override):
-        """The design of ``kind`` with this study's parameters and settings
-        (those the kind takes) and ``**override``: the ``derivative``
-        front, the T2NFS (or the ``learner`` given), the ``innovation``.
+        """The design of ``kind`` with this study's parameters (those the
+        kind takes) and ``**override``, the T2NFS or the ``learner`` given.
 
         Examples
         --------
@@ -276,8 +270,7 @@ class Study:
             k: value(k) for k in PAPER_PARAMETERS if k in names}, **structure)
 
     def loop(self, kind, *, noise=False, **override):
-        """The closed loop of ``kind``, this study's `design` and
-        realization; ``noise`` adds the inputs ``n1``, ``n2``.
+        """The closed loop of ``kind``; ``noise`` adds ``n1``, ``n2``.
 
         Examples
         --------
