@@ -183,16 +183,15 @@ def _sldo_less(name, key, what, unit):
     @needs("flc-sldo", "flc-i", "flc-bndo", name=name, doc=f"Section 4: "
            f"under the step FLC-SLDO has the least {what}.")
     def claim(ev):
-        a = ev.row("flc-sldo", 1)[key]
-        others = {k: ev.row(k, 1)[key] for k in ("flc-i", "flc-bndo")}
+        v = {k: ev.row(k, 1)[key] for k in ("flc-sldo", "flc-i", "flc-bndo")}
+        a, *others = v.values()
         return claim_row(
             f"Under the step FLC-SLDO has less {what} than FLC-I and "
             "FLC-BNDO", "Section 4 text, Conclusion; Fig. (a)",
             f"{what} of x1 over {ev.segs[1]} (the step): FLC-SLDO's the "
-            "smallest", f"FLC-SLDO {a:.3g}{unit}, FLC-I "
-            f"{others['flc-i']:.3g}{unit}, FLC-BNDO "
-            f"{others['flc-bndo']:.3g}{unit}",
-            all(a < v for v in others.values()), True)
+            "smallest", ", ".join(f"{LABEL[k]} {x:.3g}{unit}"
+                                  for k, x in v.items()),
+            all(a < x for x in others), True)
     return claim
 
 

@@ -136,11 +136,6 @@ class Progress:
             self._line("")
 
 
-def null_progress():
-    """A `Progress` that writes nothing."""
-    return Progress(1, mode="off")
-
-
 def _key(study):
     return f"{study.realization()}, input hold {study.input_hold}"
 

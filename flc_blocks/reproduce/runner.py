@@ -11,7 +11,7 @@ from functools import partial
 import numpy as np
 
 from .. import metrics as m
-from .progress import null_progress
+from .progress import Progress
 from .report import claim_row
 from .segments import segment_mask
 from .simulation import ci, normal, paired_improvement, scenario, sigma
@@ -191,7 +191,7 @@ def run_part(part, study, progress=None):
 def run_cases(study, cases, progress=None, loops=None):
     """The `Result` of each case, in order (``loops``: ``case.loop`` -> its
     system, built already); ``progress`` is told each run and stage."""
-    progress = progress or null_progress()
+    progress = progress or Progress(1, mode="off")
     T, d = scenario(study)
     paper = Scenario(T, {"d": d}, study.value("x0"), study.input_hold)
     loops = {} if loops is None else loops
