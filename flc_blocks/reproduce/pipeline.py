@@ -80,20 +80,18 @@ def theory_check(study, ev, rows, responses, table1_rows):
              and "at_theory_alpha" not in r}
     again = _again(study.with_params(alpha=THEORY_ALPHA), ev, names,
                    responses, table1_rows, ev.grid)
-    out = []
-    for r in rows:
-        note = ""
+
+    def note(r):
+        if r["holds"] != "no":
+            return ""
         if "at_theory_alpha" in r:          # a study's own note
-            note = r["at_theory_alpha"] if r["holds"] == "no" else ""
-        elif r["holds"] == "no":
-            if not r["learner"]:
-                note = "no learner involved: alpha does not change it"
-            elif alpha > D2_BOUND:
-                note = f"alpha = {alpha:g} is already above the bound"
-            else:
-                note = again.get((r["name"], r["claim"]), "")
-        out.append(r | {"at_theory_alpha": note})
-    return out
+            return r["at_theory_alpha"]
+        if not r["learner"]:
+            return "no learner involved: alpha does not change it"
+        if alpha > D2_BOUND:
+            return f"alpha = {alpha:g} is already above the bound"
+        return again.get((r["name"], r["claim"]), "")
+    return [r | {"at_theory_alpha": note(r)} for r in rows]
 
 
 #: The paper's claims that compare the two learners themselves: the
