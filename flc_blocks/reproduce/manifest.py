@@ -83,14 +83,12 @@ def provenance(study, command=None):
     itself: its package, ``git`` or ``installed``, settings, libraries."""
     from .. import __version__
     from .study import PAPER_PARAMETERS
-    config = {f.name: getattr(study, f.name)
-              for f in dataclasses.fields(study)}
     git = _checkout()
     return _plain({
         "package": "flc_blocks", "version": __version__, "git": git}
         | ({} if git else {"installed": _installed()}) | {
         "command": None if command is None else list(command),
-        "configuration": config,
+        "configuration": dataclasses.asdict(study),
         "parameters": {k: study.value(k) for k in PAPER_PARAMETERS},
         "seeds": {"base": study.seed, "table1": study.seeds,
                   "studies": study.study_seeds,
