@@ -1,13 +1,8 @@
 """The ablation study: which block produces FLC-SLDO's numbers.
 
-The paper credits the SLDO and its T2NFS learner with FLC-SLDO's results.
-This study takes the design apart (`DESIGNS`: FLC-BNDO; the paper's
-FLC-SLDO; the same with the learner off, alpha = `OFF`, which moves tau_n
-by at most 1.2e-7 over 60 s; the SLDO on the higher-order observer;
-FLC-HODO, the observer's d, d' in (53) with no SLDO and no learner; the
-peer SMC-DO), each noise-free and at `SNR` over ``study.study_seeds``
-seeds, measured by `ablation_metrics`; under noise the mean over the seeds
-with its 95 % Student-t interval.
+The design taken apart (`DESIGNS`), each noise-free and at `SNR` over
+``study.study_seeds`` seeds, measured by `ablation_metrics`; under noise
+the mean over the seeds with its 95 % Student-t interval.
 """
 
 from functools import partial
@@ -53,8 +48,7 @@ METRICS = {"peak_x1_step": "step peak abs x1",
 def ablation_metrics(T, r, d, study):
     """The metrics of one response ``r`` on times ``T`` (`METRICS`): step
     peak |x1| over the step's segment, late max |x1| over `Study.late`, peak
-    |u| and effort (integral of u^2) from the step on (before it every FLC
-    design is FLC's nominal response), the MSE of dhat against ``d``.
+    |u| and effort from the step on, the MSE of dhat against ``d``.
 
     Examples
     --------
@@ -110,8 +104,7 @@ def rows(study, results):
 
 def attribution(rows):
     """What produces FLC-SLDO's result, from the noise-free rows: each
-    sentence with its numbers (none if a design is missing).
-    """
+    sentence with its numbers (none if a design is missing)."""
     got = {label: find_row(rows, design=label, snr_db=np.inf)
            for label, _, _ in DESIGNS}
     if any(v is None for v in got.values()):
@@ -168,8 +161,7 @@ def markdown(rows, study):
 
 
 def figure(rows, study, results=None):
-    """Late max |x1| and the MSE of dhat per design and noise level (log
-    scales)."""
+    """Late max |x1| and the MSE of dhat per design and noise level."""
     import matplotlib.pyplot as plt
     from .figures import subtitle
     designs = [label for label, _, _ in DESIGNS]

@@ -1,14 +1,10 @@
 """The designs in a buildable loop (`flc_blocks.actuators`).
 
 The paper's scenario and parameters, each design of `DESIGNS` seeing the
-applied input, through sweeps of one loop per design with the swept value
-a run-time parameter: ``limit`` (`LIMITS`; FLC-I also without
-anti-windup), ``rate`` (`RATES` Hz, one sample of delay), ``delay``
-(`DELAYS` samples at 1 kHz), ``resolution`` (`RESOLUTIONS`), ``model``
-(`MODEL_ERRORS` squared), ``plant`` (each real plant without limit, at
-its ``u_max``, at half of it, and sampled at `PLANT_RATES`).  Per run
-`_measure`'s metrics and a verdict: diverged, limit cycle (`verdict`)
-or stable.
+applied input, through sweeps of the actuator limit, sample rate, delay,
+resolution, model error and the real plants, the swept value a run-time
+parameter.  Per run `_measure`'s metrics and a verdict: diverged, limit
+cycle (`verdict`) or stable.
 """
 
 from functools import partial
@@ -36,9 +32,7 @@ TITLE = ("The designs in a buildable loop: actuator limit, sampling, "
 
 #: The designs compared (those `flc_blocks.closed_loop` builds join).
 DESIGNS = ("flc-bndo", "flc-sldo", "flc-sldo-hodo", "flc-hodo", "smc-do")
-#: Designs run through the limit sweep only, with and without anti-windup
-#: (no observer of `DESIGNS` uses u with the paper's gains, so
-#: ``applied_u`` changes nothing there: tests/test_reproduce_actuation.py).
+#: Designs run through the limit sweep only, with and without anti-windup.
 WINDUP = ("flc-i",)
 #: Actuator limits U_max, one grid for all designs, around their unlimited
 #: peaks |u| (6 to 153 on the paper's scenario).
@@ -57,10 +51,9 @@ X_BOUND = 10.0
 #: Peak-to-peak x1 [same units] above which a sustained oscillation under
 #: constant d counts as a limit cycle.
 LC_TOL = 1e-3
-#: Real plants' controller periods, in steps of the plant study's own dt
-#: (vessel 0.05 s: 20, 2 and 0.2 Hz), each with one sample of delay; none
-#: for the DC motor, whose pole -R/L = -1.45e6 rad/s makes its own RK4
-#: step of 10 us unstable (h |lambda| = 14.5 > 2.78) in a sampled loop.
+#: Real plants' controller periods, in steps of the plant study's own dt,
+#: each with one sample of delay (none for the DC motor: its RK4 step is
+#: unstable in a sampled loop).
 PLANT_RATES = {"supply_vessel": (1, 10, 100)}
 #: The real plants of the ``plant`` sweep (`flc_blocks.reproduce.plants`).
 PLANTS = ("supply_vessel", "dc_motor")
@@ -118,12 +111,10 @@ def verdict(x1):
 
 def _measure(masks, limited, limit=False):
     """(measure, failed) of a case: a run's metrics over ``masks`` (late
-    window, step segment, the last quarters of constant d for limit
-    cycles), ``beyond_bound`` 1 where |x1| > `X_BOUND`; a stopped run's
-    message.  The time at the limit: where u and u_a differ, for a loop
-    whose only block between them is the actuator (``limited``; NaN
-    otherwise), or with ``limit`` where |u_a| reaches the run's U_max (its
-    label ``value``; a loop with holds or delays too)."""
+    window, step segment, windows of constant d for limit cycles); a
+    stopped run's message.  The time at the limit (``limited``; NaN
+    otherwise): where u and u_a differ, or with ``limit`` where |u_a|
+    reaches the run's U_max (its label ``value``)."""
     def measure(r, labels):
         x1, u = r.outputs["x1"], r.outputs["u"]
         ua = r.outputs["ua"] if "ua" in r.output_labels else u
@@ -143,10 +134,8 @@ def _measure(masks, limited, limit=False):
 
 
 def _loop(kind, applied_u, perturbed=False, **hardware):
-    """``kind``'s design (the paper's, seeing the applied input with
-    ``applied_u``) in a loop with ``hardware`` (`build_loop`), on the
-    paper's plant with a model error (`perturbed_plant`) if ``perturbed``.
-    """
+    """``kind``'s design in a loop with ``hardware`` (`build_loop`), on
+    the paper's plant with a model error if ``perturbed``."""
     return build_loop(controller(kind, applied_u=applied_u),
                       plant=perturbed_plant(paper_model()) if perturbed
                       else None, **hardware)
@@ -234,11 +223,9 @@ def cases(study):
 
 
 def rows(study, results):
-    """Rows: design, sweep, the swept value (``value``, its meaning in
-    ``unit``; the model sweep's in ``eps_a``, ``eps_b``), ``applied_u``,
-    the metrics of `_measure`, the verdict, ``peak_u_free`` (the design's
-    unlimited peak |u|) on the limit rows; the plant rows with ``plant``
-    and ``rate_hz``."""
+    """A row per run: design, sweep, the swept value (``value`` in
+    ``unit``; ``eps_a``, ``eps_b``), ``applied_u``, the metrics, the
+    verdict, the unlimited ``peak_u_free`` on the limit rows."""
     out, free = [], {}
     for res in results:
         lab, key = res.labels, (res.labels["design"], res.labels["applied_u"])
@@ -276,11 +263,8 @@ _EDGES = (("min_stable_u_max", "below", "limit", True, True),
 
 
 def thresholds(rows):
-    """Per design, where it stops being stable (`_EDGES`): the smallest
-    stable U_max and the verdict below it (FLC-I also without anti-windup,
-    ``_no_aw``), the slowest stable rate, the longest stable delay, the
-    coarsest stable resolution; the model-error cells not stable, the
-    worst stable late max |x1| over the model grid.
+    """Per design, where it stops being stable (`_EDGES`); the model
+    error cells not stable and the worst stable late max |x1| among them.
     """
     out = []
     rows = [r for r in rows if r["sweep"] != "plant"]
@@ -390,10 +374,9 @@ def markdown(rows, study):
 
 
 def figure(rows, study, results=None):
-    """Each design's late max |x1| against U_max, the sample period (one
-    sample of delay) and the pure delay, one line per design; the runs that
-    are not stable marked in a strip of their own above each panel, off
-    the value axis: ``{"fig_actuation.png": fig}``."""
+    """Each design's late max |x1| against U_max, the sample period and
+    the pure delay; the runs not stable marked in a strip above each
+    panel: ``{"fig_actuation.png": fig}``."""
     import matplotlib.pyplot as plt
     fig, grid = plt.subplots(2, 3, figsize=(13, 5.6), sharex="col",
                              gridspec_kw={"height_ratios": [1, 4]})

@@ -1,13 +1,10 @@
 """The SLDO's derivative realizations against measurement noise.
 
-FLC-SLDO with each realization of its xi1, xi2 (`REALIZATIONS`: the linear
-filter, Levant's differentiator, the higher-order observer in front) at a
-few tunings, on the paper's scenario: the noise-free tracking and MSE
-floor, Table 1's MSE at `SNR` for both learners over ``study.study_seeds``
-seeds with the paired improvement, and divergence counted at
-`DIVERGENCE_SNR`.  Each row is judged against the linear filter's curve
-(`choose_default`); docs/reproduction.md, "The derivative study", states
-the rule.
+FLC-SLDO with each realization of its xi1, xi2 (`REALIZATIONS`) at a few
+tunings, on the paper's scenario: the noise-free tracking and MSE floor,
+Table 1's MSE at `SNR` for both learners with the paired improvement, and
+divergence counted at `DIVERGENCE_SNR`; each row judged against the linear
+filter's curve (`choose_default`).
 """
 
 import math
@@ -52,11 +49,9 @@ FILTER_CURVE = (10.0, 20.0, 50.0)
 def sldo_loop(kind="hodo", value=50.0, *, noise=False, dt=0,
               sampled=False, type2=True, zeta=0.7, h=0.01, tau_lag=None):
     """FLC-SLDO with the derivative realization ``kind`` ("filter": value
-    = wf, "levant": L, "hodo": the higher-order observer in front, wo), the
-    paper's gains and learner, named ``flc-sldo-<kind>``; ``noise``, ``dt``,
-    ``sampled`` as for `flc_blocks.closed_loop`; ``zeta`` the filter's
-    damping, ``h`` Levant's boundary-layer step, ``tau_lag`` the observer's
-    rate lag (`hodo`).
+    = wf, "levant": L, "hodo": wo), named ``flc-sldo-<kind>``; ``zeta`` the
+    filter's damping, ``h`` Levant's boundary-layer step, ``tau_lag`` the
+    observer's rate lag.
 
     Examples
     --------
@@ -109,10 +104,8 @@ def cases(study, realizations=None, snr=SNR, divergence_snr=DIVERGENCE_SNR):
 
 def rows(study, results, snr=SNR):
     """A row per realization and tuning: the noise-free tracking and floor;
-    per SNR and learner ``mse_<snr>_<type>`` with its interval and diverged
-    runs, the paired improvement of type 2 ``improvement_<snr>``;
-    ``diverged_total`` over all runs; the comparison with the filter's curve
-    (`choose_default`).
+    per SNR and learner ``mse_<snr>_<type>`` with its interval, the paired
+    ``improvement_<snr>``; ``diverged_total``; the filter's curve there.
     """
     out = []
     for res in results:
@@ -185,10 +178,9 @@ def _against_curve(rows, snr):
 
 
 def choose_default(rows, snr=20.0):
-    """(kind, value, reason) of the realization to make the default: among
-    the rows that count and whose step peak of |x1| is within 1.2x of the
-    filter's at the same floor, the lowest type-2 MSE at ``snr``; the filter
-    at wf = 50 if there is none.
+    """(kind, value, reason) of the realization to make the default: the
+    lowest type-2 MSE at ``snr`` among the rows that count with the step
+    peak within 1.2x of the filter's, else the filter at wf = 50.
     """
     counting = [r for r in rows if r.get("counts")
                 and r.get("step_ratio", math.inf) <= 1.2]
@@ -272,9 +264,8 @@ def markdown(rows, study):
 
 
 def figure(rows, study=None, results=None, snr=SNR):
-    """MSE against SNR (one line per realization and tuning) and the
-    floor-against-20-dB-MSE plane with the filter's curve.
-    """
+    """MSE against SNR, and the floor against the 20 dB MSE with the
+    filter's curve."""
     import matplotlib.pyplot as plt
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(12, 4.8))
     family = {k: i for i, k in enumerate(REALIZATIONS)}
@@ -318,9 +309,8 @@ def figure(rows, study=None, results=None, snr=SNR):
 
 
 def beats_the_filter(rows, study=None):
-    """Whether any realization beats the linear filter's curve (the rule of
-    `choose_default`): a claim row, None without the curve.
-    """
+    """Whether any realization beats the linear filter's curve: a claim
+    row, None without the curve."""
     judged = [r for r in rows if "counts" in r and r["kind"] != "filter"]
     if not any("gain_20" in r for r in rows):
         return None
@@ -342,10 +332,9 @@ def beats_the_filter(rows, study=None):
 
 
 def table1_by_realization(rows, study=None):
-    """Table 1's numbers against every realization, per SNR of the paper's
-    table: its type-2 MSE, the realizations within a factor 2 of it, those
-    whose type-2 learner is better (paired improvement's interval > 0 and >=
-    1 %); a search, shown as a table, never judged as a claim.
+    """Per SNR of Table 1: the paper's type-2 MSE, the realizations within
+    a factor 2 of it, those whose type-2 learner is better (paired
+    improvement's interval > 0 and >= 1 %).
     """
     out = []
     ok = [r for r in rows if not r["diverged_noise_free"]]

@@ -1,11 +1,9 @@
 """The learner study: where the SLDO's learner claims hold.
 
-FLC-SLDO on the paper's scenario (continuous loops only), its learner
-swapped (`make_learner`), in three parts (docs/reproduction.md, "The
-learner study"): ``sweep``, each variant at each rate of
-``study.learner_alphas`` across Theorem 2's bound; ``types``, type 2
-against type 1 with the same noise; ``starts``, the T2NFS from each
-documented start of its premises.
+FLC-SLDO on the paper's scenario, its learner swapped (`make_learner`), in
+three parts: ``sweep``, each variant at each rate of
+``study.learner_alphas``; ``types``, type 2 against type 1 with the same
+noise; ``starts``, the T2NFS from each documented start of its premises.
 """
 
 import math
@@ -34,23 +32,16 @@ TITLE = "The learner across Theorem 2's bound, type 2 against type 1"
 
 #: Rates and noise levels (dB) of the types part; the sweep's noise level.
 TYPE_ALPHA, TYPE_SNR, _SWEEP_SNR = (0.03, 1.0), (20.0, 40.0), 40.0
-#: Theorem 2's bound for the paper's multi-sine, 0.15 (0.5^2 + 1.5^2)
-#: (max |d''| itself is 0.356); the same number as `D2_BOUND`.
+#: Theorem 2's bound for the paper's multi-sine (`D2_BOUND`).
 DDOT_BOUND = D2_BOUND
-#: Learner variants, in the order of the tables: the paper's T2NFS; its
-#: reduction `sign_integrator` (q held); `consequent_learner` with the
-#: normalized q rule, and with q = 0.5 held; `adaptive_integrator` from
-#: alpha(0) = alpha.  Each with the documented defaults of its block.
+#: Learner variants, in the order of the tables (`make_learner`).
 VARIANTS = ("t2nfs", "integrator", "consequent", "consequent-q-fixed",
             "adaptive")
 #: Variants with a type (the reduced learners hold q: type 2 is type 1).
 TYPE_VARIANTS = ("t2nfs", "consequent", "consequent-q-fixed")
-#: Documented starts of the T2NFS's premises (the paper gives only q(0) =
-#: 0.5): name -> (centres, lower spreads, upper spreads) of each input's
-#: three membership functions.  "toolbox" is `flc_blocks.t2nfs`'s default;
-#: "symmetric" centres the sets on 0 (offset 0.05 off the rules' singular
-#: point xi = c), spreads 0.8 / 1.2; "narrow" the toolbox's rule at half
-#: the spacing.
+#: Documented starts of the T2NFS's premises: name -> (centres, lower
+#: spreads, upper spreads) of each input's three membership functions
+#: ("toolbox" is `flc_blocks.t2nfs`'s default).
 STARTS = {"toolbox": ((-0.5, 0.5, 1.5), (0.8, 0.8, 0.8), (1.0, 1.0, 1.0)),
           "symmetric": ((-0.95, 0.05, 1.05), (0.8, 0.8, 0.8),
                         (1.2, 1.2, 1.2)),
@@ -252,7 +243,8 @@ def markdown(rows, study=None):
                      lambda r: f"{cell(r.get('type1_diverged'))}"
                                f"/{cell(r.get('type2_diverged'))}")])]
     if starts:
-        same = {k: len(set(v.values())) == 1
+        same = {k: "depends on the start" if len(set(v.values())) > 1
+                else "is the same from every start"
                 for k, v in start_dependence(rows).items()}
         out += [
             "\n## The learner's unstated start\n",
@@ -262,12 +254,8 @@ def markdown(rows, study=None):
             "inputs, consequents 0): the takeover criterion (RMS tau_n > "
             f"RMS tau_c over {starts[0]['late_window']}) and \"q adapts\" "
             "(q changes in > 50 % of the steps) of REPORT.md's claims.  "
-            "The takeover verdict " + ("is the same from every start"
-                                       if same["takes_over"] else
-                                       "depends on the start")
-            + "; the \"q adapts\" verdict "
-            + ("is the same from every start." if same["q_adapts"] else
-               "depends on the start.") + "\n",
+            f"The takeover verdict {same['takes_over']}; the \"q adapts\" "
+            f"verdict {same['q_adapts']}.\n",
             table(starts, [
                 ("start", "start"), ("centres", "centres"),
                 ("spreads lower / upper", "spreads"),

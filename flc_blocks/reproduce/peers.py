@@ -1,12 +1,9 @@
 """The paper's designs beside its cited peer, on the paper's scenario.
 
-Every controller of the toolbox, FLC-SLDO at alpha = 1 (above Theorem 2's
-bound d''* = 0.375) and the sliding-mode controller with the disturbance
-estimate in its sliding surface (Yang, Li & Yu 2013, `flc_blocks.smc_do`)
-with the BNDO (SMC-DO) and with the SLDO (SMC-SLDO).  Metrics per
-controller and segment (half-open [a, b), the last closed; `peer_metrics`),
-noise-free and at each of `SNR` (the mean over ``study.study_seeds`` seeds;
-x1 is the plant's, the regulation error).
+Every controller of `CONTROLLERS` (the paper's, FLC-SLDO at alpha = 1,
+the sliding-mode controller of Yang, Li & Yu 2013 with the BNDO and with
+the SLDO): `peer_metrics` per segment, noise-free and at each of `SNR`
+(the mean over ``study.study_seeds`` seeds).
 """
 
 from functools import partial
@@ -46,11 +43,10 @@ _NOISY = ("rms_x1",) + _METRICS
 
 
 def peer_metrics(T, x1, u, segments, late):
-    """Metrics of one response (times ``T``, its ``x1`` and ``u``) per
-    segment of ``segments`` (half-open but the last): ``segment``, ``rms_x1``
-    and ``peak_abs_x1`` over its samples, ``late_max_abs_x1`` (over ``late``,
-    in the last segment only, None in the others), ``peak_abs_u``,
-    ``effort_u2`` (the integral of u^2, trapezoidal on the closed segment).
+    """Metrics of one response per segment of ``segments`` (half-open but
+    the last): ``segment``, ``rms_x1``, ``peak_abs_x1``, ``late_max_abs_x1``
+    (over ``late``, in the last segment only), ``peak_abs_u``, ``effort_u2``
+    (the integral of u^2 on the closed segment).
 
     Examples
     --------
@@ -81,8 +77,7 @@ def peer_metrics(T, x1, u, segments, late):
 
 
 def cases(study):
-    """Per controller its loop noise-free (the metrics, x1 for the figure)
-    and its noise loop: noise-free for the powers, then the seeds."""
+    """Per controller its loop noise-free and its noise loop."""
     def measure(r, _):
         return peer_metrics(r.time, r.outputs["x1"], r.outputs["u"],
                             study.segments, study.late)
@@ -127,9 +122,9 @@ _WHAT = {"peak_abs_x1": "peak |x1|", "late_max_abs_x1": "late max |x1|",
 
 
 def _versus(rows, a="SMC-DO", b="FLC-SLDO", tie=0.01):
-    """Comparisons of ``a`` with ``b`` (smaller is better), each a sentence
-    with both numbers, sorted into wins, ties (within ``tie``, relative) and
-    losses of ``a``; and per metric the count of cells ``a`` wins."""
+    """Comparisons of ``a`` with ``b`` (smaller is better) as sentences
+    sorted into wins, ties (within ``tie``, relative) and losses of ``a``;
+    and per metric the cells ``a`` wins and all."""
     by = {(r["controller"], r["segment"]): r for r in rows}
     segments = [r["segment"] for r in rows if r["controller"] == a]
     out = {"wins": [], "ties": [], "losses": []}
@@ -206,9 +201,8 @@ def markdown(rows, study=None):
 
 
 def figure(rows, study, results):
-    """|x1| of every controller, noise-free, on a log scale, one panel
-    each with the paper's FLC-SLDO in grey behind:
-    ``{"fig_peers_x1.png": fig}``."""
+    """|x1| of every controller, noise-free, one panel each with FLC-SLDO
+    in grey behind: ``{"fig_peers_x1.png": fig}``."""
     time = scenario(study)[0]
     lines = {label: find(results, controller=label, noise=False).free[1]
              for label, _, _ in CONTROLLERS}
@@ -240,9 +234,8 @@ def figure(rows, study, results):
 
 
 def smc_do_against_flc_sldo(rows, study=None):
-    """Where the cited peer SMC-DO beats FLC-SLDO (smaller by > 1 %): a
-    claim row holding if it does nowhere; the measured column counts
-    SMC-DO's wins per metric (peers.md lists them)."""
+    """A claim row holding if SMC-DO beats FLC-SLDO (smaller by > 1 %)
+    nowhere."""
     out, count = _versus(rows)
     return project_claim(
         "FLC-SLDO does at least as well as the sliding-mode design it cites "

@@ -1,11 +1,9 @@
 """The designs side by side on real plants (`flc_blocks.plants`).
 
 Each plant runs every design on a disturbance profile of its own scale,
-noise-free, with sensor noise (one Gaussian sample per step, seed
-``study.seed``), and with the noise and the actuator limit ``u_max`` in
-the loop.  The gains follow one stated rule (`design`, derived in
-docs/reproduction.md, "The real plants"); the SLDO designs run with three
-learners (`_LEARNERS`).
+noise-free, with sensor noise (seed ``study.seed``), and with the noise
+and the actuator limit ``u_max`` in the loop; the gains by `design`, the
+SLDO designs with three learners (`_LEARNERS`).
 """
 
 import math
@@ -22,7 +20,7 @@ from ..plants import dc_motor, supply_vessel, \
     supply_vessel_neglected_force
 from ..signals import paper_time, step
 from .ablation import OFF
-from .figures import small_multiples
+from .figures import legend_outside, small_multiples
 from .report import markdown_table
 from .runner import Case, Part, Scenario, run_part
 from .study import build_loop
@@ -42,10 +40,8 @@ COLUMNS = ["plant", "kind", "learner", "noise", "limit", "rms_x1",
 #: The runs of each design: (sensor noise, actuator limit in the loop).
 _VARIANTS = ((False, False), (True, False), (True, True))
 
-#: The learner settings of a design with one: the paper's T2NFS with its
-#: parameters scaled by the rule (t2nfs); the same T2NFS on its signals
-#: scaled to the paper's units (scaled, beyond the paper); switched off
-#: (alpha = `flc_blocks.reproduce.ablation.OFF` in every channel).
+#: The learner settings of a design with one: the T2NFS scaled by the
+#: rule, on its signals scaled to the paper's units, switched off (`OFF`).
 _LEARNERS = dict.fromkeys(("flc-sldo", "flc-sldo-hodo"),
                           ("t2nfs", "scaled", "off"))
 
@@ -55,8 +51,7 @@ DESIGNS = ("flc", "flc-i", "flc-bndo", "flc-sldo", "flc-sldo-hodo",
            "flc-hodo")
 
 #: Time exponent of each parameter (a rate ``1``, a time ``-1``), and
-#: whether it also scales with the disturbance.  The observers' gain rows
-#: follow from their units (`_exponent`).
+#: whether it also scales with the disturbance.
 _SCALING = {"wo": (1, False), "wf": (1, False), "zeta": (0, False),
             "eta": (-1, False), "tau_lag": (-1, False), "t_aw": (-1, False),
             "alpha": (2, True), "sgn_delta": (1, True), "u_max": (0, False),
@@ -69,11 +64,9 @@ _SCALED_LEARNER = {"alpha": (1, False), "sgn_delta": (0, False)}
 
 def _exponent(name, scaled=False):
     """(time exponent, scales with d) of a parameter that is not a gain:
-    from `_SCALING`, or for an observer's gain row from its units (an entry
-    multiplying x_k in an estimate of d_j^(i) is a rate s^-(i + 1 + j - k):
-    the BNDO's ``l<k>``, ``l<j>_<k>``; the higher-order observer's
-    ``<letter><i>[_<j>]``, the letter a, b, c, ... naming k = 1, 2, 3, ...).
-    """
+    from `_SCALING`, or for an observer's gain row (the BNDO's ``l<k>``,
+    ``l<j>_<k>``, the higher-order observer's ``<a-h><i>[_<j>]``) from its
+    units."""
     channel = re.fullmatch(r"(.+)_\d+", name)    # channel j's SLDO
     base = channel[1] if channel and channel[1] in _SCALING else name
     if scaled and base in _SCALED_LEARNER:
@@ -128,8 +121,7 @@ def scales(plant, setup):
 
 def kinds(plant=None):
     """The designs of `DESIGNS` that `flc_blocks.closed_loop` builds (for
-    ``plant``'s model, if given), in their order.
-    """
+    ``plant``'s model, if given)."""
     out = []
     for kind in (k for k in DESIGNS if k in _KINDS + DESIGN_KINDS):
         try:
@@ -142,12 +134,10 @@ def kinds(plant=None):
 
 
 def design(kind, plant, bandwidth, scale, **loop):
-    """The run-time parameters of ``kind`` for a plant by the rule of
-    docs/reproduction.md ("The real plants"): the poles all at ``-bandwidth``,
-    every other parameter the paper's, time-scaled; alpha and sgn_delta also
-    by the disturbance's ``scale`` (a number, or ``{channel: scale}``).
-    ``**loop``: `plant_loop`'s keywords of the loop to be run.  The
-    plant's physical parameters are its own, not scaled.
+    """The run-time parameters of ``kind`` for a plant: the poles all at
+    ``-bandwidth``, every other parameter the paper's, time-scaled; alpha
+    and sgn_delta also by the disturbance's ``scale`` (a number, or
+    ``{channel: scale}``); ``**loop``: `plant_loop`'s keywords.
 
     Examples
     --------
@@ -210,12 +200,9 @@ def motor_load(T):
 
 def plant_loop(kind, plant, learner="t2nfs", *, noise=False, actuator=None,
                applied_u=False, dt=0, rate=None, delay=None):
-    """A loop of ``kind`` designed on and run with ``plant``, the one
-    builder of the real-plant cases: the SLDO kinds' T2NFS as the paper's
-    (``learner`` "t2nfs" or "off", whose rate the parameters set) or on
-    its signals scaled ("scaled", `flc_blocks.scaled_learner`); the
-    measurement noise's inputs, the hardware and the sampling as
-    `flc_blocks.reproduce.study.build_loop` takes them.
+    """A loop of ``kind`` designed on and run with ``plant``: the SLDO
+    kinds' T2NFS on its signals scaled if ``learner`` is "scaled"; the
+    other keywords as `flc_blocks.reproduce.study.build_loop` takes them.
     """
     from ..loops import controller
     from ..sldo import scaled_learner
@@ -299,11 +286,8 @@ def cases(study):
 
 
 def rows(study, results):
-    """One row per plant, kind, learner and variant: RMS and late max of
-    x1, x1 at the end of the step segment, peak and RMS of the commanded
-    u, effort (integral of |u|), the percentage of samples where the
-    command exceeds the limit, peak |xi1|; ``diverged`` 1 where the run
-    stopped at a non-finite value."""
+    """One row per plant, kind, learner and variant (`COLUMNS`);
+    ``diverged`` 1 where the run stopped at a non-finite value."""
     out = []
     for res in results:
         lab = res.labels
@@ -316,10 +300,7 @@ def rows(study, results):
 
 
 def plant_study(study, progress=None):
-    """The plant study's rows (`rows`) for a study's settings (its
-    horizon shortens the plants' under ``--quick``; its seed draws the
-    noise).
-    """
+    """The plant study's rows (`rows`) for a study's settings."""
     return run_part(PART, study, progress)
 
 
@@ -372,8 +353,7 @@ def markdown(rows, study):
 
 def figure(rows, study, results):
     """Each plant's designs noise-free, a row of panels each: x1, and u
-    (linear within a tenth of the actuator limit, logarithmic beyond, when
-    it passes the limit: nothing clipped)."""
+    (symlog when it passes the actuator limit)."""
     figs, styles = {}, {"-": "-", "t2nfs": "-", "scaled": "--", "off": ":"}
     for name, setup in setups().items():
         plant = setup.make()
@@ -409,8 +389,7 @@ def figure(rows, study, results):
             for s in (1, -1):
                 ax_u.axhline(s * plant.u_max, color="r", lw=0.8, ls="--")
             if kind in _LEARNERS:
-                ax_u.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0),
-                            fontsize=7, borderaxespad=0.0)
+                legend_outside(ax_u, fontsize=7)
         for ax in axes:
             ax.grid(True, lw=0.4)
         for ax in axes[-2:]:
