@@ -34,8 +34,7 @@ TITLE = ("The designs in a buildable loop: actuator limit, sampling, "
 DESIGNS = ("flc-bndo", "flc-sldo", "flc-sldo-hodo", "flc-hodo", "smc-do")
 #: Designs run through the limit sweep only, with and without anti-windup.
 WINDUP = ("flc-i",)
-#: Actuator limits U_max, one grid for all designs, around their unlimited
-#: peaks |u| (6 to 153 on the paper's scenario).
+#: Actuator limits U_max, one grid for all designs.
 LIMITS = (1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0, 15.0, 20.0,
           30.0, 50.0, 100.0, 200.0)
 #: Controller sample rates [Hz], each with one sample of delay.

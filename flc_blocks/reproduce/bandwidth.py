@@ -45,19 +45,17 @@ def rows(study, results):
     and its interval, mean late max |x1|, diverged runs."""
     out = []
     for res in results:
-        wf = res.labels["wf"]
+        head = {"wf": res.labels["wf"], "snr_db": math.inf, "runs": 1}
         if res.free is None:
-            out.append({"wf": wf, "snr_db": math.inf, "runs": 1,
-                        "diverged": 1})
+            out.append(head | {"diverged": 1})
             continue
         mse0, late0 = res.free
-        out.append({"wf": wf, "snr_db": math.inf, "runs": 1,
-                    "mse_mean": mse0, "mse_ci_low": mse0,
-                    "mse_ci_high": mse0, "max_x1_late_mean": late0,
-                    "diverged": 0})
+        out.append(head | {"mse_mean": mse0, "mse_ci_low": mse0,
+                           "mse_ci_high": mse0, "max_x1_late_mean": late0,
+                           "diverged": 0})
         for snr, got in res.noisy.items():
             ok, bad = survivors(got)
-            out.append({"wf": wf, "snr_db": snr, "runs": len(got)}
+            out.append(head | {"snr_db": snr, "runs": len(got)}
                        | ci("mse", [v[0] for v in ok]) |
                        {"max_x1_late_mean": float(np.mean([v[1] for v in ok]))
                         if ok else None, "diverged": bad})

@@ -19,7 +19,7 @@ from ..model import paper_model
 from ..sldo import differentiator
 from ..t2nfs import t2nfs
 from .figures import design_style, legend_outside
-from .report import cell, markdown_table
+from .report import cell, table
 from .runner import Case, Part, find, improvement, mse_dhat, \
     project_claim, spread, survivors, windows
 from .study import PAPER_TABLE1, build_loop
@@ -205,29 +205,27 @@ def _interval(r, key):
 
 def derivative_markdown(rows, snr=SNR):
     """The rows as a Markdown table (without a final newline)."""
-    head = ["realization", "tuning", "late max abs x1", "step peak abs x1",
-            "MSE floor"]
+    spec = [("realization", "kind"),
+            ("tuning", lambda r: f"{r['parameter']} = {r['value']:g}"),
+            ("late max abs x1", "max_x1_late", 3),
+            ("step peak abs x1", "peak_x1_step", 3),
+            ("MSE floor", "mse_floor", 3)]
     for s in snr:
-        head += [f"MSE {s:g} dB type-2 [95 %]", f"MSE {s:g} dB type-1",
-                 f"type-2 improvement {s:g} dB % [95 %]",
-                 f"filter at floor, {s:g} dB", f"gain {s:g} dB"]
-    head += ["diverged", "late / filter", "step / filter", "counts"]
-    table = []
-    for r in rows:
-        g = (lambda k: cell(r.get(k), 3))
-        cells = [r["kind"], f"{r['parameter']} = {r['value']:g}",
-                 g("max_x1_late"), g("peak_x1_step"), g("mse_floor")]
-        for s in snr:
-            cells += [_interval(r, f"mse_{s:g}_type2"), g(f"mse_{s:g}_type1"),
-                      _interval(r, f"improvement_{s:g}"),
-                      g(f"curve_mse_{s:g}") + (
-                          " (extrapolated)" if r.get("curve_extrapolated")
-                          else ""), g(f"gain_{s:g}")]
-        counts = r.get("counts")
-        cells += [g("diverged_total"), g("late_ratio"), g("step_ratio"),
-                  "–" if counts is None else ("yes" if counts else "no")]
-        table.append(dict(zip(head, cells)))
-    return markdown_table(table, head).rstrip("\n")
+        spec += [(f"MSE {s:g} dB type-2 [95 %]",
+                  partial(_interval, key=f"mse_{s:g}_type2")),
+                 (f"MSE {s:g} dB type-1", f"mse_{s:g}_type1", 3),
+                 (f"type-2 improvement {s:g} dB % [95 %]",
+                  partial(_interval, key=f"improvement_{s:g}")),
+                 (f"filter at floor, {s:g} dB",
+                  lambda r, k=f"curve_mse_{s:g}": cell(r.get(k), 3) + (
+                      " (extrapolated)" if r.get("curve_extrapolated")
+                      else "")),
+                 (f"gain {s:g} dB", f"gain_{s:g}", 3)]
+    return table(rows, spec + [
+        ("diverged", "diverged_total", 3), ("late / filter", "late_ratio", 3),
+        ("step / filter", "step_ratio", 3),
+        ("counts", lambda r: "–" if r.get("counts") is None
+         else "yes" if r["counts"] else "no")]).rstrip("\n")
 
 
 def markdown(rows, study):
@@ -279,9 +277,8 @@ def figure(rows, study=None, results=None, snr=SNR):
         label = f"{r['kind']} {r['parameter']} = {r['value']:g}"
         ax1.semilogy(snr, [r.get(f"mse_{s:g}_type2", math.nan) for s in snr],
                      label=label, **style)
-        ax2.loglog(r["mse_floor"], r[f"mse_{snr[0]:g}_type2"], ls="",
-                   **{k: v for k, v in style.items() if k != "ls"},
-                   label=label)
+        ax2.loglog(r["mse_floor"], r[f"mse_{snr[0]:g}_type2"],
+                   **style | {"ls": ""}, label=label)
     curve = sorted((r["mse_floor"], r[f"mse_{snr[0]:g}_type2"]) for r in rows
                    if r["kind"] == "filter" and r["value"] in FILTER_CURVE
                    and not r.get("diverged_noise_free"))

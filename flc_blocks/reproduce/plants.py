@@ -45,8 +45,7 @@ _VARIANTS = ((False, False), (True, False), (True, True))
 _LEARNERS = dict.fromkeys(("flc-sldo", "flc-sldo-hodo"),
                           ("t2nfs", "scaled", "off"))
 
-#: The designs compared, those of them that `flc_blocks.closed_loop`
-#: knows.
+#: The designs compared (those `flc_blocks.closed_loop` builds, `kinds`).
 DESIGNS = ("flc", "flc-i", "flc-bndo", "flc-sldo", "flc-sldo-hodo",
            "flc-hodo")
 
@@ -145,11 +144,10 @@ def design(kind, plant, bandwidth, scale, **loop):
     >>> {k: round(v, 4) for k, v in sorted(p.items())}
     {'k1': 0.01, 'k2': 0.2, 'l1': 0.2887, 'l2': 0.0}
     """
-    w, sigma = bandwidth, bandwidth / _PAPER_W
+    sigma = bandwidth / _PAPER_W
     p = {k: v for k, v in plant_loop(kind, plant, **loop).params.items()
          if k not in plant.params}
     gains = [k for k in p if re.fullmatch(r"k\d+", k)]
-    n = len(gains)
     scales = scale if isinstance(scale, dict) else \
         dict.fromkeys(plant.channels, scale)
     scaled = any(k.startswith("tau_scale") for k in p)
@@ -162,7 +160,8 @@ def design(kind, plant, bandwidth, scale, **loop):
                 j = re.fullmatch(r".+_(\d+)", k)
                 out[k] *= scales[int(j[1]) if j else plant.channels[0]] / \
                     _PAPER_STEP
-    out |= pole_placement(np.full(n + ("ki" in p), -w), integral="ki" in p)
+    out |= pole_placement(np.full(len(gains) + ("ki" in p), -bandwidth),
+                          integral="ki" in p)
     return out
 
 

@@ -47,12 +47,11 @@ def rows(study, results):
                 spread(f"{tag}_mse", values[tag], diverged=f"{tag}_diverged")
         row |= improvement(values["type1"], values["type2"],
                            row["type1_mse_mean"])
-        paper = PAPER_TABLE1.get(float(snr))
-        row |= {"paper_type1": paper[0] if paper else None,
-                "paper_type2": paper[1] if paper else None,
-                "paper_improvement_pct": paper[2] if paper else None,
-                "paper_improvement_from_its_table": 100 * (
-                    paper[0] - paper[1]) / paper[0] if paper else None}
+        p1, p2, pct = PAPER_TABLE1.get(float(snr), (None,) * 3)
+        row |= {"paper_type1": p1, "paper_type2": p2,
+                "paper_improvement_pct": pct,
+                "paper_improvement_from_its_table": None if p1 is None
+                else 100 * (p1 - p2) / p1}
         out.append(row)
     return out
 
