@@ -230,6 +230,27 @@ def test_steps_allocate_nothing(kind, options, tier):
     assert long == short, (short, long)
 
 
+def test_unowned_views_the_same_memory():
+    """Compiled, `unowned` of an array is a view of its memory (a write
+    through a slice of it lands in the array) and of a typed list its
+    items; in plain Python it is the object itself."""
+    numba = pytest.importorskip("numba")
+    import numba.typed
+    from flc_blocks.realization import unowned, _compiled_scratch
+    _compiled_scratch()
+
+    @numba.njit
+    def through(a, items):
+        v = unowned(a)
+        v[1:3][0] = 7.0
+        return v.size, unowned(items)[1]
+
+    a, items = np.zeros(4), numba.typed.List([1.0, 2.5])
+    assert through(a, items) == (4, 2.5)
+    np.testing.assert_array_equal(a, [0.0, 7.0, 0.0, 0.0])
+    assert unowned(a) is a
+
+
 def test_scratch_needs_a_constant_size():
     """`scratch` puts the array on the stack only for a size fixed at
     compile time; a kernel asking for a run-time size is refused with the
