@@ -25,8 +25,8 @@ Rows, each checked for agreement before it is timed:
   took 0.009 s on this machine class), against its own allocation-free
   scalar loop (``bndo_floor_run``, the JAX port's equations, a(x) once per
   stage), and with a(x) = -x1 - x2 (the program's cost without the
-  model's exp and cos, which the diagram evaluates twice a stage: in the
-  plant and in the law);
+  model's exp and cos, which the compiled program evaluates once a stage
+  for the plant and the law: ``model_calls.py`` counts them);
 - memory: peak traced by ``tracemalloc`` (child process, after the
   compile) of a 600 s run without states (the lean call,
   ``return_states=False``) and with them (the default), against the
