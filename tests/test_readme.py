@@ -126,10 +126,11 @@ HISTORY = re.compile(r"this stop|the (last|previous) stop|previous "
 
 
 def test_docs_in_the_present_tense():
-    """No page of docs/, the README, an example or a module of the package
-    narrates the code's history."""
+    """No page of docs/, the README, an example, a benchmark (its dated
+    results too) or a module of the package narrates the code's history
+    in the words of its development sessions."""
     files = [ROOT / "README.md"] + [
-        f for d in ("docs", "examples", "flc_blocks")
+        f for d in ("docs", "examples", "benchmarks", "flc_blocks")
         for f in sorted((ROOT / d).rglob("*")) if f.suffix in (".md", ".py")]
     hits = [f"{f.relative_to(ROOT)}:{i + 1}" for f in files
             for i, line in enumerate(f.read_text().splitlines())
