@@ -3,11 +3,13 @@ the plant block and the law block both take, every RK4 stage, and the
 work of the diagram around it.
 
 Run:  python benchmarks/model_calls.py [--rounds 7]
+      PYTHONPATH=TREE python benchmarks/model_calls.py   # another commit's
 
 Two measurements, in one process:
 
 1. ``fb.simulate`` of ``sample(closed_loop("flc-bndo"), 1e-3)``, 60 s,
-   fused, against hand-written numba RK4 loops of the same equations
+   fused and from tables, against hand-written numba RK4 loops of the
+   same equations
    (plant (55), BNDO (7) with l2 = 0, law (12)) that evaluate a(x) once a
    stage, shared by the plant and the law as the JAX port
    (`bench_simulate.jax_flc_bndo`) does, or twice; the rows alternated,
@@ -137,6 +139,8 @@ def main():
     show(table({
         "fb.simulate (fused)": lambda: fb.simulate(loop, T, d, x0,
                                                    compile="fused"),
+        "fb.simulate (tables)": lambda: fb.simulate(loop, T, d, x0,
+                                                    compile="tables"),
         "numba by hand, a(x) once a stage": lambda: once(X, d, y, 0.0),
         "numba by hand, a(x) twice a stage": lambda: twice(X, d, y, 0.0)},
         args.rounds), "fb.simulate (fused)")
